@@ -1,0 +1,707 @@
+//! A streaming BVH reader: a hand-written tokenizer for the hierarchy, then one line per frame
+//! parsed in place with `fast-float2`.
+//!
+//! Nothing here recurses, so a hostile file with a million nested `JOINT`s cannot overflow the
+//! stack; every failure is a [`BvhError::Syntax`] with a 1-based line and byte column.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read};
+use std::path::Path;
+
+use super::{Bvh, BvhError, BvhJoint, Channel};
+
+/// Values reserved up front at most, whatever `Frames:` claims: a file may lie about its length.
+const MAX_RESERVE: usize = 1 << 22;
+
+/// One hierarchy token with where it starts.
+struct Token {
+    text: String,
+    line: usize,
+    col: usize,
+}
+
+/// What a frame-count or frame-time label looks like once spaces are removed.
+const FRAMES_LABEL: &str = "frames:";
+const FRAME_TIME_LABEL: &str = "frametime:";
+
+/// Reads a BVH file incrementally: [`BvhReader::read_header`] first, then
+/// [`BvhReader::read_frame`] once per frame, then [`BvhReader::finish`].
+pub struct BvhReader<R> {
+    src: R,
+    file: String,
+    line: Vec<u8>,
+    line_no: usize,
+    pos: usize,
+    at_eof: bool,
+    channel_count: usize,
+    frames_declared: usize,
+    frames_read: usize,
+    frames_line: usize,
+}
+
+/// The hierarchy and the `MOTION` header, before any frame values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BvhHeader {
+    pub joints: Vec<BvhJoint>,
+    pub frame_count: usize,
+    pub frame_time: f64,
+}
+
+fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | b'\n' | 0x0b | 0x0c)
+}
+
+/// A token for an error message: quoted and cut short.
+fn quote(text: &str) -> String {
+    const MAX: usize = 40;
+    if text.chars().count() > MAX {
+        let cut: String = text.chars().take(MAX).collect();
+        format!("'{cut}…'")
+    } else {
+        format!("'{text}'")
+    }
+}
+
+fn found(token: Option<&Token>) -> String {
+    token.map_or_else(|| "end of file".to_string(), |t| quote(&t.text))
+}
+
+fn parse_finite(text: &str) -> Option<f64> {
+    fast_float2::parse::<f64, _>(text)
+        .ok()
+        .filter(|v| v.is_finite())
+}
+
+impl<R: BufRead> BvhReader<R> {
+    /// Wraps `src`; `file` names the source in error messages.
+    pub fn new(src: R, file: impl Into<String>) -> Self {
+        BvhReader {
+            src,
+            file: file.into(),
+            line: Vec::new(),
+            line_no: 0,
+            pos: 0,
+            at_eof: false,
+            channel_count: 0,
+            frames_declared: 0,
+            frames_read: 0,
+            frames_line: 0,
+        }
+    }
+
+    fn error(&self, line: usize, col: usize, message: impl Into<String>) -> BvhError {
+        BvhError::Syntax {
+            file: self.file.clone(),
+            line,
+            col,
+            message: message.into(),
+        }
+    }
+
+    fn error_at(&self, token: Option<&Token>, message: impl Into<String>) -> BvhError {
+        match token {
+            Some(t) => self.error(t.line, t.col, message),
+            None => self.error(self.line_no.max(1), self.line.len() + 1, message),
+        }
+    }
+
+    /// Loads the next line into `self.line`, without its line ending. Returns false at EOF.
+    fn next_line(&mut self) -> Result<bool, BvhError> {
+        if self.at_eof {
+            return Ok(false);
+        }
+        self.line.clear();
+        self.pos = 0;
+        let n = self
+            .src
+            .read_until(b'\n', &mut self.line)
+            .map_err(|source| BvhError::Io {
+                path: self.file.clone(),
+                source,
+            })?;
+        if n == 0 {
+            self.at_eof = true;
+            return Ok(false);
+        }
+        self.line_no += 1;
+        while matches!(self.line.last(), Some(b'\n' | b'\r')) {
+            self.line.pop();
+        }
+        Ok(true)
+    }
+
+    /// The next hierarchy token; `{` and `}` are tokens of their own even when glued to a word.
+    fn next_token(&mut self) -> Result<Option<Token>, BvhError> {
+        loop {
+            while self.pos < self.line.len() && is_space(self.line[self.pos]) {
+                self.pos += 1;
+            }
+            if self.pos < self.line.len() {
+                let start = self.pos;
+                if matches!(self.line[start], b'{' | b'}') {
+                    self.pos += 1;
+                } else {
+                    while self.pos < self.line.len()
+                        && !is_space(self.line[self.pos])
+                        && !matches!(self.line[self.pos], b'{' | b'}')
+                    {
+                        self.pos += 1;
+                    }
+                }
+                return Ok(Some(Token {
+                    text: String::from_utf8_lossy(&self.line[start..self.pos]).into_owned(),
+                    line: self.line_no,
+                    col: start + 1,
+                }));
+            }
+            if !self.next_line()? {
+                return Ok(None);
+            }
+        }
+    }
+
+    /// True when nothing but white space is left on the current line.
+    fn rest_of_line_is_blank(&self) -> bool {
+        self.line[self.pos.min(self.line.len())..]
+            .iter()
+            .all(|&b| is_space(b))
+    }
+
+    fn expect_word(&mut self, word: &str, context: &str) -> Result<Token, BvhError> {
+        let token = self.next_token()?;
+        match token {
+            Some(t) if t.text.eq_ignore_ascii_case(word) => Ok(t),
+            other => Err(self.error_at(
+                other.as_ref(),
+                format!("expected {word}{context}, found {}", found(other.as_ref())),
+            )),
+        }
+    }
+
+    fn expect_number(&mut self, what: &str) -> Result<f64, BvhError> {
+        let token = self.next_token()?;
+        match token.as_ref().and_then(|t| parse_finite(&t.text)) {
+            Some(v) => Ok(v),
+            None => Err(self.error_at(
+                token.as_ref(),
+                format!(
+                    "expected {what} (a finite number), found {}",
+                    found(token.as_ref())
+                ),
+            )),
+        }
+    }
+
+    fn expect_offset(&mut self, owner: &str) -> Result<[f64; 3], BvhError> {
+        let what = format!("an OFFSET value of {owner}");
+        Ok([
+            self.expect_number(&what)?,
+            self.expect_number(&what)?,
+            self.expect_number(&what)?,
+        ])
+    }
+
+    /// A joint name: every token after `ROOT`/`JOINT` on the same line, up to a `{`.
+    fn joint_name(&mut self, keyword: &Token) -> Result<String, BvhError> {
+        let mut parts: Vec<String> = Vec::new();
+        while self.pos < self.line.len() && self.line_no == keyword.line {
+            if self.rest_of_line_is_blank() {
+                break;
+            }
+            let save = self.pos;
+            let Some(t) = self.next_token()? else { break };
+            if t.text == "{" || t.text == "}" {
+                self.pos = save;
+                break;
+            }
+            parts.push(t.text);
+        }
+        if parts.is_empty() {
+            let next = self.next_token()?;
+            return Err(self.error_at(
+                next.as_ref(),
+                format!(
+                    "expected a joint name after {}, found {}",
+                    keyword.text,
+                    found(next.as_ref())
+                ),
+            ));
+        }
+        Ok(parts.join(" "))
+    }
+
+    /// Reads a `Frames:` / `Frame Time:` label however it is spaced, and returns the value
+    /// token (which may have been glued to the colon).
+    fn expect_label(&mut self, label: &str, shown: &str) -> Result<Token, BvhError> {
+        let first = self.next_token()?;
+        let Some(first) = first else {
+            return Err(self.error_at(None, format!("expected '{shown}', found end of file")));
+        };
+        let (line, col) = (first.line, first.col);
+        let mut seen = first.text.to_ascii_lowercase();
+        while seen.len() < label.len() && label.starts_with(&seen) {
+            match self.next_token()? {
+                Some(t) => seen.push_str(&t.text.to_ascii_lowercase()),
+                None => break,
+            }
+        }
+        if !seen.starts_with(label) {
+            return Err(self.error(
+                line,
+                col,
+                format!("expected '{shown}', found {}", quote(&seen)),
+            ));
+        }
+        let rest = &seen[label.len()..];
+        if !rest.is_empty() {
+            return Ok(Token {
+                text: rest.to_string(),
+                line,
+                col,
+            });
+        }
+        let value = self.next_token()?;
+        value.ok_or_else(|| {
+            self.error_at(
+                None,
+                format!("expected a value after '{shown}', found end of file"),
+            )
+        })
+    }
+
+    /// Parses everything up to the first frame of motion.
+    ///
+    /// # Errors
+    /// [`BvhError::Syntax`] naming the line, column, what was expected and what was found;
+    /// [`BvhError::Io`] if the source cannot be read.
+    pub fn read_header(&mut self) -> Result<BvhHeader, BvhError> {
+        let first = self.next_token()?;
+        match &first {
+            Some(t) if t.text.eq_ignore_ascii_case("HIERARCHY") => {}
+            None => return Err(self.error(1, 1, "expected HIERARCHY, found an empty file")),
+            other => {
+                return Err(self.error_at(
+                    other.as_ref(),
+                    format!("expected HIERARCHY, found {}", found(other.as_ref())),
+                ));
+            }
+        }
+        let joints = self.read_hierarchy()?;
+        let frames_token = self.expect_label(FRAMES_LABEL, "Frames:")?;
+        let frame_count: usize = frames_token.text.parse().map_err(|_| {
+            self.error(
+                frames_token.line,
+                frames_token.col,
+                format!(
+                    "expected a whole number of frames after 'Frames:', found {}",
+                    quote(&frames_token.text)
+                ),
+            )
+        })?;
+        self.frames_line = frames_token.line;
+        let time_token = self.expect_label(FRAME_TIME_LABEL, "Frame Time:")?;
+        let frame_time = match parse_finite(&time_token.text) {
+            Some(t) if t > 0.0 => t,
+            _ => {
+                return Err(self.error(
+                    time_token.line,
+                    time_token.col,
+                    format!(
+                        "expected a positive frame time in seconds after 'Frame Time:', found {}",
+                        quote(&time_token.text)
+                    ),
+                ));
+            }
+        };
+        if !self.rest_of_line_is_blank() {
+            let col = self.pos + 1;
+            let line = self.line_no;
+            let extra = self.next_token()?;
+            return Err(self.error(
+                line,
+                col,
+                format!(
+                    "expected the end of the 'Frame Time:' line, found {}",
+                    found(extra.as_ref())
+                ),
+            ));
+        }
+        self.channel_count = joints.iter().map(|j| j.channels.len()).sum();
+        self.frames_declared = frame_count;
+        Ok(BvhHeader {
+            joints,
+            frame_count,
+            frame_time,
+        })
+    }
+
+    fn read_hierarchy(&mut self) -> Result<Vec<BvhJoint>, BvhError> {
+        // Each open block: its joint index, the token that opened it, and whether OFFSET was seen.
+        struct Open {
+            joint: usize,
+            line: usize,
+            has_offset: bool,
+            has_channels: bool,
+        }
+        let mut joints: Vec<BvhJoint> = Vec::new();
+        let mut stack: Vec<Open> = Vec::new();
+        loop {
+            let token = self.next_token()?;
+            if stack.is_empty() {
+                match &token {
+                    Some(t) if t.text.eq_ignore_ascii_case("ROOT") => {}
+                    Some(t) if t.text.eq_ignore_ascii_case("MOTION") && !joints.is_empty() => {
+                        return Ok(joints);
+                    }
+                    other => {
+                        let expected = if joints.is_empty() {
+                            "ROOT"
+                        } else {
+                            "ROOT or MOTION"
+                        };
+                        return Err(self.error_at(
+                            other.as_ref(),
+                            format!("expected {expected}, found {}", found(other.as_ref())),
+                        ));
+                    }
+                }
+            }
+            let Some(t) = token else {
+                let open = stack.last().expect("stack is not empty here");
+                let name = joints[open.joint].name.clone();
+                return Err(self.error_at(
+                    None,
+                    format!(
+                        "expected '}}' closing joint '{name}' (opened at line {}), found end of file",
+                        open.line
+                    ),
+                ));
+            };
+            let keyword = t.text.to_ascii_uppercase();
+            match keyword.as_str() {
+                "ROOT" | "JOINT" => {
+                    if keyword == "ROOT" && !stack.is_empty() {
+                        return Err(self.error_at(
+                            Some(&t),
+                            "expected JOINT inside a joint block, found 'ROOT'",
+                        ));
+                    }
+                    let name = self.joint_name(&t)?;
+                    self.expect_word("{", &format!(" after joint name '{name}'"))?;
+                    let parent = stack.last().map(|o| o.joint);
+                    joints.push(BvhJoint {
+                        name,
+                        parent,
+                        offset: [0.0; 3],
+                        channels: Vec::new(),
+                        end_site: None,
+                    });
+                    stack.push(Open {
+                        joint: joints.len() - 1,
+                        line: t.line,
+                        has_offset: false,
+                        has_channels: false,
+                    });
+                }
+                "OFFSET" => {
+                    let open = stack.last_mut().expect("checked above");
+                    if open.has_offset {
+                        let name = joints[open.joint].name.clone();
+                        return Err(self.error_at(
+                            Some(&t),
+                            format!("expected one OFFSET in joint '{name}', found a second"),
+                        ));
+                    }
+                    open.has_offset = true;
+                    let j = open.joint;
+                    let name = joints[j].name.clone();
+                    joints[j].offset = self.expect_offset(&format!("joint '{name}'"))?;
+                }
+                "CHANNELS" => {
+                    let open = stack.last_mut().expect("checked above");
+                    let j = open.joint;
+                    if open.has_channels {
+                        let name = joints[j].name.clone();
+                        return Err(self.error_at(
+                            Some(&t),
+                            format!("expected one CHANNELS line in joint '{name}', found a second"),
+                        ));
+                    }
+                    open.has_channels = true;
+                    joints[j].channels = self.read_channels(&joints[j].name)?;
+                }
+                "END" => {
+                    let j = stack.last().expect("checked above").joint;
+                    let name = joints[j].name.clone();
+                    self.expect_word("Site", " after End")?;
+                    if joints[j].end_site.is_some() {
+                        return Err(self.error_at(
+                            Some(&t),
+                            format!("expected one End Site in joint '{name}', found a second"),
+                        ));
+                    }
+                    self.expect_word("{", " after End Site")?;
+                    self.expect_word("OFFSET", " in End Site")?;
+                    let offset = self.expect_offset(&format!("the End Site of '{name}'"))?;
+                    self.expect_word("}", " closing End Site")?;
+                    joints[j].end_site = Some(offset);
+                }
+                "}" => {
+                    let open = stack.pop().expect("checked above");
+                    if !open.has_offset {
+                        let name = &joints[open.joint].name;
+                        return Err(self.error_at(
+                            Some(&t),
+                            format!("expected OFFSET in joint '{name}' before '}}'"),
+                        ));
+                    }
+                }
+                _ => {
+                    return Err(self.error_at(
+                        Some(&t),
+                        format!(
+                            "expected OFFSET, CHANNELS, JOINT, End Site or '}}', found {}",
+                            quote(&t.text)
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+
+    fn read_channels(&mut self, joint: &str) -> Result<Vec<Channel>, BvhError> {
+        let count_token = self.next_token()?;
+        let count = count_token
+            .as_ref()
+            .and_then(|t| t.text.parse::<usize>().ok())
+            .filter(|&n| n <= 6);
+        let Some(count) = count else {
+            return Err(self.error_at(
+                count_token.as_ref(),
+                format!(
+                    "expected a channel count from 0 to 6 in joint '{joint}', found {}",
+                    found(count_token.as_ref())
+                ),
+            ));
+        };
+        let mut channels = Vec::with_capacity(count);
+        for _ in 0..count {
+            let token = self.next_token()?;
+            let channel = token.as_ref().and_then(|t| Channel::from_name(&t.text));
+            let Some(channel) = channel else {
+                return Err(self.error_at(
+                    token.as_ref(),
+                    format!(
+                        "expected a channel name (Xposition, Yposition, Zposition, Xrotation, \
+                         Yrotation or Zrotation) in joint '{joint}', found {}",
+                        found(token.as_ref())
+                    ),
+                ));
+            };
+            if channels.contains(&channel) {
+                return Err(self.error_at(
+                    token.as_ref(),
+                    format!("expected each channel once in joint '{joint}', found {channel} twice"),
+                ));
+            }
+            channels.push(channel);
+        }
+        Ok(channels)
+    }
+
+    /// Number of values in each frame.
+    pub fn channel_count(&self) -> usize {
+        self.channel_count
+    }
+
+    /// Appends the next frame's values to `out`. Returns `Ok(false)` once all the frames that
+    /// `Frames:` declared have been read.
+    ///
+    /// # Errors
+    /// A located [`BvhError::Syntax`] for a frame with too few or too many values, a value that
+    /// is not a finite number, or motion data that ends before the declared frame count.
+    pub fn read_frame(&mut self, out: &mut Vec<f64>) -> Result<bool, BvhError> {
+        if self.frames_read >= self.frames_declared {
+            return Ok(false);
+        }
+        if self.channel_count == 0 {
+            // A frame of no values has no line of its own.
+            self.frames_read += 1;
+            return Ok(true);
+        }
+        loop {
+            if !self.next_line()? {
+                return Err(self.error(
+                    self.line_no.max(1),
+                    self.line.len() + 1,
+                    format!(
+                        "expected {} frames ('Frames:' at line {}), found {}: the motion data is truncated",
+                        self.frames_declared, self.frames_line, self.frames_read
+                    ),
+                ));
+            }
+            if !self.line.iter().all(|&b| is_space(b)) {
+                break;
+            }
+        }
+        let start_len = out.len();
+        let n = self.channel_count;
+        let line = &self.line;
+        let mut i = 0;
+        let mut count = 0;
+        loop {
+            while i < line.len() && is_space(line[i]) {
+                i += 1;
+            }
+            if i == line.len() {
+                break;
+            }
+            let token_end = line[i..]
+                .iter()
+                .position(|&b| is_space(b))
+                .map_or(line.len(), |p| i + p);
+            if count == n {
+                let text = String::from_utf8_lossy(&line[i..token_end]).into_owned();
+                let (line_no, frame) = (self.line_no, self.frames_read + 1);
+                out.truncate(start_len);
+                return Err(self.error(
+                    line_no,
+                    i + 1,
+                    format!(
+                        "expected {n} values in frame {frame}, found more, starting with {}",
+                        quote(&text)
+                    ),
+                ));
+            }
+            match fast_float2::parse_partial::<f64, _>(&line[i..]) {
+                Ok((v, used)) if used == token_end - i && v.is_finite() => {
+                    out.push(v);
+                    i = token_end;
+                    count += 1;
+                }
+                _ => {
+                    let text = String::from_utf8_lossy(&line[i..token_end]).into_owned();
+                    let (line_no, frame) = (self.line_no, self.frames_read + 1);
+                    out.truncate(start_len);
+                    return Err(self.error(
+                        line_no,
+                        i + 1,
+                        format!(
+                            "expected a finite number (value {} of frame {frame}), found {}",
+                            count + 1,
+                            quote(&text)
+                        ),
+                    ));
+                }
+            }
+        }
+        if count < n {
+            let (line_no, col, frame) = (self.line_no, self.line.len() + 1, self.frames_read + 1);
+            out.truncate(start_len);
+            return Err(self.error(
+                line_no,
+                col,
+                format!("expected {n} values in frame {frame}, found {count}"),
+            ));
+        }
+        self.frames_read += 1;
+        Ok(true)
+    }
+
+    /// Checks that nothing but white space follows the last frame.
+    ///
+    /// # Errors
+    /// A located [`BvhError::Syntax`] naming the first extra token.
+    pub fn finish(&mut self) -> Result<(), BvhError> {
+        if self.channel_count == 0 {
+            // Without values, lines after the header cannot be frames; allow none.
+            if !self.rest_of_line_is_blank() {
+                let extra = self.next_token()?;
+                return Err(self.error_at(
+                    extra.as_ref(),
+                    format!("expected end of file, found {}", found(extra.as_ref())),
+                ));
+            }
+        }
+        while self.next_line()? {
+            if let Some(p) = self.line.iter().position(|&b| !is_space(b)) {
+                let end = self.line[p..]
+                    .iter()
+                    .position(|&b| is_space(b))
+                    .map_or(self.line.len(), |e| p + e);
+                let text = String::from_utf8_lossy(&self.line[p..end]).into_owned();
+                return Err(self.error(
+                    self.line_no,
+                    p + 1,
+                    format!(
+                        "expected end of file after {} frames ('Frames:' at line {}), found {}",
+                        self.frames_declared,
+                        self.frames_line,
+                        quote(&text)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads the whole file into a [`Bvh`].
+    ///
+    /// # Errors
+    /// As [`BvhReader::read_header`], [`BvhReader::read_frame`] and [`BvhReader::finish`].
+    pub fn read_all(mut self) -> Result<Bvh, BvhError> {
+        let header = self.read_header()?;
+        let mut values = Vec::with_capacity(
+            header
+                .frame_count
+                .saturating_mul(self.channel_count)
+                .min(MAX_RESERVE),
+        );
+        while self.read_frame(&mut values)? {}
+        self.finish()?;
+        Ok(Bvh {
+            joints: header.joints,
+            frame_time: header.frame_time,
+            frame_count: header.frame_count,
+            values,
+        })
+    }
+}
+
+/// Parses BVH text held in memory; `file` names it in error messages.
+///
+/// # Errors
+/// A located [`BvhError::Syntax`] for anything that is not valid BVH.
+pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Bvh, BvhError> {
+    BvhReader::new(bytes, file).read_all()
+}
+
+/// Parses BVH text held in memory; `file` names it in error messages.
+///
+/// # Errors
+/// As [`from_bytes`].
+pub fn from_str(text: &str, file: &str) -> Result<Bvh, BvhError> {
+    from_bytes(text.as_bytes(), file)
+}
+
+/// Reads and parses a BVH file.
+///
+/// # Errors
+/// [`BvhError::Io`] if the file cannot be read, [`BvhError::Syntax`] if it is not valid BVH.
+pub fn read_file(path: impl AsRef<Path>) -> Result<Bvh, BvhError> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    let file = File::open(path).map_err(|source| BvhError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    // Reading the file whole is faster than buffered line reads and BVH files fit in memory.
+    let mut bytes = Vec::new();
+    BufReader::new(file)
+        .read_to_end(&mut bytes)
+        .map_err(|source| BvhError::Io {
+            path: name.clone(),
+            source,
+        })?;
+    from_bytes(&bytes, &name)
+}

@@ -1,0 +1,95 @@
+//! styledb: extract motion style features from example motion capture, store them, and apply
+//! them to new motions, after Terasaki & Oshita, "Motion Style Transformation by Extracting and
+//! Applying Motion Features".
+//!
+//! # Conventions
+//!
+//! These hold everywhere in the crate; nothing below restates them.
+//!
+//! - **Up axis**: +Y, as the BVH format assumes. The Bandai-Namco and CMU/Xia data are Y-up.
+//!   [`summary::Summary`] *detects* the up axis from the motion itself and reports it, so a
+//!   Z-up file is flagged rather than silently misread; the pipeline itself assumes Y up.
+//! - **Units**: kept exactly as in the file (centimetres for Bandai, CMU units for Xia). Nothing
+//!   is rescaled on reading or writing; quantities that must compare across bodies are normalised
+//!   by limb lengths later in the pipeline, never by a guessed unit.
+//! - **Angles**: radians inside the crate. Degrees exist only in the BVH text and in
+//!   [`bvh::Bvh`], the file-format type.
+//! - **Rotation channels** compose in file order: `Zrotation Xrotation Yrotation` means
+//!   `R = Rz · Rx · Ry`, so the last channel acts first on a vector.
+//! - **Column vectors**: a joint's global transform is `G_parent · T(local_translation) ·
+//!   R(local_rotation)`; quaternions multiply the same way (`q_global = q_parent * q_local`).
+//! - **Time**: a clip has a fixed `frame_time` in seconds; frame `i` is at `i * frame_time`.
+//! - **Precision**: `f64` throughout (`DVec3`, `DQuat`), so that read → write → read of a BVH
+//!   file keeps its values to far better than 1e-6 relative.
+//! - **Names**: frames are `_ms` (model space, the file's world) or `_ls` (a joint's local space)
+//!   when the space is not obvious from the type; arrays of per-joint values are plural nouns
+//!   (`local_rotations`, `global_positions`).
+//!
+//! # Pipeline
+//!
+//! Modules in data-flow order: [`bvh`] (text ↔ the file-format type) → [`skeleton`] (flat
+//! skeleton and clip, the working types) → [`kinematics`] (forward kinematics) → [`edit`]
+//! (trimming, resampling, rotation-order changes) → [`summary`] (descriptive numbers).
+
+pub mod bvh;
+pub mod edit;
+pub mod euler;
+pub mod kinematics;
+pub mod skeleton;
+pub mod summary;
+
+pub use bvh::{Bvh, BvhError};
+pub use skeleton::{Clip, Skeleton, SkeletonError};
+
+/// A motion read from a file: the text's own form and the working types built from it.
+#[derive(Clone, Debug)]
+pub struct Motion {
+    /// The file as read; kept so that unedited values can be written back exactly.
+    pub source: Bvh,
+    pub skeleton: Skeleton,
+    pub clip: Clip,
+}
+
+/// Any failure of a crate-level operation, with the file it concerns.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    Bvh(#[from] BvhError),
+    #[error("{path}: {source}")]
+    Skeleton {
+        path: String,
+        #[source]
+        source: SkeletonError,
+    },
+}
+
+/// Reads a BVH file and builds its skeleton and clip.
+///
+/// # Errors
+/// [`Error::Bvh`] if the file cannot be read or parsed, [`Error::Skeleton`] if its hierarchy
+/// is not a valid skeleton (for example two joints with one name).
+pub fn read_motion(path: impl AsRef<std::path::Path>) -> Result<Motion, Error> {
+    let path = path.as_ref();
+    let source = bvh::read_file(path)?;
+    Motion::from_bvh(source, &path.display().to_string())
+}
+
+impl Motion {
+    /// Builds the working types of `source`; `name` names it in errors.
+    ///
+    /// # Errors
+    /// [`Error::Skeleton`] if the hierarchy is not a valid skeleton.
+    pub fn from_bvh(source: Bvh, name: &str) -> Result<Motion, Error> {
+        let with_path = |source| Error::Skeleton {
+            path: name.to_string(),
+            source,
+        };
+        let skeleton = Skeleton::from_bvh(&source).map_err(with_path)?;
+        let clip = Clip::from_bvh(&skeleton, &source).map_err(with_path)?;
+        Ok(Motion {
+            source,
+            skeleton,
+            clip,
+        })
+    }
+}
