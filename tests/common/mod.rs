@@ -1,0 +1,91 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use glam::{DQuat, DVec3};
+
+/// `../shared/data` beside the project, or `None` with a loud note on stderr so that a run
+/// without it says what it did not test.
+pub fn shared_data(test: &str) -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "NOTE: {test}: ../shared/data is missing; this test checked nothing on real motion capture"
+        );
+        None
+    }
+}
+
+/// Every `*.bvh` under `../shared/data`, sorted; empty (with the note) when it is missing.
+pub fn shared_bvh_files(test: &str) -> Vec<PathBuf> {
+    let Some(dir) = shared_data(test) else {
+        return Vec::new();
+    };
+    let mut files = Vec::new();
+    let mut stack = vec![dir];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).expect("shared data folder is readable") {
+            let path = entry.expect("directory entry").path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "bvh") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    assert!(!files.is_empty(), "{test}: ../shared/data holds no .bvh files");
+    files
+}
+
+/// A hand-written fixture under `tests/fixtures`.
+pub fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+/// Asserts `|a - b| <= tol`, printing both and the difference.
+#[track_caller]
+pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
+    let d = (a - b).abs();
+    assert!(
+        d <= tol,
+        "{what}: {a} vs {b} differ by {d:e} (tolerance {tol:e})"
+    );
+}
+
+/// Asserts two values agree to `rel` relative (with `abs` as a floor for values near zero).
+#[track_caller]
+pub fn assert_rel(a: f64, b: f64, rel: f64, abs: f64, what: &str) {
+    let d = (a - b).abs();
+    let tol = rel * a.abs().max(b.abs()) + abs;
+    assert!(
+        d <= tol,
+        "{what}: {a} vs {b} differ by {d:e} (tolerance {tol:e})"
+    );
+}
+
+/// Asserts two points are within `tol` of each other, printing the difference vector.
+#[track_caller]
+pub fn assert_vec_close(a: DVec3, b: DVec3, tol: f64, what: &str) {
+    let d = a - b;
+    assert!(
+        d.length() <= tol,
+        "{what}: {a} vs {b} differ by {d} (|d| = {:e}, tolerance {tol:e})",
+        d.length()
+    );
+}
+
+/// Asserts two rotations are within `tol` radians of each other (either quaternion sign).
+#[track_caller]
+pub fn assert_quat_close(a: DQuat, b: DQuat, tol: f64, what: &str) {
+    let angle = a.angle_between(b);
+    assert!(
+        angle <= tol,
+        "{what}: {a} vs {b} differ by {angle:e} rad (tolerance {tol:e})"
+    );
+}
