@@ -117,12 +117,26 @@ pub fn trim_bvh(bvh: &Bvh, range: FrameRange) -> Result<Bvh, EditError> {
     })
 }
 
+/// The frame time a file means: `0.0333333` is 1/30 s and `0.008333` is 1/120 s, written
+/// with few digits. A frame time within 1e-4 (relative) of a whole number of frames per second
+/// becomes exactly that; any other is kept.
+pub fn nominal_frame_time(frame_time: f64) -> f64 {
+    let fps = 1.0 / frame_time;
+    let whole = fps.round();
+    if whole >= 1.0 && (fps - whole).abs() <= 1e-4 * fps {
+        1.0 / whole
+    } else {
+        frame_time
+    }
+}
+
 /// Resampling never makes more frames than this: a typo like `--fps 30000` should fail fast.
 pub const MAX_RESAMPLED_FRAMES: usize = 10_000_000;
 
 /// `clip` resampled to `fps` frames per second over the same duration: translations
 /// interpolated linearly, rotations by slerp along the shorter arc. The first frame is kept;
-/// the last new frame is the last one that fits in the duration.
+/// the last new frame is the last one that fits in the duration. The source's frame time is
+/// read as its [`nominal_frame_time`], so 30 → 60 fps puts every other frame on an old one.
 ///
 /// # Errors
 /// [`EditError::FrameRate`] for a rate that is not positive and finite,
@@ -137,8 +151,10 @@ pub fn resample(clip: &Clip, fps: f64) -> Result<Clip, EditError> {
         return Err(EditError::NoFrames);
     }
     let dt = 1.0 / fps;
+    let source_dt = nominal_frame_time(clip.frame_time());
+    let duration = (frames - 1) as f64 * source_dt;
     // The tolerance keeps a frame that lands on the end up to rounding (30 → 60 fps).
-    let count = (clip.duration() / dt + 1e-6).floor() + 1.0;
+    let count = (duration / dt + 1e-6).floor() + 1.0;
     if count > MAX_RESAMPLED_FRAMES as f64 {
         return Err(EditError::TooManyFrames {
             fps,
@@ -151,7 +167,7 @@ pub fn resample(clip: &Clip, fps: f64) -> Result<Clip, EditError> {
     let mut translations = Vec::with_capacity(count * n);
     let mut rotations = Vec::with_capacity(count * n);
     for k in 0..count {
-        let src = (k as f64 * dt / clip.frame_time()).min((frames - 1) as f64);
+        let src = (k as f64 * dt / source_dt).min((frames - 1) as f64);
         let i0 = (src.floor() as usize).min(frames - 1);
         let i1 = (i0 + 1).min(frames - 1);
         let a = src - i0 as f64;

@@ -37,6 +37,7 @@ pub mod euler;
 pub mod kinematics;
 pub mod skeleton;
 pub mod summary;
+pub mod synth;
 
 pub use bvh::{Bvh, BvhError};
 pub use skeleton::{Clip, Skeleton, SkeletonError};

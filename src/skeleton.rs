@@ -11,7 +11,10 @@ use crate::euler;
 pub enum SkeletonError {
     #[error("skeleton has no joints")]
     Empty,
-    #[error("joint {index} '{name}' has parent {parent}, which does not come before it")]
+    #[error(
+        "joint {index} '{name}' has parent {parent}, which is not an open ancestor in \
+         depth-first order"
+    )]
     ParentOrder {
         index: usize,
         name: String,
@@ -66,23 +69,34 @@ impl Skeleton {
     /// Builds and validates a skeleton.
     ///
     /// # Errors
-    /// [`SkeletonError`] if there are no joints, a parent does not precede its child, a name is
+    /// [`SkeletonError`] if there are no joints, the joints are not in depth-first order (each
+    /// parent an ancestor still open when its child comes), a name is
     /// empty or repeated, a channel is repeated, or an offset is not finite.
     pub fn new(joints: Vec<JointSpec>) -> Result<Skeleton, SkeletonError> {
         if joints.is_empty() {
             return Err(SkeletonError::Empty);
         }
         let mut seen = std::collections::HashMap::new();
+        // The chain from the current root down to the previous joint: a joint's parent must
+        // be on it, which is what depth-first order means.
+        let mut open: Vec<usize> = Vec::new();
         for (index, joint) in joints.iter().enumerate() {
-            if let Some(parent) = joint.parent
-                && parent >= index
-            {
-                return Err(SkeletonError::ParentOrder {
-                    index,
-                    name: joint.name.clone(),
-                    parent,
-                });
+            match joint.parent {
+                None => open.clear(),
+                Some(parent) => {
+                    while open.last().is_some_and(|&top| top != parent) {
+                        open.pop();
+                    }
+                    if open.is_empty() {
+                        return Err(SkeletonError::ParentOrder {
+                            index,
+                            name: joint.name.clone(),
+                            parent,
+                        });
+                    }
+                }
             }
+            open.push(index);
             if joint.name.trim().is_empty() {
                 return Err(SkeletonError::EmptyName { index });
             }

@@ -44,8 +44,9 @@ pub struct Summary {
     pub joints: Vec<JointInfo>,
     pub channels: usize,
     pub frames: usize,
-    /// Seconds per frame.
+    /// Seconds per frame, as written in the file.
     pub frame_time: f64,
+    /// Frames per second that the frame time stands for (`0.0333333` s → 30).
     pub fps: f64,
     /// Seconds from the first frame to the last.
     pub duration: f64,
@@ -249,7 +250,7 @@ pub fn summarize(skeleton: &Skeleton, clip: &Clip) -> Summary {
         channels: skeleton.channel_count(),
         frames,
         frame_time: clip.frame_time(),
-        fps: 1.0 / clip.frame_time(),
+        fps: 1.0 / crate::edit::nominal_frame_time(clip.frame_time()),
         duration: clip.duration(),
         bounding_box,
         up_axis,

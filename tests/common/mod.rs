@@ -37,7 +37,10 @@ pub fn shared_bvh_files(test: &str) -> Vec<PathBuf> {
         }
     }
     files.sort();
-    assert!(!files.is_empty(), "{test}: ../shared/data holds no .bvh files");
+    assert!(
+        !files.is_empty(),
+        "{test}: ../shared/data holds no .bvh files"
+    );
     files
 }
 

@@ -1,0 +1,91 @@
+//! Every BVH file in `../shared/data` reads, writes back identically, and keeps its world
+//! positions through the curator's edits.
+
+mod common;
+
+use common::{assert_rel, assert_vec_close, shared_bvh_files};
+use styledb::edit::{self, FrameRange};
+use styledb::euler::RotationOrder;
+use styledb::kinematics::forward_clip;
+
+#[test]
+fn every_shared_file_reads_and_writes_back_identically() {
+    let files = shared_bvh_files("every_shared_file_reads_and_writes_back_identically");
+    for path in &files {
+        let m = styledb::read_motion(path).unwrap_or_else(|e| panic!("{e}"));
+        let written = m.clip.to_bvh(&m.skeleton, Some(&m.source)).unwrap();
+        let text = styledb::bvh::to_string(&written).unwrap();
+        let again = styledb::bvh::from_str(&text, "rewritten.bvh").unwrap();
+        let name = path.display();
+        assert_eq!(again.joints, m.source.joints, "{name}: hierarchy");
+        assert_eq!(again.frame_count, m.source.frame_count, "{name}: frames");
+        assert_eq!(again.frame_time, m.source.frame_time, "{name}: frame time");
+        for (k, (a, b)) in m.source.values.iter().zip(&again.values).enumerate() {
+            assert_rel(*a, *b, 1e-6, 1e-9, &format!("{name}: value {k}"));
+        }
+    }
+    eprintln!("checked {} shared files", files.len());
+}
+
+#[test]
+fn rotation_order_change_keeps_world_positions_on_shared_files() {
+    let files = shared_bvh_files("rotation_order_change_keeps_world_positions_on_shared_files");
+    for path in files.iter().step_by(9) {
+        let m = styledb::read_motion(path).unwrap();
+        let before = forward_clip(&m.skeleton, &m.clip);
+        let skeleton = edit::with_rotation_order(&m.skeleton, RotationOrder::XZY);
+        let text = styledb::bvh::to_string(&m.clip.to_bvh(&skeleton, None).unwrap()).unwrap();
+        let reread =
+            styledb::Motion::from_bvh(styledb::bvh::from_str(&text, "x.bvh").unwrap(), "x.bvh")
+                .unwrap();
+        let after = forward_clip(&reread.skeleton, &reread.clip);
+        for f in 0..before.frame_count() {
+            for (j, (a, b)) in before
+                .global_positions(f)
+                .iter()
+                .zip(after.global_positions(f))
+                .enumerate()
+            {
+                // Written with 10 significant digits: 1e-5 is a tenth of a micron in cm.
+                assert_vec_close(
+                    *a,
+                    *b,
+                    1e-5,
+                    &format!("{}: frame {f} joint {j}", path.display()),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn trim_and_resample_keep_poses_on_a_real_walk() {
+    let Some(dir) = common::shared_data("trim_and_resample_keep_poses_on_a_real_walk") else {
+        return;
+    };
+    let m = styledb::read_motion(dir.join("bandai-namco-1/dataset-1_walk_normal_001.bvh")).unwrap();
+    let poses = forward_clip(&m.skeleton, &m.clip);
+    let trimmed = edit::trim(&m.clip, "10..=19".parse::<FrameRange>().unwrap()).unwrap();
+    assert_eq!(trimmed.frame_count(), 10);
+    let tp = forward_clip(&m.skeleton, &trimmed);
+    assert_vec_close(
+        tp.global_positions(0)[5],
+        poses.global_positions(10)[5],
+        1e-12,
+        "trim",
+    );
+    // 30 → 60 fps: every other new frame is an old one; the ones between lie between.
+    let fast = edit::resample(&m.clip, 60.0).unwrap();
+    assert_eq!(fast.frame_count(), 2 * m.clip.frame_count() - 1);
+    let fp = forward_clip(&m.skeleton, &fast);
+    for f in 0..m.clip.frame_count() {
+        for j in 0..m.skeleton.joint_count() {
+            assert_vec_close(
+                fp.global_positions(2 * f)[j],
+                poses.global_positions(f)[j],
+                1e-6,
+                &format!("60 fps frame {} joint {j}", 2 * f),
+            );
+        }
+    }
+}
