@@ -58,8 +58,9 @@ fn decompose(q: DQuat, [i, j, k]: [usize; 3], near_a: f64) -> [[f64; 3]; 2] {
     let at = |r: usize, c: usize| m.col(c)[r];
     // +1 for the cyclic orders (XYZ, YZX, ZXY), -1 for the others.
     let e = if j == (i + 1) % 3 { 1.0 } else { -1.0 };
-    let b = (e * at(i, k)).clamp(-1.0, 1.0).asin();
     let cos_b = at(i, i).hypot(at(i, j));
+    // atan2 rather than asin: asin loses half the digits as the middle angle nears ±90°.
+    let b = (e * at(i, k)).atan2(cos_b);
     let (a, c) = if cos_b > GIMBAL_EPSILON {
         (
             (-e * at(j, k)).atan2(at(k, k)),
@@ -96,7 +97,7 @@ pub fn angles_from_quat(q: DQuat, axes: &[usize], near: Option<&[f64]>) -> Vec<f
         [] => Vec::new(),
         [i] => {
             let a = single_axis_angle(q, i);
-            vec![near.map_or(a, |h| unwrap_near(a, h[0]))]
+            vec![unwrap_near(a, near.map_or(0.0, |h| h[0]))]
         }
         [i, j] => {
             let k = 3 - i - j;

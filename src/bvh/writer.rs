@@ -1,5 +1,5 @@
 //! Writes a [`Bvh`] back to text: the same hierarchy, channel layout and frame time, and numbers
-//! with enough digits to read back to 1e-10 relative.
+//! with enough digits (10 significant) to read back to 5e-10 relative.
 
 use std::fmt::Write as _;
 use std::fs::File;
@@ -29,6 +29,9 @@ fn push_number(out: &mut String, v: f64) {
     }
     let rounded: f64 = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, v)
         .parse()
+        .ok()
+        // Rounding the largest doubles up would overflow to infinity.
+        .filter(|r: &f64| r.is_finite())
         .unwrap_or(v);
     let magnitude = rounded.abs();
     if (1e-5..1e15).contains(&magnitude) {

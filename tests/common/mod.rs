@@ -86,7 +86,9 @@ pub fn assert_vec_close(a: DVec3, b: DVec3, tol: f64, what: &str) {
 /// Asserts two rotations are within `tol` radians of each other (either quaternion sign).
 #[track_caller]
 pub fn assert_quat_close(a: DQuat, b: DQuat, tol: f64, what: &str) {
-    let angle = a.angle_between(b);
+    // atan2 of the quotient's parts, not acos: acos cannot resolve angles below ~3e-8 rad.
+    let d = a * b.inverse();
+    let angle = 2.0 * d.xyz().length().atan2(d.w.abs());
     assert!(
         angle <= tol,
         "{what}: {a} vs {b} differ by {angle:e} rad (tolerance {tol:e})"
