@@ -28,13 +28,21 @@
 //! # Pipeline
 //!
 //! Modules in data-flow order: [`bvh`] (text ↔ the file-format type) → [`skeleton`] (flat
-//! skeleton and clip, the working types) → [`kinematics`] (forward kinematics) → [`edit`]
-//! (trimming, resampling, rotation-order changes) → [`summary`] (descriptive numbers).
+//! skeleton and clip, the working types) → [`kinematics`] (forward kinematics) → [`roles`]
+//! (which joint is the pelvis, a hand, a knee…) → [`contacts`] (foot contacts) →
+//! [`keytimes`] (segment boundaries) → [`posture`] (the 39-number abstract posture).
+//! Beside the pipeline: [`edit`] (trimming, resampling, rotation-order changes), [`summary`]
+//! (descriptive numbers), [`euler`] (BVH angles ↔ quaternions) and [`synth`] (the sample
+//! motions in `data/`).
 
 pub mod bvh;
+pub mod contacts;
 pub mod edit;
 pub mod euler;
+pub mod keytimes;
 pub mod kinematics;
+pub mod posture;
+pub mod roles;
 pub mod skeleton;
 pub mod summary;
 pub mod synth;

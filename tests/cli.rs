@@ -175,3 +175,93 @@ fn positions_json_lists_the_chosen_frames() {
         "arm y at frame 2",
     );
 }
+
+fn sample(name: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(name)
+}
+
+#[test]
+fn rig_prints_roles_and_writes_a_template_that_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = stdout_of(
+        styledb(dir.path())
+            .arg("rig")
+            .arg(sample("walk_neutral.bvh"))
+            .args(["--write", "rig.toml"]),
+    );
+    assert!(text.contains("left hand        LeftHand"), "{text}");
+    assert!(text.contains("back             Spine, Spine1"), "{text}");
+    let template = std::fs::read_to_string(dir.path().join("rig.toml")).unwrap();
+    assert!(template.contains("hand = \"LeftHand\""), "{template}");
+    // Edit one role and pass the file back.
+    std::fs::write(
+        dir.path().join("rig.toml"),
+        template.replace("hand = \"LeftHand\"", "hand = \"LeftHandEnd\""),
+    )
+    .unwrap();
+    let json = stdout_of(
+        styledb(dir.path())
+            .arg("rig")
+            .arg(sample("walk_neutral.bvh"))
+            .args(["--rig", "rig.toml", "--json"]),
+    );
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["left hand"], "LeftHandEnd");
+    assert_eq!(v["right hand"], "RightHand");
+}
+
+#[test]
+fn rig_with_a_bad_rig_file_exits_2_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("r.toml"), "[left]\nhand = \"Nope\"\n").unwrap();
+    let assert = styledb(dir.path())
+        .arg("rig")
+        .arg(sample("walk_neutral.bvh"))
+        .args(["--rig", "r.toml"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("no left hand found"), "{err}");
+    assert!(err.contains("'Nope'"), "{err}");
+}
+
+#[test]
+fn keys_suggests_writes_and_posture_uses_the_sidecar() {
+    let dir = tempfile::tempdir().unwrap();
+    let bvh = dir.path().join("walk.bvh");
+    std::fs::copy(sample("walk_neutral.bvh"), &bvh).unwrap();
+    let json = stdout_of(styledb(dir.path()).args(["keys", "walk.bvh", "--json", "--write"]));
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v[0]["cyclic"], true);
+    assert_eq!(v[0]["keys"].as_array().unwrap().len(), 3);
+    let sidecar = std::fs::read_to_string(dir.path().join("walk.keys")).unwrap();
+    assert!(sidecar.starts_with("# keytimes of walk.bvh"), "{sidecar}");
+    let out = styledb(dir.path())
+        .args(["posture", "walk.bvh", "--csv"])
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("walk.keys"), "says which keytimes it used: {err}");
+    let csv = String::from_utf8(out.stdout).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 1 + 39 + 3);
+    assert_eq!(header[1], "left_hand_position.x");
+    assert_eq!(header[42], "keytime");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 100);
+    assert_eq!(rows.iter().filter(|r| r[42] == "1").count(), 3, "three keytime rows");
+    // A flag wins over the sidecar.
+    let out = styledb(dir.path())
+        .args(["posture", "walk.bvh", "--keys", "0,10,20"])
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("[0, 10, 20] (from --keys)"), "{err}");
+}

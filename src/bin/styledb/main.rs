@@ -1,9 +1,13 @@
 //! The `styledb` command: thin wrappers turning arguments into library calls, one file per
 //! subcommand. Errors print as `error: …` with their causes and exit with status 2.
 
+mod common;
 mod convert;
 mod info;
+mod keys;
 mod positions;
+mod posture;
+mod rig;
 
 use std::process::ExitCode;
 
@@ -30,6 +34,13 @@ enum Command {
     Convert(convert::Args),
     /// Print global joint positions (forward kinematics) per frame.
     Positions(positions::Args),
+    /// Show which joints are the pelvis, back, neck, head, arms and legs; write a rig file.
+    Rig(rig::Args),
+    /// Suggest keytimes (segment boundaries) and say whether a motion is cyclic; write
+    /// sidecars.
+    Keys(keys::Args),
+    /// Print the 39-number abstract posture of every frame, with contacts and keytimes.
+    Posture(posture::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +49,9 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(args),
         Command::Convert(args) => convert::run(args),
         Command::Positions(args) => positions::run(args),
+        Command::Rig(args) => rig::run(args),
+        Command::Keys(args) => keys::run(args),
+        Command::Posture(args) => posture::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,58 @@
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use styledb::roles::RigFile;
+
+use crate::common::find_roles;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The BVH file whose skeleton to map.
+    file: PathBuf,
+    /// A rig file (TOML, or JSON if it ends in .json) whose roles override what is found.
+    #[arg(long, value_name = "FILE")]
+    rig: Option<PathBuf>,
+    /// Write the roles found as a rig file template (TOML) to edit and pass back with --rig.
+    #[arg(long, value_name = "FILE")]
+    write: Option<PathBuf>,
+    /// Print the roles as JSON (role → joint name).
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let motion = styledb::read_motion(&args.file)?;
+    let roles = find_roles(&motion, args.rig.as_ref())
+        .with_context(|| format!("{}: joint roles", args.file.display()))?;
+    let named = roles.named(&motion.skeleton);
+    if args.json {
+        let map: serde_json::Map<String, serde_json::Value> = named
+            .iter()
+            .map(|(role, joint)| (role.clone(), joint.clone().into()))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&map)?);
+    } else {
+        println!("{}", args.file.display());
+        for (role, joint) in &named {
+            let key = role.split(' ').next_back().unwrap_or(role);
+            let how = roles
+                .found_by
+                .get(role)
+                .or_else(|| roles.found_by.get(key))
+                .map(String::as_str)
+                .unwrap_or("hierarchy");
+            println!("  {role:<16} {joint:<28} ({how})");
+        }
+    }
+    if let Some(path) = &args.write {
+        let template = RigFile::from_roles(&roles, &motion.skeleton);
+        let text = format!(
+            "# Joint roles for {}: edit any line and pass this file with --rig.\n{}",
+            args.file.display(),
+            template.to_toml()
+        );
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,625 @@
+//! Keytimes: the frames that divide a motion into the segments the method compares.
+//!
+//! # Sidecar files
+//!
+//! Keytimes for `walk.bvh` live beside it in `walk.keys`: frame numbers (0-based) separated by
+//! white space or commas, `#` starting a comment. `walk.keys.json` is read too:
+//! `{"keytimes": [0, 14, 29]}` (other fields are ignored). A keytime may reach past the last
+//! frame of a clip that loops (a one-cycle neutral walk): frame `N + k` is frame `k` of the
+//! next repetition.
+//!
+//! # Automatic keytimes
+//!
+//! - **Cyclic locomotion**: one gait cycle, left heel strike → right heel strike → next left
+//!   heel strike (three keytimes, two step segments). Every cycle is bounded by the same foot's
+//!   contact with the other foot's contact between; starting with the left foot always makes
+//!   the segments of two motions correspond. Of several cycles, the one nearest the middle of
+//!   the clip is taken, away from a styled take's start and stop; only when the clip holds no
+//!   whole left-first cycle does one start with the right foot (and says so). A candidate
+//!   must look like gait: 0.35–2.5 s long, its two steps within a factor 1.8 of each other,
+//!   carrying the pelvis at least 0.3 leg lengths. A clip that is itself one
+//!   cycle (its last frame leads back into its first) is treated as repeating, so its cycle
+//!   may end past its last frame.
+//! - **Other actions**: rest → onset → peak → release → rest (five keytimes) of the primary
+//!   effector, the hand, foot or trunk that moves furthest from where it starts (in its body
+//!   frame, in limb lengths; the trunk by its rotation on the pelvis): the first frame; the onset, where the effector last rested before
+//!   its approach to the peak (its speed under a fifth of the approach's top speed, so that a
+//!   guard or wind-up counts as preparation); the peak, where it turns back (the slowest frame
+//!   among those at least 80% as far from the start as it ever gets); the
+//!   release, the last frame before it has left the peak by a tenth of its reach; and the rest
+//!   after its retreat has slowed down the same way (or the last frame).
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::contacts::{ContactParams, Contacts};
+use crate::kinematics::{ClipPoses, forward_clip};
+use crate::posture::{self, effector_field};
+use crate::roles::Roles;
+use crate::skeleton::{Clip, Skeleton};
+
+/// Names of the effectors [`Detection::primary_effector`] may name.
+pub const EFFECTOR_NAMES: [&str; 5] = [
+    "left hand",
+    "right hand",
+    "left foot",
+    "right foot",
+    "trunk",
+];
+
+/// A share of an approach's top speed below which the effector counts as resting.
+const REST_SPEED: f64 = 0.2;
+
+/// An approach or retreat counts once its speed reaches this share of the clip's top speed.
+const SIGNIFICANT_SPEED: f64 = 0.25;
+
+/// Bounds on a gait cycle: its duration, how unequal its two steps may be, and how far (in
+/// leg lengths) it must carry the pelvis.
+/// Frames at least this share of the furthest distance from the start may be the peak.
+const PEAK_SHARE: f64 = 0.8;
+
+const MIN_CYCLE_SECONDS: f64 = 0.35;
+const MAX_CYCLE_SECONDS: f64 = 2.5;
+const MAX_STEP_RATIO: f64 = 1.8;
+const MIN_CYCLE_TRAVEL: f64 = 0.3;
+
+/// Why keytimes could not be read, written or used.
+#[derive(Debug, thiserror::Error)]
+pub enum KeyError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("keytimes {keys:?} do not fit a clip of {frames} frames: {reason}")]
+    Invalid {
+        keys: Vec<usize>,
+        frames: usize,
+        reason: String,
+    },
+}
+
+/// Parses a keytime list: numbers separated by commas or white space, `#` comments.
+///
+/// # Errors
+/// A message naming the first token that is not a whole frame number.
+pub fn parse_list(text: &str) -> Result<Vec<usize>, String> {
+    let mut keys = Vec::new();
+    for line in text.lines() {
+        let line = line.split('#').next().unwrap_or("");
+        for token in line.split(|c: char| c == ',' || c.is_whitespace()) {
+            if token.is_empty() {
+                continue;
+            }
+            keys.push(
+                token
+                    .parse::<usize>()
+                    .map_err(|_| format!("expected a frame number, found '{token}'"))?,
+            );
+        }
+    }
+    Ok(keys)
+}
+
+/// Checks that keytimes ascend strictly and lie within `frames` (or, for a looping clip,
+/// within two repetitions of it).
+///
+/// # Errors
+/// [`KeyError::Invalid`] saying what is wrong.
+pub fn validate(keys: &[usize], frames: usize, period: Option<usize>) -> Result<(), KeyError> {
+    let invalid = |reason: &str| KeyError::Invalid {
+        keys: keys.to_vec(),
+        frames,
+        reason: reason.into(),
+    };
+    if keys.len() < 2 {
+        return Err(invalid("at least two keytimes are needed"));
+    }
+    if keys.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(invalid("keytimes must increase"));
+    }
+    let limit = period.map_or(frames, |p| 2 * p);
+    if keys.last().is_some_and(|&k| k >= limit) {
+        return Err(invalid(if period.is_some() {
+            "a looping clip's keytimes must lie within two repetitions"
+        } else {
+            "a keytime is past the last frame"
+        }));
+    }
+    Ok(())
+}
+
+/// The sidecar paths looked for beside `bvh`: `X.keys`, then `X.keys.json`.
+pub fn sidecar_paths(bvh: &Path) -> [PathBuf; 2] {
+    [bvh.with_extension("keys"), bvh.with_extension("keys.json")]
+}
+
+#[derive(serde::Deserialize)]
+struct JsonKeys {
+    keytimes: Vec<usize>,
+}
+
+/// Reads the keytimes sidecar of `bvh`, if it has one, with the path it came from.
+///
+/// # Errors
+/// [`KeyError`] if a sidecar exists but cannot be read or parsed.
+pub fn read_sidecar(bvh: &Path) -> Result<Option<(Vec<usize>, PathBuf)>, KeyError> {
+    for path in sidecar_paths(bvh) {
+        if !path.is_file() {
+            continue;
+        }
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|source| KeyError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        let keys = if name.ends_with(".json") {
+            serde_json::from_str::<JsonKeys>(&text)
+                .map(|j| j.keytimes)
+                .map_err(|e| e.to_string())
+        } else {
+            parse_list(&text)
+        }
+        .map_err(|message| KeyError::Parse {
+            path: name.clone(),
+            message,
+        })?;
+        return Ok(Some((keys, path)));
+    }
+    Ok(None)
+}
+
+/// Writes `keys` to the `X.keys` sidecar of `bvh`, with a comment saying how they were found.
+///
+/// # Errors
+/// [`KeyError::Io`] if the file cannot be written.
+pub fn write_sidecar(bvh: &Path, keys: &[usize], comment: &str) -> Result<PathBuf, KeyError> {
+    let path = bvh.with_extension("keys");
+    let list: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
+    let text = format!("# {comment}\n{}\n", list.join(" "));
+    std::fs::write(&path, text).map_err(|source| KeyError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    Ok(path)
+}
+
+/// What [`detect`] found.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Detection {
+    pub keys: Vec<usize>,
+    /// Cyclic locomotion (alternating foot strikes) or not.
+    pub cyclic: bool,
+    /// The loop period when the clip is one repetition of a loop: keytimes may then run past
+    /// its end (see [`loop_period`]).
+    pub loop_period: Option<usize>,
+    /// For non-cyclic actions: the primary effector (0 left hand, 1 right hand, 2 left foot,
+    /// 3 right foot, 4 the trunk), as in [`EFFECTOR_NAMES`].
+    pub primary_effector: Option<usize>,
+    /// How the keytimes were placed, for a person.
+    pub method: String,
+}
+
+/// The loop period of a clip that is one repetition of a loop, `None` for any other clip.
+///
+/// A loop's last frame leads back into its first as smoothly as its frames follow each other
+/// (period: all `N` frames), or repeats its first pose (period `N − 1`: the last frame *is*
+/// the next repetition's first, as in the Bandai neutral loops). Poses are compared relative
+/// to the pelvis, so root travel does not matter.
+pub fn loop_period(roles: &Roles, poses: &ClipPoses) -> Option<usize> {
+    let n = poses.frame_count();
+    if n < 8 {
+        return None;
+    }
+    let relative = |f: usize| -> Vec<DVec3> {
+        let gp = poses.global_positions(f);
+        let c = gp[roles.pelvis];
+        gp.iter().map(|p| *p - c).collect()
+    };
+    let distance = |a: &[DVec3], b: &[DVec3]| -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (*x - *y).length())
+            .sum::<f64>()
+            / a.len() as f64
+    };
+    let mut steps: Vec<f64> = (0..n - 1)
+        .map(|f| distance(&relative(f), &relative(f + 1)))
+        .collect();
+    steps.sort_by(f64::total_cmp);
+    let typical = steps[steps.len() / 2];
+    if typical.is_nan() || typical <= 0.0 {
+        return None;
+    }
+    let wrap = distance(&relative(n - 1), &relative(0));
+    if wrap < 0.2 * typical {
+        Some(n - 1)
+    } else if wrap < 2.5 * typical {
+        Some(n)
+    } else {
+        None
+    }
+}
+
+/// `clip` looped `times` times with period `period` (frames `0..period` repeated), each
+/// repetition's root translations moved on by the travel of one period.
+///
+/// The travel is the roots' own (one period's worth), corrected horizontally so that the
+/// lowest of `anchors` (pass the feet) carries on across the seam where it would have gone:
+/// mocap loops are seldom closed exactly, and a planted foot that jumps at every seam would
+/// read as a step.
+///
+/// # Panics
+/// If `period` is 0 or more than the clip's frame count.
+pub fn unroll(
+    skeleton: &Skeleton,
+    clip: &Clip,
+    period: usize,
+    times: usize,
+    anchors: &[usize],
+) -> Clip {
+    let n = clip.frame_count();
+    assert!(
+        period > 0 && period <= n,
+        "loop period {period} of a {n}-frame clip"
+    );
+    let joints = clip.joint_count();
+    let roots: Vec<usize> = (0..joints)
+        .filter(|&j| skeleton.parents()[j].is_none())
+        .collect();
+    let mut travel: Vec<DVec3> = roots
+        .iter()
+        .map(|&r| {
+            let first = clip.local_translations(0)[r];
+            if period < n {
+                // The frame after the period is the next repetition's first.
+                clip.local_translations(period)[r] - first
+            } else if n >= 2 {
+                let last = clip.local_translations(n - 1)[r];
+                last - first + (last - clip.local_translations(n - 2)[r])
+            } else {
+                DVec3::ZERO
+            }
+        })
+        .collect();
+    if n >= 2 && !anchors.is_empty() && roots.len() == 1 {
+        let poses = forward_clip(skeleton, clip);
+        let at = |f: usize, j: usize| poses.global_positions(f)[j];
+        let last = period - 1;
+        let lowest = anchors
+            .iter()
+            .copied()
+            .min_by(|&a, &b| at(last, a).y.total_cmp(&at(last, b).y))
+            .expect("anchors is not empty");
+        let expected = if period < n {
+            at(period, lowest)
+        } else {
+            at(last, lowest) + (at(last, lowest) - at(last.saturating_sub(1), lowest))
+        };
+        // The root's turn is not corrected, so its travel moves the whole pose rigidly.
+        let landed = at(0, lowest) + travel[0];
+        let miss = expected - landed;
+        travel[0] += DVec3::new(miss.x, 0.0, miss.z);
+    }
+    let mut t = Vec::with_capacity(period * joints * times);
+    let mut q = Vec::with_capacity(period * joints * times);
+    for rep in 0..times {
+        for f in 0..period {
+            let mut frame = clip.local_translations(f).to_vec();
+            for (k, &r) in roots.iter().enumerate() {
+                frame[r] += travel[k] * rep as f64;
+            }
+            t.extend(frame);
+            q.extend_from_slice(clip.local_rotations(f));
+        }
+    }
+    Clip::new(clip.frame_time(), joints, t, q).expect("repeated whole frames")
+}
+
+/// The joints whose continuity [`unroll`] keeps: ankles and toes.
+pub fn foot_anchors(roles: &Roles) -> Vec<usize> {
+    roles
+        .legs
+        .iter()
+        .flat_map(|l| std::iter::once(l.foot).chain(l.toe))
+        .collect()
+}
+
+/// The clip that `keys` index into: `clip` itself, or looped with `period` when the keys run
+/// past its end.
+pub fn covering_clip(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    clip: &Clip,
+    keys: &[usize],
+    period: Option<usize>,
+) -> Clip {
+    let last = keys.last().copied().unwrap_or(0);
+    match period {
+        Some(p) if last >= clip.frame_count() => {
+            unroll(skeleton, clip, p, last / p + 1, &foot_anchors(roles))
+        }
+        _ => clip.clone(),
+    }
+}
+
+/// Whether a candidate cycle is gait-like: a plausible duration, two steps of similar length,
+/// and the pelvis carried forward by them (a kick or a slash that re-plants the feet is not).
+fn is_gait_cycle(cycle: &[usize; 3], gait: &GaitCheck) -> bool {
+    let seconds = (cycle[2] - cycle[0]) as f64 * gait.frame_time;
+    let (a, b) = ((cycle[1] - cycle[0]) as f64, (cycle[2] - cycle[1]) as f64);
+    let travel = gait.pelvis[cycle[2]] - gait.pelvis[cycle[0]];
+    let travel = DVec3::new(travel.x, 0.0, travel.z).length();
+    (MIN_CYCLE_SECONDS..=MAX_CYCLE_SECONDS).contains(&seconds)
+        && a.max(b) <= MAX_STEP_RATIO * a.min(b)
+        && travel >= MIN_CYCLE_TRAVEL * gait.leg_length
+}
+
+/// What [`is_gait_cycle`] needs to know about a clip.
+struct GaitCheck {
+    frame_time: f64,
+    leg_length: f64,
+    /// Pelvis position per frame.
+    pelvis: Vec<DVec3>,
+}
+
+impl GaitCheck {
+    fn new(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses, frame_time: f64) -> GaitCheck {
+        let leg = 0.5
+            * (crate::contacts::leg_length(skeleton, roles, 0)
+                + crate::contacts::leg_length(skeleton, roles, 1));
+        GaitCheck {
+            frame_time,
+            leg_length: leg,
+            pelvis: (0..poses.frame_count())
+                .map(|f| poses.global_positions(f)[roles.pelvis])
+                .collect(),
+        }
+    }
+}
+
+/// One gait cycle nearest the middle of `range`, from strikes within it: `lead` foot, the
+/// other foot, `lead` foot again.
+fn middle_cycle(
+    contacts: &Contacts,
+    range: std::ops::Range<usize>,
+    gait: &GaitCheck,
+    lead: usize,
+) -> Option<[usize; 3]> {
+    let left: Vec<usize> = contacts
+        .strikes(lead)
+        .into_iter()
+        .filter(|f| range.contains(f))
+        .collect();
+    let right: Vec<usize> = contacts
+        .strikes(1 - lead)
+        .into_iter()
+        .filter(|f| range.contains(f))
+        .collect();
+    let middle = (range.start + range.end) as f64 / 2.0;
+    left.windows(2)
+        .filter_map(|w| {
+            right
+                .iter()
+                .find(|&&r| r > w[0] && r < w[1])
+                .map(|&r| [w[0], r, w[1]])
+        })
+        .filter(|c| is_gait_cycle(c, gait))
+        .min_by(|a, b| {
+            let da = ((a[0] + a[2]) as f64 / 2.0 - middle).abs();
+            let db = ((b[0] + b[2]) as f64 / 2.0 - middle).abs();
+            da.total_cmp(&db)
+        })
+}
+
+/// Places keytimes automatically (see the module documentation).
+pub fn detect(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> Detection {
+    let poses = forward_clip(skeleton, clip);
+    let n = poses.frame_count();
+    let params = ContactParams::default();
+    let looping = loop_period(roles, &poses);
+    if let Some(period) = looping {
+        let n = period;
+        let unrolled = unroll(skeleton, clip, period, 3, &foot_anchors(roles));
+        let up = forward_clip(skeleton, &unrolled);
+        let mut contacts =
+            crate::contacts::detect(skeleton, roles, &up, clip.frame_time(), &params);
+        // A loop whose root travel does not quite match its footprints makes the planted foot
+        // jump at the seam; a break in contact across a seam shorter than any swing (a foot is
+        // in the air for well over a third of a cycle) is that, not a step.
+        let bridge = (3 * n / 10).max(2);
+        for flags in &mut contacts.feet {
+            for gap in crate::contacts::runs_of(flags, false) {
+                let crosses = (1..3).any(|k| gap.start <= k * n && k * n <= gap.end);
+                if crosses && gap.len() <= bridge && gap.start > 0 && gap.end < flags.len() {
+                    flags[gap].fill(true);
+                }
+            }
+        }
+        let gait = GaitCheck::new(skeleton, roles, &up, clip.frame_time());
+        // In the middle repetition each foot lands once; where a badly closed loop breaks a
+        // contact at the seam, the landing is the strike that starts the longest contact.
+        let landing = |side: usize| {
+            let runs = contacts.runs(side);
+            runs.iter()
+                .filter(|r| r.start >= n && r.start < 2 * n && r.start > 0)
+                .filter(|r| r.start == 0 || !contacts.feet[side][r.start - 1])
+                .max_by_key(|r| r.len())
+                .map(|r| r.start - n)
+        };
+        if let (Some(l), Some(r)) = (landing(0), landing(1)) {
+            let r = if r < l { r + n } else { r };
+            let cycle = [l, r, l + n];
+            if is_gait_cycle(&cycle, &gait) {
+                return Detection {
+                    keys: cycle.to_vec(),
+                    cyclic: true,
+                    loop_period: looping,
+                    primary_effector: None,
+                    method: "one gait cycle of a looping clip: left strike, right strike, left \
+                             strike"
+                        .into(),
+                };
+            }
+        }
+    }
+    let contacts = crate::contacts::detect(skeleton, roles, &poses, clip.frame_time(), &params);
+    let gait = GaitCheck::new(skeleton, roles, &poses, clip.frame_time());
+    if let Some(cycle) = middle_cycle(&contacts, 0..n, &gait, 0) {
+        return Detection {
+            keys: cycle.to_vec(),
+            cyclic: true,
+            loop_period: looping,
+            primary_effector: None,
+            method: "the gait cycle nearest the middle: left strike, right strike, left strike"
+                .into(),
+        };
+    }
+    if let Some(cycle) = middle_cycle(&contacts, 0..n, &gait, 1) {
+        return Detection {
+            keys: cycle.to_vec(),
+            cyclic: true,
+            loop_period: looping,
+            primary_effector: None,
+            method: "the gait cycle nearest the middle, starting with the right foot (the clip \
+                     has no whole left-first cycle): right strike, left strike, right strike"
+                .into(),
+        };
+    }
+    // Not locomotion: follow the effector that moves most.
+    let track = posture::track(skeleton, roles, &poses, &contacts, &[], clip.frame_time());
+    // Hands and feet by position; the trunk (index 4) by its rotation on the pelvis, whose
+    // radians are on the scale of a limb length's movement (a deep bow turns about one).
+    let effector_positions = |e: usize| -> Vec<DVec3> {
+        let s = if e < 4 { effector_field(e) } else { 33 };
+        track
+            .postures
+            .iter()
+            .map(|p| DVec3::new(p[s], p[s + 1], p[s + 2]))
+            .collect()
+    };
+    let mut best: Option<(usize, Vec<f64>, f64)> = None;
+    for e in 0..5 {
+        let pos = effector_positions(e);
+        let Some(&start) = pos.first() else { continue };
+        let d: Vec<f64> = pos.iter().map(|p| (*p - start).length()).collect();
+        let max = d.iter().copied().fold(0.0, f64::max);
+        if best.as_ref().is_none_or(|b| max > b.2) {
+            best = Some((e, d, max));
+        }
+    }
+    let (effector, d, _) = match best {
+        Some(b) if n >= 5 && b.2 > 1e-6 => b,
+        _ => {
+            let keys = if n >= 2 { vec![0, n - 1] } else { vec![0] };
+            return Detection {
+                keys,
+                cyclic: false,
+                loop_period: None,
+                primary_effector: None,
+                method: "no movement to follow: first and last frames".into(),
+            };
+        }
+    };
+    // The approach to the peak starts where the effector last rested before it (walking back
+    // from the peak until the speed drops to a fifth of the approach's top speed), so that a
+    // guard or wind-up before a strike counts as preparation. The release is where it leaves
+    // the peak, and the final rest where its retreat has slowed down the same way.
+    let pos = effector_positions(effector);
+    let speed: Vec<f64> = (0..n)
+        .map(|f| {
+            let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+            (pos[b] - pos[a]).length() / ((b - a).max(1) as f64 * clip.frame_time())
+        })
+        .collect();
+    // The peak is where the effector turns back: the slowest frame among those far from the
+    // start (a retreat that swings even further out passes by quickly).
+    let max = d.iter().copied().fold(0.0, f64::max);
+    let peak = (0..n)
+        .filter(|&f| d[f] >= PEAK_SHARE * max)
+        .min_by(|&a, &b| speed[a].total_cmp(&speed[b]))
+        .expect("the furthest frame qualifies");
+    let top = speed.iter().copied().fold(0.0, f64::max);
+    let settle = |frames: &mut dyn Iterator<Item = usize>| {
+        let mut fastest = 0.0_f64;
+        for f in frames {
+            fastest = fastest.max(speed[f]);
+            if fastest >= SIGNIFICANT_SPEED * top && speed[f] <= REST_SPEED * fastest {
+                return Some(f);
+            }
+        }
+        None
+    };
+    let onset = settle(&mut (0..peak).rev()).unwrap_or(0);
+    let reach = (pos[peak] - pos[onset]).length();
+    let release = (peak + 1..n)
+        .find(|&f| (pos[f] - pos[peak]).length() > 0.1 * reach)
+        .map_or(n - 1, |f| f - 1)
+        .max(peak + 1)
+        .min(n - 1);
+    let rest = settle(&mut (release + 1..n)).unwrap_or(n - 1);
+    let mut keys = vec![0, onset, peak, release, rest];
+    keys.dedup();
+    Detection {
+        keys,
+        cyclic: false,
+        loop_period: None,
+        primary_effector: Some(effector),
+        method: format!(
+            "rest, onset, peak, release, rest of the {}",
+            EFFECTOR_NAMES[effector]
+        ),
+    }
+}
+
+/// Where keytimes came from.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum KeySource {
+    /// Given on the command line.
+    Flag,
+    /// Read from a sidecar file.
+    Sidecar(PathBuf),
+    /// Placed by [`detect`].
+    Automatic(String),
+}
+
+impl std::fmt::Display for KeySource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            KeySource::Flag => write!(f, "from --keys"),
+            KeySource::Sidecar(p) => write!(f, "from {}", p.display()),
+            KeySource::Automatic(how) => write!(f, "automatic ({how})"),
+        }
+    }
+}
+
+/// Keytimes for the motion in `path`: `flag` when given, else its sidecar, else automatic;
+/// with where they came from and the clip's loop period (see [`loop_period`]).
+///
+/// # Errors
+/// [`KeyError`] if a sidecar cannot be read, or the keytimes do not fit the clip.
+pub fn resolve(
+    path: &Path,
+    flag: Option<&[usize]>,
+    skeleton: &Skeleton,
+    roles: &Roles,
+    clip: &Clip,
+) -> Result<(Vec<usize>, KeySource, Option<usize>), KeyError> {
+    let poses = forward_clip(skeleton, clip);
+    let looping = loop_period(roles, &poses);
+    let (keys, source) = if let Some(keys) = flag {
+        (keys.to_vec(), KeySource::Flag)
+    } else if let Some((keys, file)) = read_sidecar(path)? {
+        (keys, KeySource::Sidecar(file))
+    } else {
+        let d = detect(skeleton, roles, clip);
+        (d.keys, KeySource::Automatic(d.method))
+    };
+    validate(&keys, clip.frame_count(), looping)?;
+    Ok((keys, source, looping))
+}

@@ -1,0 +1,554 @@
+//! The abstract posture P(t): 39 numbers per frame that describe a pose independently of the
+//! skeleton it was recorded on (§5.1, 5.3, 5.4 of the paper).
+//!
+//! # Layout
+//!
+//! | range | field | frame | unit |
+//! | --- | --- | --- | --- |
+//! | 0..3 | `left_hand_position` | shoulder frame, from the left shoulder | arm lengths |
+//! | 3..6 | `left_hand_orientation` | shoulder frame | rotation vector (rad) |
+//! | 6..9 | `right_hand_position` | shoulder frame, from the right shoulder | arm lengths |
+//! | 9..12 | `right_hand_orientation` | shoulder frame | rotation vector |
+//! | 12..15 | `left_foot_position` | pelvis frame, from the left hip | leg lengths |
+//! | 15..18 | `left_foot_orientation` | pelvis frame | rotation vector |
+//! | 18..21 | `right_foot_position` | pelvis frame, from the right hip | leg lengths |
+//! | 21..24 | `right_foot_orientation` | pelvis frame | rotation vector |
+//! | 24..27 | `pelvis_absolute_velocity` | heading frame | leg lengths per second |
+//! | 27..30 | `pelvis_relative_position` | heading frame, from the absolute position | leg lengths |
+//! | 30..33 | `pelvis_relative_orientation` | heading frame | rotation vector |
+//! | 33..36 | `back_rotation` | shoulder frame in the pelvis frame | rotation vector |
+//! | 36..39 | `neck_rotation` | head in the shoulder frame | rotation vector |
+//!
+//! # Body frames
+//!
+//! Built from joint positions, never from a skeleton's private joint axes, so that a style
+//! means the same on any rig. All are right-handed with X to the body's left, Y up and Z
+//! forward.
+//! - **Pelvis frame**: X along the hip line (right hip → left hip), Y the world up made
+//!   perpendicular to it. It turns and rolls with the pelvis but does not pitch, so leaning
+//!   the trunk does not read as the feet moving.
+//! - **Shoulder frame**: X along the shoulder line (right → left upper-arm joint), Y from the
+//!   middle of the hips to the middle of the shoulders, made perpendicular. It leans with the
+//!   trunk: arms hanging the same way from a leaning trunk read as the same hand position.
+//! - **Heading frame** (the paper's M_base, from q_abs): a rotation about Y only, facing the
+//!   horizontal direction of travel between keyframes, slerped in between. Where the body
+//!   faces against its travel (walking backwards) the travel direction is flipped to agree
+//!   with the facing, and where there is little travel, or it is sideways, the facing is used:
+//!   otherwise "forward" would mean "backwards" for a backward walk.
+//!
+//! # Orientations as rotation vectors
+//!
+//! Each orientation is stored as the rotation vector (axis × angle, angle ≤ π) of a rotation
+//! relative to a body frame, so P is 39 plain numbers that can be printed, plotted and
+//! sampled. The stored value of a hand or foot orientation still depends on how the rig's
+//! joint axes are set up; what never does is a *difference*: [`difference`] takes the
+//! left quotient `log(q_a · q_b⁻¹)` in the body frame, in which a rig's fixed axis convention
+//! cancels, and [`add`] applies a delta by left multiplication. Deltas are small rotations
+//! near the identity, where rotation vectors add like ordinary vectors — which is what the
+//! paper's equation 6, a weighted sum of deltas, needs.
+//!
+//! # The absolute pelvis
+//!
+//! Its position is the middle of both feet in frames where both are down, at the height of a
+//! standing pelvis (leg length above the ankles' planted height), interpolated in between
+//! (§5.4). A gait without double support (a run) anchors at the stance foot in mid-stance.
+//! The posture keeps its velocity, not its position, so that P does not change when the
+//! whole clip is moved or turned.
+
+use glam::{DMat3, DQuat, DVec3};
+use serde::Serialize;
+
+use crate::contacts::{Contacts, arm_length, leg_length};
+use crate::kinematics::ClipPoses;
+use crate::roles::Roles;
+use crate::skeleton::Skeleton;
+
+/// Numbers per posture.
+pub const POSTURE_LEN: usize = 39;
+
+/// One posture: see the module documentation for the layout.
+pub type Posture = [f64; POSTURE_LEN];
+
+/// Whether a field is a position-like vector (differences subtract) or a rotation vector
+/// (differences are left quotients).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum FieldKind {
+    Vector,
+    Rotation,
+}
+
+/// A named range of three numbers in a [`Posture`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Field {
+    pub name: &'static str,
+    pub start: usize,
+    pub kind: FieldKind,
+}
+
+impl Field {
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.start..self.start + 3
+    }
+}
+
+const fn field(name: &'static str, start: usize, kind: FieldKind) -> Field {
+    Field { name, start, kind }
+}
+
+/// The thirteen fields of a posture, in order.
+pub const FIELDS: [Field; 13] = [
+    field("left_hand_position", 0, FieldKind::Vector),
+    field("left_hand_orientation", 3, FieldKind::Rotation),
+    field("right_hand_position", 6, FieldKind::Vector),
+    field("right_hand_orientation", 9, FieldKind::Rotation),
+    field("left_foot_position", 12, FieldKind::Vector),
+    field("left_foot_orientation", 15, FieldKind::Rotation),
+    field("right_foot_position", 18, FieldKind::Vector),
+    field("right_foot_orientation", 21, FieldKind::Rotation),
+    field("pelvis_absolute_velocity", 24, FieldKind::Vector),
+    field("pelvis_relative_position", 27, FieldKind::Vector),
+    field("pelvis_relative_orientation", 30, FieldKind::Rotation),
+    field("back_rotation", 33, FieldKind::Rotation),
+    field("neck_rotation", 36, FieldKind::Rotation),
+];
+
+/// Start of the position field of end effector `e` (0 left hand, 1 right hand, 2 left foot,
+/// 3 right foot); its orientation follows at `+ 3`.
+pub fn effector_field(e: usize) -> usize {
+    6 * e
+}
+
+/// The 39 column names: `left_hand_position.x`, ….
+pub fn column_names() -> Vec<String> {
+    FIELDS
+        .iter()
+        .flat_map(|f| ["x", "y", "z"].map(|c| format!("{}.{c}", f.name)))
+        .collect()
+}
+
+/// A rotation as its rotation vector, angle in `[0, π]`.
+pub fn to_rotation_vector(q: DQuat) -> DVec3 {
+    let q = if q.w < 0.0 { -q } else { q };
+    q.normalize().to_scaled_axis()
+}
+
+/// The rotation of a rotation vector.
+pub fn from_rotation_vector(v: DVec3) -> DQuat {
+    DQuat::from_scaled_axis(v)
+}
+
+fn get3(p: &Posture, start: usize) -> DVec3 {
+    DVec3::new(p[start], p[start + 1], p[start + 2])
+}
+
+fn set3(p: &mut Posture, start: usize, v: DVec3) {
+    p[start..start + 3].copy_from_slice(&v.to_array());
+}
+
+/// `a − b`: vectors subtract, rotations give `log(q_a · q_b⁻¹)`.
+pub fn difference(a: &Posture, b: &Posture) -> Posture {
+    let mut out = [0.0; POSTURE_LEN];
+    for f in &FIELDS {
+        let (x, y) = (get3(a, f.start), get3(b, f.start));
+        let d = match f.kind {
+            FieldKind::Vector => x - y,
+            FieldKind::Rotation => {
+                to_rotation_vector(from_rotation_vector(x) * from_rotation_vector(y).inverse())
+            }
+        };
+        set3(&mut out, f.start, d);
+    }
+    out
+}
+
+/// `p + delta`: vectors add, rotations are left-multiplied by `exp(delta)`.
+pub fn add(p: &Posture, delta: &Posture) -> Posture {
+    let mut out = [0.0; POSTURE_LEN];
+    for f in &FIELDS {
+        let (x, d) = (get3(p, f.start), get3(delta, f.start));
+        let v = match f.kind {
+            FieldKind::Vector => x + d,
+            FieldKind::Rotation => {
+                to_rotation_vector(from_rotation_vector(d) * from_rotation_vector(x))
+            }
+        };
+        set3(&mut out, f.start, v);
+    }
+    out
+}
+
+/// The local frame of a motion direction (§5.3, eq. 9): Z along `displacement`, Y the up
+/// direction made perpendicular to it, X = Y × Z. A displacement shorter than `1e-9` gives
+/// the identity; a vertical one takes Y from the forward axis (tipping the frame forward
+/// over the top, as a punch turning into an uppercut does).
+pub fn motion_frame(displacement: DVec3) -> DMat3 {
+    let len = displacement.length();
+    // Also catches NaN, which no comparison accepts.
+    if len.is_nan() || len <= 1e-9 {
+        return DMat3::IDENTITY;
+    }
+    let z = displacement / len;
+    let mut y = DVec3::Y - z * z.y;
+    if y.length() < 1e-6 {
+        // Straight up: Y points backwards; straight down: forwards.
+        y = DVec3::Z * -z.y.signum();
+        y -= z * z.dot(y);
+    }
+    let y = y.normalize();
+    let x = y.cross(z);
+    DMat3::from_cols(x, y, z)
+}
+
+/// Lengths and heights of the body that normalise the posture.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Body {
+    /// Mean of both legs, hip to ankle, from the rest offsets.
+    pub leg_length: f64,
+    /// Mean of both arms, shoulder to wrist.
+    pub arm_length: f64,
+    /// Height of a planted ankle (a low percentile of ankle heights).
+    pub ankle_floor: f64,
+}
+
+impl Body {
+    /// Height of the middle of the hips when standing straight.
+    pub fn standing_pelvis_height(&self) -> f64 {
+        self.ankle_floor + self.leg_length
+    }
+}
+
+/// Per-frame body frames (columns: X left, Y up, Z forward).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyFrames {
+    pub pelvis: DMat3,
+    pub shoulders: DMat3,
+    /// Middle of the two hip joints.
+    pub pelvis_centre: DVec3,
+}
+
+/// The posture of every frame of a clip, with what it was computed from.
+#[derive(Clone, Debug)]
+pub struct PostureTrack {
+    pub postures: Vec<Posture>,
+    pub frames: Vec<BodyFrames>,
+    /// The absolute pelvis position in the world, per frame.
+    pub pelvis_absolute: Vec<DVec3>,
+    /// The heading (the paper's q_abs), per frame.
+    pub headings: Vec<DQuat>,
+    pub body: Body,
+}
+
+/// A frame from two axes: `x` kept, `y` made perpendicular to it. Falls back to world axes
+/// when they are degenerate.
+fn frame_from(x: DVec3, y: DVec3) -> DMat3 {
+    let x = x.try_normalize().unwrap_or(DVec3::X);
+    let mut y = y - x * x.dot(y);
+    if y.length() < 1e-9 {
+        y = DVec3::Y - x * x.y;
+        if y.length() < 1e-9 {
+            y = DVec3::Z - x * x.z;
+        }
+    }
+    let y = y.normalize();
+    DMat3::from_cols(x, y, x.cross(y))
+}
+
+/// The body frames of one pose.
+pub fn body_frames(roles: &Roles, positions: &[DVec3]) -> BodyFrames {
+    let hip_l = positions[roles.legs[0].thigh];
+    let hip_r = positions[roles.legs[1].thigh];
+    let sh_l = positions[roles.arms[0].upper_arm];
+    let sh_r = positions[roles.arms[1].upper_arm];
+    let centre = 0.5 * (hip_l + hip_r);
+    BodyFrames {
+        pelvis: frame_from(hip_l - hip_r, DVec3::Y),
+        shoulders: frame_from(sh_l - sh_r, 0.5 * (sh_l + sh_r) - centre),
+        pelvis_centre: centre,
+    }
+}
+
+fn percentile(mut values: Vec<f64>, q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    values[((values.len() - 1) as f64 * q).round() as usize]
+}
+
+/// The body's lengths and planted ankle height over a clip.
+pub fn measure_body(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses) -> Body {
+    let leg = 0.5 * (leg_length(skeleton, roles, 0) + leg_length(skeleton, roles, 1));
+    let arm = 0.5 * (arm_length(skeleton, roles, 0) + arm_length(skeleton, roles, 1));
+    let ankles: Vec<f64> = (0..poses.frame_count())
+        .flat_map(|f| {
+            let gp = poses.global_positions(f);
+            [gp[roles.legs[0].foot].y, gp[roles.legs[1].foot].y]
+        })
+        .collect();
+    Body {
+        leg_length: if leg > 0.0 { leg } else { 1.0 },
+        arm_length: if arm > 0.0 { arm } else { 1.0 },
+        ankle_floor: percentile(ankles, 0.05),
+    }
+}
+
+fn horizontal(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, 0.0, v.z)
+}
+
+/// The absolute pelvis position per frame (§5.4).
+pub fn pelvis_absolute(
+    roles: &Roles,
+    poses: &ClipPoses,
+    contacts: &Contacts,
+    frames: &[BodyFrames],
+    body: &Body,
+) -> Vec<DVec3> {
+    let n = poses.frame_count();
+    let ankle =
+        |f: usize, side: usize| horizontal(poses.global_positions(f)[roles.legs[side].foot]);
+    let mut anchors: Vec<(usize, DVec3)> = (0..n)
+        .filter(|&f| contacts.is_double_support(f))
+        .map(|f| (f, 0.5 * (ankle(f, 0) + ankle(f, 1))))
+        .collect();
+    if anchors.is_empty() {
+        for side in 0..2 {
+            for run in contacts.runs(side) {
+                let mid = (run.start + run.end - 1) / 2;
+                anchors.push((mid, ankle(mid, side)));
+            }
+        }
+        anchors.sort_by_key(|a| a.0);
+    }
+    let height = body.standing_pelvis_height();
+    let pelvis = |f: usize| horizontal(frames[f].pelvis_centre);
+    (0..n)
+        .map(|f| {
+            let h = if anchors.is_empty() {
+                pelvis(f)
+            } else {
+                let next = anchors.partition_point(|a| a.0 < f);
+                match (next.checked_sub(1).map(|i| anchors[i]), anchors.get(next)) {
+                    (_, Some(&(b, pb))) if b == f => pb,
+                    (Some((a, pa)), Some(&(b, pb))) => pa.lerp(pb, (f - a) as f64 / (b - a) as f64),
+                    // Before the first anchor or after the last: keep the offset from the pelvis.
+                    (None, Some(&(b, pb))) => pelvis(f) + (pb - pelvis(b)),
+                    (Some((a, pa)), None) => pelvis(f) + (pa - pelvis(a)),
+                    (None, None) => pelvis(f),
+                }
+            };
+            DVec3::new(h.x, height, h.z)
+        })
+        .collect()
+}
+
+fn yaw_towards(direction: DVec3) -> DQuat {
+    DQuat::from_rotation_y(direction.x.atan2(direction.z))
+}
+
+/// The heading (q_abs) per frame, from travel between `keys` (frame indices, ascending).
+/// Without at least two keys inside the clip, keys are placed every half second.
+pub fn headings(
+    absolute: &[DVec3],
+    frames: &[BodyFrames],
+    keys: &[usize],
+    frame_time: f64,
+    body: &Body,
+) -> Vec<DQuat> {
+    let n = absolute.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut keys: Vec<usize> = keys.iter().copied().filter(|&k| k < n).collect();
+    keys.dedup();
+    if keys.len() < 2 {
+        let step = ((0.5 / frame_time).round() as usize).max(1);
+        keys = (0..n).step_by(step).collect();
+        if keys.last() != Some(&(n - 1)) {
+            keys.push(n - 1);
+        }
+    }
+    let facing = |a: usize, b: usize| {
+        let sum: DVec3 = (a..=b).map(|f| horizontal(frames[f].pelvis.z_axis)).sum();
+        sum.try_normalize().unwrap_or(DVec3::Z)
+    };
+    // One direction per interval between keys.
+    let directions: Vec<DVec3> = if keys.len() < 2 {
+        vec![facing(0, n - 1)]
+    } else {
+        keys.windows(2)
+            .map(|w| {
+                let face = facing(w[0], w[1]);
+                let travel = horizontal(absolute[w[1]] - absolute[w[0]]);
+                let enough = travel.length() > 0.1 * body.leg_length;
+                match travel.try_normalize() {
+                    Some(t) if enough && t.dot(face).abs() >= 0.5 => t * t.dot(face).signum(),
+                    _ => face,
+                }
+            })
+            .collect()
+    };
+    // A key's heading is that of the interval it starts; the last key takes the last one's.
+    let key_heading = |i: usize| yaw_towards(directions[i.min(directions.len() - 1)]);
+    (0..n)
+        .map(|f| {
+            if keys.len() < 2 || f <= keys[0] {
+                return key_heading(0);
+            }
+            if f >= *keys.last().expect("two keys") {
+                return key_heading(keys.len() - 1);
+            }
+            let i = keys.partition_point(|&k| k <= f) - 1;
+            let (a, b) = (keys[i], keys[i + 1]);
+            let t = (f - a) as f64 / (b - a) as f64;
+            key_heading(i).slerp(key_heading(i + 1), t)
+        })
+        .collect()
+}
+
+/// The posture of one pose, given its body frames, heading and absolute pelvis position and
+/// velocity.
+#[allow(clippy::too_many_arguments)]
+pub fn posture_of(
+    roles: &Roles,
+    positions: &[DVec3],
+    rotations: &[DQuat],
+    frames: &BodyFrames,
+    heading: DQuat,
+    absolute: DVec3,
+    absolute_velocity: DVec3,
+    body: &Body,
+) -> Posture {
+    let mut p = [0.0; POSTURE_LEN];
+    let shoulder_q = DQuat::from_mat3(&frames.shoulders);
+    let pelvis_q = DQuat::from_mat3(&frames.pelvis);
+    for side in 0..2 {
+        let arm = &roles.arms[side];
+        let e = frames.shoulders.transpose() * (positions[arm.hand] - positions[arm.upper_arm])
+            / body.arm_length;
+        set3(&mut p, effector_field(side), e);
+        set3(
+            &mut p,
+            effector_field(side) + 3,
+            to_rotation_vector(shoulder_q.inverse() * rotations[arm.hand]),
+        );
+        let leg = &roles.legs[side];
+        let e = frames.pelvis.transpose() * (positions[leg.foot] - positions[leg.thigh])
+            / body.leg_length;
+        set3(&mut p, effector_field(2 + side), e);
+        set3(
+            &mut p,
+            effector_field(2 + side) + 3,
+            to_rotation_vector(pelvis_q.inverse() * rotations[leg.foot]),
+        );
+    }
+    let to_heading = heading.inverse();
+    set3(&mut p, 24, to_heading * absolute_velocity / body.leg_length);
+    set3(
+        &mut p,
+        27,
+        to_heading * (frames.pelvis_centre - absolute) / body.leg_length,
+    );
+    set3(
+        &mut p,
+        30,
+        to_rotation_vector(to_heading * rotations[roles.pelvis]),
+    );
+    set3(
+        &mut p,
+        33,
+        to_rotation_vector(pelvis_q.inverse() * shoulder_q),
+    );
+    set3(
+        &mut p,
+        36,
+        to_rotation_vector(shoulder_q.inverse() * rotations[roles.head]),
+    );
+    p
+}
+
+/// Postures of every frame of a clip.
+pub fn track(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    poses: &ClipPoses,
+    contacts: &Contacts,
+    keys: &[usize],
+    frame_time: f64,
+) -> PostureTrack {
+    let n = poses.frame_count();
+    let body = measure_body(skeleton, roles, poses);
+    let frames: Vec<BodyFrames> = (0..n)
+        .map(|f| body_frames(roles, poses.global_positions(f)))
+        .collect();
+    let absolute = pelvis_absolute(roles, poses, contacts, &frames, &body);
+    let headings = headings(&absolute, &frames, keys, frame_time, &body);
+    let postures = (0..n)
+        .map(|f| {
+            let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+            let velocity = if b > a {
+                (absolute[b] - absolute[a]) / ((b - a) as f64 * frame_time)
+            } else {
+                DVec3::ZERO
+            };
+            posture_of(
+                roles,
+                poses.global_positions(f),
+                poses.global_rotations(f),
+                &frames[f],
+                headings[f],
+                absolute[f],
+                velocity,
+                &body,
+            )
+        })
+        .collect();
+    PostureTrack {
+        postures,
+        frames,
+        pelvis_absolute: absolute,
+        headings,
+        body,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn difference_then_add_is_identity() {
+        let mut a = [0.0; POSTURE_LEN];
+        let mut b = [0.0; POSTURE_LEN];
+        for i in 0..POSTURE_LEN {
+            a[i] = (i as f64 * 0.37).sin();
+            b[i] = (i as f64 * 0.11).cos() * 0.8;
+        }
+        let d = difference(&a, &b);
+        let back = add(&b, &d);
+        for f in &FIELDS {
+            let (x, y) = (get3(&a, f.start), get3(&back, f.start));
+            let err = match f.kind {
+                FieldKind::Vector => (x - y).length(),
+                FieldKind::Rotation => {
+                    from_rotation_vector(x).angle_between(from_rotation_vector(y))
+                }
+            };
+            assert!(err < 1e-12, "{}: {x} vs {y}", f.name);
+        }
+    }
+
+    #[test]
+    fn motion_frame_of_forward_horizontal_and_vertical_displacements() {
+        let m = motion_frame(DVec3::new(0.0, 0.0, 2.0));
+        assert!((m.z_axis - DVec3::Z).length() < 1e-12);
+        assert!((m.y_axis - DVec3::Y).length() < 1e-12);
+        let up = motion_frame(DVec3::new(0.0, 3.0, 0.0));
+        assert!((up.z_axis - DVec3::Y).length() < 1e-12);
+        assert!((up.y_axis - DVec3::NEG_Z).length() < 1e-12, "{}", up.y_axis);
+        assert!((up.determinant() - 1.0).abs() < 1e-12);
+        assert_eq!(motion_frame(DVec3::ZERO), DMat3::IDENTITY);
+        let nan = motion_frame(DVec3::new(f64::NAN, 0.0, 0.0));
+        assert_eq!(nan, DMat3::IDENTITY);
+    }
+}

@@ -1,0 +1,1041 @@
+//! Joint roles: which joints of a humanoid skeleton are its pelvis, back, neck, head, and the
+//! parts of each arm and leg.
+//!
+//! Names come first: Bandai-Namco (`UpperArm_L`), CMU/Xia (`LeftUpLeg`, `LHipJoint`,
+//! `Spine1`), Mixamo (`mixamorig:LeftArm`), Unreal (`thigh_l`, `spine_01`) and the usual left
+//! and right spellings (`Left`, `L_`, `_L`, `.l`, `Lft`, CMU's `LThumb`). Chains are then
+//! checked and completed from the hierarchy (an elbow is an ancestor of its hand, roll joints
+//! of zero length are skipped), and where names say nothing the roles come from topology:
+//! five chains out of the pelvis, the legs the two that reach lowest, each limb's two longest
+//! consecutive bones its upper and lower segments (the most distal pair of long bones). A rig
+//! file overrides any role.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use crate::kinematics::{ClipPoses, rest_positions};
+use crate::skeleton::Skeleton;
+
+/// Left is index 0 and right index 1 in every per-side array.
+pub const LEFT: usize = 0;
+pub const RIGHT: usize = 1;
+pub const SIDES: [&str; 2] = ["left", "right"];
+
+/// Offsets shorter than this share of the skeleton's size count as zero-length (roll and
+/// helper joints such as CMU's `LHipJoint`).
+const ZERO_LENGTH: f64 = 1e-4;
+
+/// The joints of one arm.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Arm {
+    /// The clavicle (`Shoulder_L`, `LeftShoulder`, `clavicle_l`), if the rig has one.
+    pub clavicle: Option<usize>,
+    /// The joint at the shoulder: the base of the arm.
+    pub upper_arm: usize,
+    /// The joint at the elbow.
+    pub elbow: usize,
+    /// The joint at the wrist: the arm's end effector.
+    pub hand: usize,
+}
+
+/// The joints of one leg.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Leg {
+    /// The joint at the hip: the base of the leg.
+    pub thigh: usize,
+    /// The joint at the knee.
+    pub knee: usize,
+    /// The joint at the ankle: the leg's end effector.
+    pub foot: usize,
+    /// The joint at the ball of the foot, if the rig has one.
+    pub toe: Option<usize>,
+}
+
+/// Every role the body model needs, as joint indices.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Roles {
+    pub pelvis: usize,
+    /// Joints from just above the pelvis up to the chest (where the arms branch), in order.
+    pub back: Vec<usize>,
+    /// Joints between the chest and the head, in order; may be empty.
+    pub neck: Vec<usize>,
+    pub head: usize,
+    /// `[left, right]`.
+    pub arms: [Arm; 2],
+    /// `[left, right]`.
+    pub legs: [Leg; 2],
+    /// How each role was found: `name`, `hierarchy`, `topology` or `rig file`.
+    pub found_by: BTreeMap<String, String>,
+}
+
+/// A role that could not be found, with the joints that might have been meant.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub struct RoleError {
+    pub role: String,
+    pub reason: String,
+    pub candidates: Vec<String>,
+}
+
+impl fmt::Display for RoleError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "no {} found: {}", self.role, self.reason)?;
+        if self.candidates.is_empty() {
+            write!(f, " (no candidate joints)")?;
+        } else {
+            write!(f, " (candidates: {})", self.candidates.join(", "))?;
+        }
+        write!(
+            f,
+            "; name it in a rig file (styledb rig FILE.bvh --write rig.toml writes a template)"
+        )
+    }
+}
+
+/// What a joint's name says it is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Part {
+    Pelvis,
+    Spine,
+    Neck,
+    Head,
+    Clavicle,
+    UpperArm,
+    Elbow,
+    Hand,
+    Thigh,
+    Knee,
+    Foot,
+    Toe,
+    Other,
+}
+
+/// Splits a joint name into its side (0 left, 1 right) and the rest, lower-case, with
+/// namespaces, separators and digits removed.
+fn side_and_part(name: &str) -> (Option<usize>, String) {
+    let base = name.rsplit([':', '|']).next().unwrap_or(name);
+    let chars: Vec<char> = base.chars().collect();
+    let lower = base.to_lowercase();
+    let mut side = None;
+    let mut rest = lower.clone();
+    let strip = |s: &str, from: usize, len: usize| {
+        let mut out = s.to_string();
+        out.replace_range(from..from + len, "");
+        out
+    };
+    for (k, (long, short, abbr)) in [("left", 'l', "lft"), ("right", 'r', "rgt")]
+        .into_iter()
+        .enumerate()
+    {
+        if side.is_some() {
+            break;
+        }
+        if let Some(at) = lower.find(long) {
+            side = Some(k);
+            rest = strip(&lower, at, long.len());
+        } else if let Some(at) = lower.find(abbr) {
+            side = Some(k);
+            rest = strip(&lower, at, abbr.len());
+        } else {
+            let n = lower.len();
+            let b = lower.as_bytes();
+            let is_sep = |c: u8| matches!(c, b'_' | b'.' | b'-' | b' ');
+            let s = short as u8;
+            if n >= 2 && b[n - 1] == s && is_sep(b[n - 2]) {
+                side = Some(k);
+                rest = lower[..n - 2].to_string();
+            } else if n >= 2 && b[0] == s && is_sep(b[1]) {
+                side = Some(k);
+                rest = lower[2..].to_string();
+            } else if chars.len() >= 2
+                && chars[0] == short.to_ascii_uppercase()
+                && chars[1].is_ascii_uppercase()
+            {
+                // CMU's LHipJoint, LThumb.
+                side = Some(k);
+                rest = lower[1..].to_string();
+            } else if let Some(at) = lower.find(&format!("_{short}_")) {
+                side = Some(k);
+                rest = strip(&lower, at, 3);
+            }
+        }
+    }
+    let part: String = rest.chars().filter(|c| c.is_ascii_alphabetic()).collect();
+    (side, part)
+}
+
+fn classify(part: &str, has_side: bool) -> Part {
+    let has = |words: &[&str]| words.iter().any(|w| part.contains(w));
+    if has(&[
+        "thumb", "index", "middle", "ring", "pinky", "finger", "end", "top", "nub", "twist",
+        "roll", "jaw", "eye",
+    ]) {
+        return Part::Other;
+    }
+    if has(&["toe", "ball"]) {
+        return Part::Toe;
+    }
+    if has(&["foot", "ankle"]) {
+        return Part::Foot;
+    }
+    if has(&["forearm", "lowerarm", "lowarm", "elbow"]) {
+        return Part::Elbow;
+    }
+    if has(&["upperarm", "uparm", "humerus"]) || part == "arm" {
+        return Part::UpperArm;
+    }
+    if has(&["hand", "wrist"]) {
+        return Part::Hand;
+    }
+    if has(&["clavicle", "collar", "shoulder"]) {
+        return Part::Clavicle;
+    }
+    if has(&["upleg", "upperleg", "thigh", "femur"]) {
+        return Part::Thigh;
+    }
+    if has(&["calf", "shin", "knee", "lowerleg", "lowleg", "tibia"]) || part == "leg" {
+        return Part::Knee;
+    }
+    if !has_side && (has(&["hips", "pelvis"]) || part == "hip") {
+        return Part::Pelvis;
+    }
+    if has(&["spine", "chest", "back", "torso", "abdomen", "waist"]) {
+        return Part::Spine;
+    }
+    if has(&["neck"]) {
+        return Part::Neck;
+    }
+    if has(&["head"]) {
+        return Part::Head;
+    }
+    Part::Other
+}
+
+/// A joint-name → role mapping that overrides what is found; every field optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pelvis: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub back: Option<Vec<String>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub neck: Option<Vec<String>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub head: Option<String>,
+    #[serde(default, skip_serializing_if = "SideFile::is_empty")]
+    pub left: SideFile,
+    #[serde(default, skip_serializing_if = "SideFile::is_empty")]
+    pub right: SideFile,
+}
+
+/// One side's roles in a [`RigFile`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SideFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clavicle: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub upper_arm: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elbow: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hand: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thigh: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub knee: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub foot: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub toe: Option<String>,
+}
+
+impl SideFile {
+    fn is_empty(&self) -> bool {
+        self == &SideFile::default()
+    }
+}
+
+/// Why a rig file could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum RigFileError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+}
+
+impl RigFile {
+    /// Parses a rig file: TOML, or JSON when `path` ends in `.json`.
+    ///
+    /// # Errors
+    /// [`RigFileError::Parse`] naming the path and what is wrong (an unknown key included).
+    pub fn from_text(text: &str, path: &str) -> Result<RigFile, RigFileError> {
+        let parse = |message: String| RigFileError::Parse {
+            path: path.to_string(),
+            message,
+        };
+        if path.to_ascii_lowercase().ends_with(".json") {
+            serde_json::from_str(text).map_err(|e| parse(e.to_string()))
+        } else {
+            toml::from_str(text).map_err(|e| parse(e.to_string()))
+        }
+    }
+
+    /// Reads and parses a rig file.
+    ///
+    /// # Errors
+    /// [`RigFileError::Io`] if it cannot be read, else as [`RigFile::from_text`].
+    pub fn read(path: impl AsRef<std::path::Path>) -> Result<RigFile, RigFileError> {
+        let path = path.as_ref();
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| RigFileError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        RigFile::from_text(&text, &name)
+    }
+
+    /// The rig file that names exactly `roles` on `skeleton`: the template `styledb rig`
+    /// writes.
+    pub fn from_roles(roles: &Roles, skeleton: &Skeleton) -> RigFile {
+        let name = |j: usize| skeleton.names()[j].clone();
+        let side = |s: usize| SideFile {
+            clavicle: roles.arms[s].clavicle.map(name),
+            upper_arm: Some(name(roles.arms[s].upper_arm)),
+            elbow: Some(name(roles.arms[s].elbow)),
+            hand: Some(name(roles.arms[s].hand)),
+            thigh: Some(name(roles.legs[s].thigh)),
+            knee: Some(name(roles.legs[s].knee)),
+            foot: Some(name(roles.legs[s].foot)),
+            toe: roles.legs[s].toe.map(name),
+        };
+        RigFile {
+            pelvis: Some(name(roles.pelvis)),
+            back: Some(roles.back.iter().map(|&j| name(j)).collect()),
+            neck: Some(roles.neck.iter().map(|&j| name(j)).collect()),
+            head: Some(name(roles.head)),
+            left: side(LEFT),
+            right: side(RIGHT),
+        }
+    }
+
+    /// This rig file as TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a rig file serialises")
+    }
+}
+
+/// Helpers over one skeleton for finding roles.
+struct Finder<'a> {
+    skeleton: &'a Skeleton,
+    /// A reference pose: the first frame when there is one, else the rest pose.
+    pose: Vec<DVec3>,
+    /// Up to 16 frames spread over the clip (none without a clip).
+    samples: Vec<Vec<DVec3>>,
+    size: f64,
+    parts: Vec<(Option<usize>, Part)>,
+    found_by: BTreeMap<String, String>,
+}
+
+impl<'a> Finder<'a> {
+    fn new(skeleton: &'a Skeleton, poses: Option<&ClipPoses>) -> Finder<'a> {
+        let poses =
+            poses.filter(|p| p.joint_count() == skeleton.joint_count() && p.frame_count() > 0);
+        let pose = poses.map_or_else(
+            || rest_positions(skeleton),
+            |p| p.global_positions(0).to_vec(),
+        );
+        // Sampled frames: where the toes point over the clip says where forward is better
+        // than any one frame (a dash may start with a foot kicked up behind).
+        let samples = poses.map_or_else(Vec::new, |p| {
+            let n = p.frame_count();
+            let count = n.min(16);
+            (0..count)
+                .map(|k| {
+                    let f = if count > 1 {
+                        k * (n - 1) / (count - 1)
+                    } else {
+                        0
+                    };
+                    p.global_positions(f).to_vec()
+                })
+                .collect()
+        });
+        let (lo, hi) = pose.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let offsets_total: f64 = skeleton.offsets().iter().skip(1).map(|o| o.length()).sum();
+        let size = (hi - lo).length().max(offsets_total * 0.1).max(1e-9);
+        let parts = skeleton
+            .names()
+            .iter()
+            .map(|n| {
+                let (side, part) = side_and_part(n);
+                (side, classify(&part, side.is_some()))
+            })
+            .collect();
+        Finder {
+            skeleton,
+            pose,
+            samples,
+            size,
+            parts,
+            found_by: BTreeMap::new(),
+        }
+    }
+
+    fn name(&self, j: usize) -> String {
+        self.skeleton.names()[j].clone()
+    }
+
+    fn ancestors(&self, j: usize) -> impl Iterator<Item = usize> + '_ {
+        std::iter::successors(self.skeleton.parents()[j], move |&a| {
+            self.skeleton.parents()[a]
+        })
+    }
+
+    fn is_ancestor(&self, a: usize, j: usize) -> bool {
+        self.ancestors(j).any(|x| x == a)
+    }
+
+    fn is_zero_length(&self, j: usize) -> bool {
+        self.skeleton.parents()[j].is_none()
+            || self.skeleton.offsets()[j].length() < ZERO_LENGTH * self.size
+    }
+
+    /// The nearest ancestor of `j` that sits at a different place (skipping zero-length
+    /// joints between them).
+    fn proper_parent(&self, j: usize) -> Option<usize> {
+        let mut at = j;
+        loop {
+            let zero = self.is_zero_length(at);
+            let p = self.skeleton.parents()[at]?;
+            if !zero {
+                return Some(p);
+            }
+            at = p;
+        }
+    }
+
+    fn named(&self, side: Option<usize>, part: Part) -> Vec<usize> {
+        (0..self.skeleton.joint_count())
+            .filter(|&j| self.parts[j] == (side, part))
+            .collect()
+    }
+
+    /// The nearest ancestor of `j` named as `part` on `side`, else its proper parent.
+    fn up_to(&mut self, j: usize, side: Option<usize>, part: Part, role: &str) -> Option<usize> {
+        let named = self.ancestors(j).find(|&a| self.parts[a] == (side, part));
+        if let Some(a) = named {
+            self.found_by.insert(role.into(), "name".into());
+            return Some(a);
+        }
+        self.found_by.insert(role.into(), "hierarchy".into());
+        self.proper_parent(j)
+    }
+
+    fn lca(&self, a: usize, b: usize) -> Option<usize> {
+        let up_a: Vec<usize> = std::iter::once(a).chain(self.ancestors(a)).collect();
+        std::iter::once(b)
+            .chain(self.ancestors(b))
+            .find(|x| up_a.contains(x))
+    }
+
+    /// The path from `from` (exclusive) down to `to` (inclusive).
+    fn path(&self, from: usize, to: usize) -> Vec<usize> {
+        let mut path: Vec<usize> = std::iter::once(to)
+            .chain(self.ancestors(to))
+            .take_while(|&x| x != from)
+            .collect();
+        path.reverse();
+        path
+    }
+
+    fn error(&self, role: &str, reason: &str, part: Option<Part>) -> RoleError {
+        let candidates = match part {
+            Some(p) => (0..self.skeleton.joint_count())
+                .filter(|&j| self.parts[j].1 == p)
+                .map(|j| self.name(j))
+                .collect(),
+            None => Vec::new(),
+        };
+        RoleError {
+            role: role.into(),
+            reason: reason.into(),
+            candidates,
+        }
+    }
+
+    fn arm_by_name(&mut self, side: usize) -> Option<Arm> {
+        let s = Some(side);
+        let hand = *self.named(s, Part::Hand).first()?;
+        let label = SIDES[side];
+        self.found_by.insert(format!("{label} hand"), "name".into());
+        let elbow = self.up_to(hand, s, Part::Elbow, &format!("{label} elbow"))?;
+        let upper_arm = self.up_to(elbow, s, Part::UpperArm, &format!("{label} upper arm"))?;
+        let clavicle = self
+            .ancestors(upper_arm)
+            .find(|&a| self.parts[a] == (s, Part::Clavicle));
+        if clavicle.is_some() {
+            self.found_by
+                .insert(format!("{label} clavicle"), "name".into());
+        }
+        Some(Arm {
+            clavicle,
+            upper_arm,
+            elbow,
+            hand,
+        })
+    }
+
+    fn leg_by_name(&mut self, side: usize) -> Option<Leg> {
+        let s = Some(side);
+        let foot = *self.named(s, Part::Foot).first()?;
+        let label = SIDES[side];
+        self.found_by.insert(format!("{label} foot"), "name".into());
+        let knee = self.up_to(foot, s, Part::Knee, &format!("{label} knee"))?;
+        let thigh = self.up_to(knee, s, Part::Thigh, &format!("{label} thigh"))?;
+        let named_toe = self
+            .skeleton
+            .children(foot)
+            .find(|&c| self.parts[c].1 == Part::Toe);
+        if named_toe.is_some() {
+            self.found_by.insert(format!("{label} toe"), "name".into());
+        }
+        let toe = named_toe.or_else(|| self.skeleton.children(foot).next());
+        Some(Leg {
+            thigh,
+            knee,
+            foot,
+            toe,
+        })
+    }
+
+    /// The joints of the subtree under `j`, `j` included.
+    fn subtree(&self, j: usize) -> Vec<usize> {
+        let mut out = vec![j];
+        for k in j + 1..self.skeleton.joint_count() {
+            if self.is_ancestor(j, k) {
+                out.push(k);
+            } else if self.skeleton.parents()[k].is_none_or(|p| p < j) {
+                break;
+            }
+        }
+        out
+    }
+
+    /// The chain from `start` to the deepest joint of its subtree by distance.
+    fn longest_chain(&self, start: usize) -> Vec<usize> {
+        let sub = self.subtree(start);
+        let far = sub
+            .iter()
+            .copied()
+            .max_by(|&a, &b| {
+                self.chain_length(start, a)
+                    .total_cmp(&self.chain_length(start, b))
+            })
+            .unwrap_or(start);
+        let mut chain = vec![start];
+        chain.extend(self.path(start, far));
+        chain
+    }
+
+    fn chain_length(&self, from: usize, to: usize) -> f64 {
+        self.path(from, to)
+            .iter()
+            .map(|&j| self.skeleton.offsets()[j].length())
+            .sum()
+    }
+
+    /// The two long bones of a limb chain: (start, middle, end, next) joints.
+    fn two_longest(&self, chain: &[usize]) -> Option<(usize, usize, usize, usize)> {
+        // Joints of the chain that sit at distinct places, with the bone length into each.
+        let placed: Vec<usize> = chain
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|&(k, j)| k == 0 || !self.is_zero_length(j))
+            .map(|(_, j)| j)
+            .collect();
+        if placed.len() < 3 {
+            return None;
+        }
+        let len = |k: usize| (self.pose[placed[k]] - self.pose[placed[k - 1]]).length();
+        // The limb's two long bones are the most distal pair of bones both at least half as
+        // long as the longest: a clavicle or hip bone may come close in length, but comes
+        // first, and hands, feet and fingers after them are short.
+        let longest = (1..placed.len()).map(len).fold(0.0, f64::max);
+        let long = |k: usize| len(k) >= 0.5 * longest;
+        let best = (1..placed.len() - 1)
+            .rev()
+            .find(|&b| long(b) && long(b + 1))
+            .or_else(|| {
+                (1..placed.len() - 1)
+                    .max_by(|&a, &b| (len(a) + len(a + 1)).total_cmp(&(len(b) + len(b + 1))))
+            })?;
+        let after = placed.get(best + 2).copied().unwrap_or(placed[best + 1]);
+        Some((placed[best - 1], placed[best], placed[best + 1], after))
+    }
+
+    /// Roles from the hierarchy and the reference pose alone.
+    fn by_topology(&mut self) -> Result<(usize, [Arm; 2], [Leg; 2]), RoleError> {
+        let n = self.skeleton.joint_count();
+        // Where two limbs (chains of three or more joints) and something else branch off: the
+        // pelvis (legs and spine), the chest (arms and neck, which may be the head alone).
+        let branchy = |j: usize| {
+            let children: Vec<usize> = self.skeleton.children(j).collect();
+            children.len() >= 3
+                && children
+                    .iter()
+                    .filter(|&&c| self.subtree(c).len() >= 3)
+                    .count()
+                    >= 2
+        };
+        let pelvis = (0..n).find(|&j| branchy(j)).ok_or_else(|| {
+            self.error(
+                "pelvis",
+                "no joint has three chains (two legs and a spine) below it",
+                Some(Part::Pelvis),
+            )
+        })?;
+        let mut subtrees: Vec<(usize, f64, usize)> = self
+            .skeleton
+            .children(pelvis)
+            .map(|c| {
+                let sub = self.subtree(c);
+                let low = sub
+                    .iter()
+                    .map(|&j| self.pose[j].y)
+                    .fold(f64::INFINITY, f64::min);
+                (c, low, sub.len())
+            })
+            .filter(|s| s.2 >= 2)
+            .collect();
+        subtrees.sort_by(|a, b| a.1.total_cmp(&b.1));
+        if subtrees.len() < 3 {
+            return Err(self.error("legs", "fewer than three chains below the pelvis", None));
+        }
+        let spine_root = subtrees[2..]
+            .iter()
+            .max_by_key(|s| s.2)
+            .map(|s| s.0)
+            .expect("checked length");
+        let legs_roots = [subtrees[0].0, subtrees[1].0];
+        let chest = self
+            .subtree(spine_root)
+            .into_iter()
+            .find(|&j| branchy(j))
+            .ok_or_else(|| {
+                self.error(
+                    "chest",
+                    "no joint above the pelvis branches into two arms and a neck",
+                    Some(Part::Spine),
+                )
+            })?;
+        let mut upper: Vec<(usize, f64)> = self
+            .skeleton
+            .children(chest)
+            .map(|c| {
+                let high = self
+                    .subtree(c)
+                    .iter()
+                    .map(|&j| self.pose[j].y)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                (c, high)
+            })
+            .collect();
+        // The neck reaches highest; the arms are the two largest of the rest.
+        upper.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let mut rest: Vec<usize> = upper[1..].iter().map(|u| u.0).collect();
+        rest.sort_by_key(|&c| std::cmp::Reverse(self.subtree(c).len()));
+        if rest.len() < 2 {
+            return Err(self.error(
+                "arms",
+                "fewer than two chains at the chest",
+                Some(Part::Hand),
+            ));
+        }
+        let arm_roots = [rest[0], rest[1]];
+        let mut legs = Vec::new();
+        for root in legs_roots {
+            let chain = self.longest_chain(root);
+            let (thigh, knee, foot, after) = self.two_longest(&chain).ok_or_else(|| {
+                self.error("leg", "a leg chain has fewer than three joints", None)
+            })?;
+            legs.push(Leg {
+                thigh,
+                knee,
+                foot,
+                toe: (after != foot).then_some(after),
+            });
+        }
+        let mut arms = Vec::new();
+        for root in arm_roots {
+            let chain = self.longest_chain(root);
+            let (upper_arm, elbow, hand, _) = self.two_longest(&chain).ok_or_else(|| {
+                self.error("arm", "an arm chain has fewer than three joints", None)
+            })?;
+            let clavicle = self
+                .proper_parent(upper_arm)
+                .filter(|&c| c != chest && self.is_ancestor(chest, c));
+            arms.push(Arm {
+                clavicle,
+                upper_arm,
+                elbow,
+                hand,
+            });
+        }
+        // Left is where up × forward points; forward is where the toes of the lower foot point
+        // over the sampled frames (else +Z).
+        let up = DVec3::Y;
+        let mut forward = DVec3::ZERO;
+        let frames: Vec<&Vec<DVec3>> = if self.samples.is_empty() {
+            vec![&self.pose]
+        } else {
+            self.samples.iter().collect()
+        };
+        for pose in frames {
+            // Only the lower foot: a swinging foot kicked up behind points its toes backwards.
+            let lower = legs
+                .iter()
+                .min_by(|a, b| pose[a.foot].y.total_cmp(&pose[b.foot].y))
+                .expect("two legs");
+            if let Some(t) = lower.toe {
+                forward += pose[t] - pose[lower.foot];
+            }
+        }
+        forward.y = 0.0;
+        if forward.length() < 1e-9 {
+            forward = DVec3::Z;
+        }
+        let left = up.cross(forward.normalize());
+        let centre = self.pose[pelvis];
+        let is_left = |j: usize| (self.pose[j] - centre).dot(left) > 0.0;
+        if !is_left(legs[0].thigh) {
+            legs.swap(0, 1);
+        }
+        if !is_left(arms[0].upper_arm) {
+            arms.swap(0, 1);
+        }
+        for role in ["pelvis", "legs", "arms"] {
+            self.found_by.insert(role.into(), "topology".into());
+        }
+        let [l, r] = <[Leg; 2]>::try_from(legs).expect("two legs");
+        let [la, ra] = <[Arm; 2]>::try_from(arms).expect("two arms");
+        Ok((pelvis, [la, ra], [l, r]))
+    }
+}
+
+impl Roles {
+    /// Finds the roles of `skeleton`. `poses` (a clip's global joint positions) help where
+    /// names say nothing: which way is down and forward; without them the rest pose is used.
+    ///
+    /// # Errors
+    /// [`RoleError`] naming the first role that cannot be found and the joints that might be
+    /// meant.
+    pub fn find(skeleton: &Skeleton, poses: Option<&ClipPoses>) -> Result<Roles, RoleError> {
+        Roles::find_with(skeleton, poses, &RigFile::default())
+    }
+
+    /// As [`Roles::find`], with the roles `rig` names taking precedence.
+    ///
+    /// # Errors
+    /// [`RoleError`] if a role cannot be found, or the rig file names a joint the skeleton
+    /// does not have, or names joints that do not form a chain (an elbow that is not an
+    /// ancestor of its hand, …).
+    pub fn find_with(
+        skeleton: &Skeleton,
+        poses: Option<&ClipPoses>,
+        rig: &RigFile,
+    ) -> Result<Roles, RoleError> {
+        let mut f = Finder::new(skeleton, poses);
+        let lookup =
+            |f: &Finder, role: &str, name: &Option<String>| -> Result<Option<usize>, RoleError> {
+                match name {
+                    None => Ok(None),
+                    Some(n) => skeleton.find(n).map(Some).ok_or_else(|| RoleError {
+                        role: role.into(),
+                        reason: format!(
+                            "the rig file names joint '{n}', which the skeleton does not have"
+                        ),
+                        candidates: f.skeleton.names().to_vec(),
+                    }),
+                }
+            };
+        let by_name = [f.arm_by_name(LEFT), f.arm_by_name(RIGHT)];
+        let legs_by_name = [f.leg_by_name(LEFT), f.leg_by_name(RIGHT)];
+        let (mut arms, mut legs, topo_pelvis) = match (by_name, legs_by_name) {
+            ([Some(la), Some(ra)], [Some(ll), Some(rl)]) => ([la, ra], [ll, rl], None),
+            _ => {
+                let (pelvis, arms, legs) = f.by_topology()?;
+                (arms, legs, Some(pelvis))
+            }
+        };
+        for (s, side) in [&rig.left, &rig.right].into_iter().enumerate() {
+            let label = SIDES[s];
+            let set = |f: &mut Finder, role: &str, name: &Option<String>, slot: &mut usize| {
+                if let Some(j) = lookup(f, &format!("{label} {role}"), name)? {
+                    *slot = j;
+                    f.found_by
+                        .insert(format!("{label} {role}"), "rig file".into());
+                }
+                Ok::<(), RoleError>(())
+            };
+            set(&mut f, "upper arm", &side.upper_arm, &mut arms[s].upper_arm)?;
+            set(&mut f, "elbow", &side.elbow, &mut arms[s].elbow)?;
+            set(&mut f, "hand", &side.hand, &mut arms[s].hand)?;
+            set(&mut f, "thigh", &side.thigh, &mut legs[s].thigh)?;
+            set(&mut f, "knee", &side.knee, &mut legs[s].knee)?;
+            set(&mut f, "foot", &side.foot, &mut legs[s].foot)?;
+            if let Some(j) = lookup(&f, &format!("{label} clavicle"), &side.clavicle)? {
+                arms[s].clavicle = Some(j);
+            }
+            if let Some(j) = lookup(&f, &format!("{label} toe"), &side.toe)? {
+                legs[s].toe = Some(j);
+            }
+        }
+        for s in 0..2 {
+            let label = SIDES[s];
+            let chain_ok = |a: usize, b: usize| f.is_ancestor(a, b);
+            let arm = &arms[s];
+            if !chain_ok(arm.elbow, arm.hand) || !chain_ok(arm.upper_arm, arm.elbow) {
+                return Err(f.error(
+                    &format!("{label} arm"),
+                    &format!(
+                        "'{}', '{}', '{}' are not a chain from shoulder to hand",
+                        f.name(arm.upper_arm),
+                        f.name(arm.elbow),
+                        f.name(arm.hand)
+                    ),
+                    Some(Part::Hand),
+                ));
+            }
+            let leg = &legs[s];
+            if !chain_ok(leg.knee, leg.foot) || !chain_ok(leg.thigh, leg.knee) {
+                return Err(f.error(
+                    &format!("{label} leg"),
+                    &format!(
+                        "'{}', '{}', '{}' are not a chain from hip to ankle",
+                        f.name(leg.thigh),
+                        f.name(leg.knee),
+                        f.name(leg.foot)
+                    ),
+                    Some(Part::Foot),
+                ));
+            }
+        }
+        let pelvis = match lookup(&f, "pelvis", &rig.pelvis)? {
+            Some(p) => {
+                f.found_by.insert("pelvis".into(), "rig file".into());
+                p
+            }
+            None => {
+                let lca = f.lca(legs[0].thigh, legs[1].thigh).ok_or_else(|| {
+                    f.error(
+                        "pelvis",
+                        "the two legs are in separate trees",
+                        Some(Part::Pelvis),
+                    )
+                })?;
+                f.found_by
+                    .entry("pelvis".into())
+                    .or_insert_with(|| "hierarchy".into());
+                topo_pelvis.unwrap_or(lca)
+            }
+        };
+        let chest = f.lca(arms[0].upper_arm, arms[1].upper_arm).ok_or_else(|| {
+            f.error(
+                "chest",
+                "the two arms are in separate trees",
+                Some(Part::Spine),
+            )
+        })?;
+        if !f.is_ancestor(pelvis, chest) {
+            return Err(f.error(
+                "back",
+                &format!(
+                    "the arms branch at '{}', which is not above the pelvis '{}'",
+                    f.name(chest),
+                    f.name(pelvis)
+                ),
+                Some(Part::Spine),
+            ));
+        }
+        let head = match lookup(&f, "head", &rig.head)? {
+            Some(h) => h,
+            None => {
+                let in_arms = |j: usize| {
+                    arms.iter().any(|a| {
+                        j == a.upper_arm
+                            || f.is_ancestor(a.upper_arm, j)
+                            || a.clavicle.is_some_and(|c| j == c || f.is_ancestor(c, j))
+                    })
+                };
+                let named = f
+                    .named(None, Part::Head)
+                    .into_iter()
+                    .find(|&h| f.is_ancestor(chest, h) && !in_arms(h));
+                let how = if named.is_some() { "name" } else { "topology" };
+                let head = match named {
+                    Some(h) => h,
+                    None => {
+                        let top = f
+                            .subtree(chest)
+                            .into_iter()
+                            .filter(|&j| j != chest && !in_arms(j))
+                            .max_by(|&a, &b| f.pose[a].y.total_cmp(&f.pose[b].y));
+                        let top = top.ok_or_else(|| {
+                            f.error(
+                                "head",
+                                "nothing above the chest but the arms",
+                                Some(Part::Head),
+                            )
+                        })?;
+                        // The head is the last joint with length on the way up to the top.
+                        if f.is_zero_length(top) {
+                            f.proper_parent(top).unwrap_or(top)
+                        } else {
+                            top
+                        }
+                    }
+                };
+                f.found_by.insert("head".into(), how.into());
+                head
+            }
+        };
+        if !f.is_ancestor(chest, head) {
+            return Err(f.error(
+                "head",
+                &format!(
+                    "'{}' is not above the chest '{}'",
+                    f.name(head),
+                    f.name(chest)
+                ),
+                Some(Part::Head),
+            ));
+        }
+        let back = match &rig.back {
+            Some(names) => names
+                .iter()
+                .map(|n| lookup(&f, "back", &Some(n.clone())).map(|j| j.expect("named")))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => f.path(pelvis, chest),
+        };
+        let neck = match &rig.neck {
+            Some(names) => names
+                .iter()
+                .map(|n| lookup(&f, "neck", &Some(n.clone())).map(|j| j.expect("named")))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => {
+                let mut p = f.path(chest, head);
+                p.pop();
+                p
+            }
+        };
+        if back.is_empty() {
+            return Err(f.error(
+                "back",
+                "no joints between the pelvis and the chest",
+                Some(Part::Spine),
+            ));
+        }
+        f.found_by
+            .entry("back".into())
+            .or_insert_with(|| "hierarchy".into());
+        f.found_by
+            .entry("neck".into())
+            .or_insert_with(|| "hierarchy".into());
+        Ok(Roles {
+            pelvis,
+            back,
+            neck,
+            head,
+            arms,
+            legs,
+            found_by: f.found_by,
+        })
+    }
+
+    /// The chest: the last joint of the back chain, where the arms branch.
+    pub fn chest(&self) -> usize {
+        *self.back.last().expect("the back chain is never empty")
+    }
+
+    /// Every role with its joint name, in a fixed order, for printing.
+    pub fn named(&self, skeleton: &Skeleton) -> Vec<(String, String)> {
+        let name = |j: usize| skeleton.names()[j].clone();
+        let list = |js: &[usize]| js.iter().map(|&j| name(j)).collect::<Vec<_>>().join(", ");
+        let mut out = vec![
+            ("pelvis".to_string(), name(self.pelvis)),
+            ("back".to_string(), list(&self.back)),
+            ("neck".to_string(), list(&self.neck)),
+            ("head".to_string(), name(self.head)),
+        ];
+        for (s, l) in SIDES.iter().enumerate() {
+            let arm = &self.arms[s];
+            let leg = &self.legs[s];
+            out.push((
+                format!("{l} clavicle"),
+                arm.clavicle.map_or_else(|| "-".into(), name),
+            ));
+            out.push((format!("{l} upper arm"), name(arm.upper_arm)));
+            out.push((format!("{l} elbow"), name(arm.elbow)));
+            out.push((format!("{l} hand"), name(arm.hand)));
+            out.push((format!("{l} thigh"), name(leg.thigh)));
+            out.push((format!("{l} knee"), name(leg.knee)));
+            out.push((format!("{l} foot"), name(leg.foot)));
+            out.push((format!("{l} toe"), leg.toe.map_or_else(|| "-".into(), name)));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sides_and_parts_of_common_conventions() {
+        let cases = [
+            ("UpperArm_L", Some(LEFT), Part::UpperArm),
+            ("LowerArm_R", Some(RIGHT), Part::Elbow),
+            ("Shoulder_L", Some(LEFT), Part::Clavicle),
+            ("Toes_R", Some(RIGHT), Part::Toe),
+            ("LeftUpLeg", Some(LEFT), Part::Thigh),
+            ("RightLeg", Some(RIGHT), Part::Knee),
+            ("LHipJoint", Some(LEFT), Part::Other),
+            ("LowerBack", None, Part::Spine),
+            ("Spine1", None, Part::Spine),
+            ("mixamorig:LeftArm", Some(LEFT), Part::UpperArm),
+            ("mixamorig:RightForeArm", Some(RIGHT), Part::Elbow),
+            ("mixamorig:Hips", None, Part::Pelvis),
+            ("thigh_l", Some(LEFT), Part::Thigh),
+            ("calf_r", Some(RIGHT), Part::Knee),
+            ("ball_l", Some(LEFT), Part::Toe),
+            ("clavicle_r", Some(RIGHT), Part::Clavicle),
+            ("spine_01", None, Part::Spine),
+            ("pelvis", None, Part::Pelvis),
+            ("hand.l", Some(LEFT), Part::Hand),
+            ("L_Foot", Some(LEFT), Part::Foot),
+            ("LftHand", Some(LEFT), Part::Hand),
+            ("LThumb", Some(LEFT), Part::Other),
+            ("LeftHandIndex1", Some(LEFT), Part::Other),
+            ("Head", None, Part::Head),
+            ("joint_Root", None, Part::Other),
+        ];
+        for (name, side, part) in cases {
+            let (s, p) = side_and_part(name);
+            assert_eq!(s, side, "side of {name}");
+            assert_eq!(classify(&p, s.is_some()), part, "part of {name} ({p})");
+        }
+    }
+}
