@@ -30,15 +30,22 @@
 //! Modules in data-flow order: [`bvh`] (text ↔ the file-format type) → [`skeleton`] (flat
 //! skeleton and clip, the working types) → [`kinematics`] (forward kinematics) → [`roles`]
 //! (which joint is the pelvis, a hand, a knee…) → [`contacts`] (foot contacts) →
-//! [`keytimes`] (segment boundaries) → [`posture`] (the 39-number abstract posture).
+//! [`keytimes`] (segment boundaries) → [`posture`] (the 39-number abstract posture) →
+//! [`features`] (time warps and style features) → [`codec`] (their bytes) → [`apply`]
+//! (features onto a new motion) → [`ik`] (joint rotations back from positions) → [`bvh`].
 //! Beside the pipeline: [`edit`] (trimming, resampling, rotation-order changes), [`summary`]
 //! (descriptive numbers), [`euler`] (BVH angles ↔ quaternions) and [`synth`] (the sample
 //! motions in `data/`).
 
+pub mod apply;
 pub mod bvh;
+pub mod codec;
 pub mod contacts;
 pub mod edit;
 pub mod euler;
+pub mod evaluate;
+pub mod features;
+pub mod ik;
 pub mod keytimes;
 pub mod kinematics;
 pub mod posture;

@@ -245,7 +245,10 @@ fn keys_suggests_writes_and_posture_uses_the_sidecar() {
         .get_output()
         .clone();
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("walk.keys"), "says which keytimes it used: {err}");
+    assert!(
+        err.contains("walk.keys"),
+        "says which keytimes it used: {err}"
+    );
     let csv = String::from_utf8(out.stdout).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -254,7 +257,11 @@ fn keys_suggests_writes_and_posture_uses_the_sidecar() {
     assert_eq!(header[42], "keytime");
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 100);
-    assert_eq!(rows.iter().filter(|r| r[42] == "1").count(), 3, "three keytime rows");
+    assert_eq!(
+        rows.iter().filter(|r| r[42] == "1").count(),
+        3,
+        "three keytime rows"
+    );
     // A flag wins over the sidecar.
     let out = styledb(dir.path())
         .args(["posture", "walk.bvh", "--keys", "0,10,20"])

@@ -35,3 +35,40 @@ impl std::str::FromStr for KeyList {
         styledb::keytimes::parse_list(text).map(KeyList)
     }
 }
+
+/// A motion read, mapped and analysed with its keytimes (flag, else sidecar, else
+/// automatic), reporting on stderr which keytimes it used.
+pub struct Prepared {
+    pub motion: styledb::Motion,
+    pub roles: Roles,
+    pub analysis: styledb::features::Analysis,
+    pub period: Option<usize>,
+}
+
+pub fn prepare(path: &Path, keys: Option<&KeyList>, rig: Option<&PathBuf>) -> Result<Prepared> {
+    let (motion, roles) = load(path, rig)?;
+    let (keys, source, period) = styledb::keytimes::resolve(
+        path,
+        keys.map(|k| k.0.as_slice()),
+        &motion.skeleton,
+        &roles,
+        &motion.clip,
+    )
+    .with_context(|| format!("{}: keytimes", path.display()))?;
+    let cyclic = styledb::keytimes::detect(&motion.skeleton, &roles, &motion.clip).cyclic;
+    eprintln!("{}: keytimes {keys:?} ({source})", path.display());
+    let analysis = styledb::features::analyse(
+        &motion.skeleton,
+        &roles,
+        &motion.clip,
+        &keys,
+        period,
+        cyclic,
+    );
+    Ok(Prepared {
+        motion,
+        roles,
+        analysis,
+        period,
+    })
+}

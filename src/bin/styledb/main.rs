@@ -1,8 +1,11 @@
 //! The `styledb` command: thin wrappers turning arguments into library calls, one file per
 //! subcommand. Errors print as `error: …` with their causes and exit with status 2.
 
+mod apply;
 mod common;
 mod convert;
+mod eval;
+mod extract;
 mod info;
 mod keys;
 mod positions;
@@ -41,6 +44,12 @@ enum Command {
     Keys(keys::Args),
     /// Print the 39-number abstract posture of every frame, with contacts and keytimes.
     Posture(posture::Args),
+    /// Extract style features from a neutral and a styled example of the same action.
+    Extract(extract::Args),
+    /// Apply style features to a motion.
+    Apply(apply::Args),
+    /// Score style transfers against ground truth: extract, apply, measure.
+    Eval(eval::Args),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +61,9 @@ fn main() -> ExitCode {
         Command::Rig(args) => rig::run(args),
         Command::Keys(args) => keys::run(args),
         Command::Posture(args) => posture::run(args),
+        Command::Extract(args) => extract::run(args),
+        Command::Apply(args) => apply::run(args),
+        Command::Eval(args) => eval::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,56 @@
+use std::path::PathBuf;
+
+use anyhow::Result;
+use styledb::features::extract;
+
+use crate::common::{KeyList, prepare};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The neutral example motion.
+    #[arg(long)]
+    base: PathBuf,
+    /// The styled example motion of the same action.
+    #[arg(long)]
+    reference: PathBuf,
+    /// Where to write the style features.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Keytimes of the base motion (else its sidecar, else automatic).
+    #[arg(long, value_name = "LIST")]
+    base_keys: Option<KeyList>,
+    /// Keytimes of the reference motion (else its sidecar, else automatic).
+    #[arg(long, value_name = "LIST")]
+    reference_keys: Option<KeyList>,
+    /// A rig file overriding joint roles (used for both motions).
+    #[arg(long, value_name = "FILE")]
+    rig: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let base = prepare(&args.base, args.base_keys.as_ref(), args.rig.as_ref())?;
+    let reference = prepare(
+        &args.reference,
+        args.reference_keys.as_ref(),
+        args.rig.as_ref(),
+    )?;
+    let features = extract(
+        &base.analysis,
+        &args.base.display().to_string(),
+        &reference.analysis,
+        &args.reference.display().to_string(),
+    )?;
+    styledb::codec::write_file(&features, &args.output)?;
+    let ratios: Vec<String> = features
+        .duration_ratios
+        .iter()
+        .map(|r| format!("{r:.2}"))
+        .collect();
+    eprintln!(
+        "wrote {}: {} segments, duration ratios {}",
+        args.output.display(),
+        features.segment_count(),
+        ratios.join(" ")
+    );
+    Ok(())
+}

@@ -1,0 +1,382 @@
+//! Measuring a style transfer against ground truth.
+//!
+//! # The metric
+//!
+//! A motion's *signature* is its abstract posture sampled at [`SAMPLES_PER_SEGMENT`] evenly
+//! spaced normalised times in each keytime segment of one cycle (or of the action's
+//! segments). Being sampled in normalised time, between keytimes that mark the same events,
+//! it does not care how long a cycle takes, where a take starts, or how many cycles it has;
+//! being made of postures, it does not care about the skeleton's proportions, its joint axes,
+//! or where in the world the motion happens. The distance between two signatures is the root
+//! mean square over samples and posture numbers of their [`posture::difference`] (limb
+//! lengths for positions, radians for rotations), leaving out the absolute pelvis velocity,
+//! which is travel, not pose.
+//!
+//! For a case (base, reference, input, truth) the transfer is scored by how much closer the
+//! output's signature is to the truth's than the unchanged input's is:
+//! `improvement = 1 − d(output, truth) / d(input, truth)` — 0 for no gain, 1 for a perfect
+//! match, negative for harm. Timing is scored apart, by the cycle duration:
+//! `|log(duration / truth duration)|`.
+//!
+//! The naive baseline adds to each joint's local rotation the mean rotation offset between
+//! the reference and the base (time-aligned by keytimes), with no change of timing.
+
+use glam::DQuat;
+use serde::Serialize;
+
+use crate::apply::{ApplyOptions, Styled, apply_clip};
+use crate::contacts::leg_length;
+use crate::features::{Analysis, StyleFeatures, analyse, extract, posture_at};
+use crate::posture::{self, POSTURE_LEN, Posture};
+use crate::roles::Roles;
+use crate::skeleton::{Clip, Skeleton};
+
+/// Samples per keytime segment in a signature.
+pub const SAMPLES_PER_SEGMENT: usize = 16;
+
+/// The signature of the segments between `keys` of an analysed motion.
+pub fn signature(a: &Analysis, keys: &[usize]) -> Vec<Posture> {
+    let mut out = Vec::with_capacity(keys.len().saturating_sub(1) * SAMPLES_PER_SEGMENT);
+    for w in keys.windows(2) {
+        for k in 0..SAMPLES_PER_SEGMENT {
+            let t = k as f64 / SAMPLES_PER_SEGMENT as f64;
+            out.push(posture_at(&a.track, w[0] as f64 + t * (w[1] - w[0]) as f64));
+        }
+    }
+    out
+}
+
+/// The distance between two signatures (see the module documentation).
+///
+/// # Panics
+/// If the signatures differ in length.
+pub fn distance(a: &[Posture], b: &[Posture]) -> f64 {
+    assert_eq!(a.len(), b.len(), "signatures of different lengths");
+    if a.is_empty() {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    let mut count = 0usize;
+    for (x, y) in a.iter().zip(b) {
+        let d = posture::difference(x, y);
+        for (k, v) in d.iter().enumerate() {
+            if (24..27).contains(&k) {
+                continue;
+            }
+            sum += v * v;
+            count += 1;
+        }
+    }
+    (sum / count as f64).sqrt()
+}
+
+/// The mean local rotation offset of every joint from `base` to `reference`, time-aligned by
+/// their keytimes (the naive baseline).
+pub fn mean_rotation_offsets(base: &Analysis, reference: &Analysis) -> Vec<DQuat> {
+    let joints = base.clip.joint_count();
+    let mut sums = vec![glam::DVec4::ZERO; joints];
+    let segments = base.keys.len().min(reference.keys.len()).saturating_sub(1);
+    for s in 0..segments {
+        for k in 0..SAMPLES_PER_SEGMENT {
+            let t = k as f64 / SAMPLES_PER_SEGMENT as f64;
+            let at = |keys: &[usize]| {
+                (keys[s] as f64 + t * (keys[s + 1] - keys[s]) as f64).round() as usize
+            };
+            let qb = base.clip.local_rotations(at(&base.keys));
+            let qr = reference.clip.local_rotations(at(&reference.keys));
+            for j in 0..joints {
+                let o = qr[j] * qb[j].inverse();
+                let v = glam::DVec4::new(o.x, o.y, o.z, o.w);
+                // Sign-align before summing: q and −q are the same rotation.
+                sums[j] += if v.w < 0.0 { -v } else { v };
+            }
+        }
+    }
+    sums.into_iter()
+        .map(|v| {
+            let q = DQuat::from_xyzw(v.x, v.y, v.z, v.w);
+            if q.length() > 1e-12 {
+                q.normalize()
+            } else {
+                DQuat::IDENTITY
+            }
+        })
+        .collect()
+}
+
+/// `clip` with `offsets` applied to every joint's local rotation in every frame.
+pub fn apply_offsets(clip: &Clip, offsets: &[DQuat]) -> Clip {
+    let n = clip.joint_count();
+    let rotations = clip
+        .all_local_rotations()
+        .iter()
+        .enumerate()
+        .map(|(i, q)| (offsets[i % n] * *q).normalize())
+        .collect();
+    Clip::new(
+        clip.frame_time(),
+        n,
+        clip.all_local_translations().to_vec(),
+        rotations,
+    )
+    .expect("same shape")
+}
+
+/// Share of frames with a foot in contact in which the part of it on the ground (the lower of
+/// ankle and toe: a foot rolls from heel to toe) moves horizontally faster than a tenth of a
+/// leg length per second.
+pub fn foot_sliding(skeleton: &Skeleton, roles: &Roles, a: &Analysis) -> f64 {
+    let leg = 0.5 * (leg_length(skeleton, roles, 0) + leg_length(skeleton, roles, 1));
+    let n = a.poses.frame_count();
+    let (mut contact, mut sliding) = (0usize, 0usize);
+    for side in 0..2 {
+        let l = &roles.legs[side];
+        let toe_floor = toe_floor(a, roles, side);
+        for f in 1..n {
+            if a.contacts.feet[side][f] && a.contacts.feet[side][f - 1] {
+                contact += 1;
+                // Each point's height is measured above its own planted height.
+                let gp = a.poses.global_positions(f);
+                let ankle_height = gp[l.foot].y - a.track.body.ankle_floor;
+                let j = match l.toe {
+                    Some(t) if gp[t].y - toe_floor < ankle_height => t,
+                    _ => l.foot,
+                };
+                let d = a.poses.global_positions(f)[j] - a.poses.global_positions(f - 1)[j];
+                let speed = glam::DVec3::new(d.x, 0.0, d.z).length() / a.clip.frame_time();
+                if speed > 0.1 * leg {
+                    sliding += 1;
+                }
+            }
+        }
+    }
+    if contact == 0 {
+        0.0
+    } else {
+        sliding as f64 / contact as f64
+    }
+}
+
+/// The planted height of a foot's toe joint (its 5th percentile), or the ankle's without one.
+fn toe_floor(a: &Analysis, roles: &Roles, side: usize) -> f64 {
+    let l = &roles.legs[side];
+    let j = l.toe.unwrap_or(l.foot);
+    let mut ys: Vec<f64> = (0..a.poses.frame_count())
+        .map(|f| a.poses.global_positions(f)[j].y)
+        .collect();
+    ys.sort_by(f64::total_cmp);
+    ys.get(ys.len() / 20).copied().unwrap_or(0.0)
+}
+
+/// The largest relative change of any bone's length from the input `a` to the output `b`
+/// (same skeleton), over all of `b`'s frames. Bones are the joints whose distance from their
+/// parent is fixed in the input; a joint whose position channels move it (the one carrying
+/// the travel) is not a bone.
+pub fn bone_length_change(skeleton: &Skeleton, a: &Analysis, b: &Analysis) -> f64 {
+    let length = |x: &Analysis, f: usize, j: usize, p: usize| {
+        (x.poses.global_positions(f)[j] - x.poses.global_positions(f)[p]).length()
+    };
+    let mut worst: f64 = 0.0;
+    for j in 0..skeleton.joint_count() {
+        let Some(p) = skeleton.parents()[j] else {
+            continue;
+        };
+        let lengths: Vec<f64> = (0..a.poses.frame_count())
+            .map(|f| length(a, f, j, p))
+            .collect();
+        let (lo, hi) = lengths
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &l| {
+                (lo.min(l), hi.max(l))
+            });
+        if hi - lo > 1e-6 * hi.max(1e-9) || hi < 1e-9 {
+            continue;
+        }
+        for f in 0..b.poses.frame_count() {
+            worst = worst.max((length(b, f, j, p) - hi).abs() / hi);
+        }
+    }
+    worst
+}
+
+/// A motion ready for evaluation: skeleton, roles and analysis with its cycle's keytimes.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    pub name: String,
+    pub skeleton: Skeleton,
+    pub roles: Roles,
+    pub analysis: Analysis,
+    pub period: Option<usize>,
+}
+
+impl Prepared {
+    /// Maps, places keytimes automatically and analyses a motion.
+    ///
+    /// # Errors
+    /// The role error, if the skeleton lacks a role.
+    pub fn new(
+        name: &str,
+        skeleton: Skeleton,
+        clip: &Clip,
+    ) -> Result<Prepared, crate::roles::RoleError> {
+        let poses = crate::kinematics::forward_clip(&skeleton, clip);
+        let roles = Roles::find(&skeleton, Some(&poses))?;
+        let detection = crate::keytimes::detect(&skeleton, &roles, clip);
+        let analysis = analyse(
+            &skeleton,
+            &roles,
+            clip,
+            &detection.keys,
+            detection.loop_period,
+            detection.cyclic,
+        );
+        Ok(Prepared {
+            name: name.to_string(),
+            skeleton,
+            roles,
+            analysis,
+            period: detection.loop_period,
+        })
+    }
+
+    fn cycle_seconds(&self) -> f64 {
+        let k = &self.analysis.keys;
+        (k[k.len() - 1] - k[0]) as f64 * self.analysis.clip.frame_time()
+    }
+}
+
+/// The numbers of one evaluated case.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseResult {
+    pub case: String,
+    pub style: String,
+    /// Signature distances to the truth.
+    pub input_distance: f64,
+    pub output_distance: f64,
+    pub naive_distance: f64,
+    /// `1 − d / d(input)` for ours and the naive baseline.
+    pub improvement: f64,
+    pub naive_improvement: f64,
+    /// `|log(cycle duration / truth's)|` for the input and the output.
+    pub input_timing_error: f64,
+    pub output_timing_error: f64,
+    /// Foot sliding (share of contact frames) of input and output.
+    pub input_sliding: f64,
+    pub output_sliding: f64,
+    /// Largest relative bone-length change from input to output.
+    pub bone_length_change: f64,
+    /// Seconds to extract and to apply.
+    pub extract_seconds: f64,
+    pub apply_seconds: f64,
+}
+
+/// Why a case could not be evaluated.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    #[error(transparent)]
+    Features(#[from] crate::features::FeatureError),
+    #[error(transparent)]
+    Apply(#[from] crate::apply::ApplyError),
+    #[error("{0}: the output's keytimes {1:?} do not match the truth's {2:?}")]
+    Keys(String, Vec<usize>, Vec<usize>),
+}
+
+/// The output of a styled input, analysed over the input's own cycle.
+fn analyse_output(input: &Prepared, styled: &Styled) -> Analysis {
+    let count = input.analysis.keys.len();
+    let keys = styled.keys[styled.own_keys..styled.own_keys + count].to_vec();
+    let period = styled.is_loop.then(|| styled.clip.frame_count());
+    analyse(
+        &input.skeleton,
+        &input.roles,
+        &styled.clip,
+        &keys,
+        period,
+        input.analysis.cyclic,
+    )
+}
+
+/// Extracts, applies and measures one case.
+///
+/// # Errors
+/// [`EvalError`] if extraction or application fails, or the truth's segments do not match.
+pub fn run_case(
+    case: &str,
+    style: &str,
+    base: &Prepared,
+    reference: &Prepared,
+    input: &Prepared,
+    truth: &Prepared,
+    options: ApplyOptions,
+) -> Result<(CaseResult, StyleFeatures, Styled), EvalError> {
+    let started = std::time::Instant::now();
+    let features = extract(
+        &base.analysis,
+        &base.name,
+        &reference.analysis,
+        &reference.name,
+    )?;
+    let extract_seconds = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let styled = apply_clip(
+        &features,
+        &input.skeleton,
+        &input.roles,
+        &input.analysis,
+        input.period,
+        options,
+    )?;
+    let apply_seconds = started.elapsed().as_secs_f64();
+    let output = analyse_output(input, &styled);
+    let truth_keys = &truth.analysis.keys;
+    if truth_keys.len() != input.analysis.keys.len() {
+        return Err(EvalError::Keys(
+            case.into(),
+            input.analysis.keys.clone(),
+            truth_keys.clone(),
+        ));
+    }
+    let truth_sig = signature(&truth.analysis, truth_keys);
+    let input_sig = signature(&input.analysis, &input.analysis.keys);
+    let output_sig = signature(&output, &output.keys);
+    let offsets = mean_rotation_offsets(&base.analysis, &reference.analysis);
+    let naive_clip = apply_offsets(&input.analysis.clip, &offsets);
+    let naive = analyse(
+        &input.skeleton,
+        &input.roles,
+        &naive_clip,
+        &input.analysis.keys,
+        None,
+        input.analysis.cyclic,
+    );
+    let naive_sig = signature(&naive, &input.analysis.keys);
+    let d_in = distance(&input_sig, &truth_sig);
+    let d_out = distance(&output_sig, &truth_sig);
+    let d_naive = distance(&naive_sig, &truth_sig);
+    let score = |d: f64| if d_in > 0.0 { 1.0 - d / d_in } else { 0.0 };
+    let truth_seconds = truth.cycle_seconds();
+    let out_seconds = {
+        let k = &output.keys;
+        (k[k.len() - 1] - k[0]) as f64 * output.clip.frame_time()
+    };
+    let result = CaseResult {
+        case: case.into(),
+        style: style.into(),
+        input_distance: d_in,
+        output_distance: d_out,
+        naive_distance: d_naive,
+        improvement: score(d_out),
+        naive_improvement: score(d_naive),
+        input_timing_error: (input.cycle_seconds() / truth_seconds).ln().abs(),
+        output_timing_error: (out_seconds / truth_seconds).ln().abs(),
+        input_sliding: foot_sliding(&input.skeleton, &input.roles, &input.analysis),
+        output_sliding: foot_sliding(&input.skeleton, &input.roles, &output),
+        bone_length_change: bone_length_change(&input.skeleton, &input.analysis, &output),
+        extract_seconds,
+        apply_seconds,
+    };
+    Ok((result, features, styled))
+}
+
+/// Number of posture numbers the distance uses.
+pub const DISTANCE_DIMENSIONS: usize = POSTURE_LEN - 3;

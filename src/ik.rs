@@ -1,0 +1,219 @@
+//! Inverse kinematics on one pose: an editable pose that keeps local and global transforms in
+//! step, rotation spread over a chain, and an analytic two-bone solver for arms and legs.
+
+use glam::{DQuat, DVec3};
+
+use crate::kinematics::forward_frame;
+use crate::skeleton::Skeleton;
+
+/// Targets closer to a limb's root than this share of its length, or further than this
+/// share short of full reach, are moved to the limit: a straight limb has no defined bend.
+const REACH_MARGIN: f64 = 1e-3;
+
+/// One pose being edited: local transforms and the global ones forward kinematics gives.
+#[derive(Clone, Debug)]
+pub struct PoseEdit<'a> {
+    skeleton: &'a Skeleton,
+    pub local_translations: Vec<DVec3>,
+    pub local_rotations: Vec<DQuat>,
+    pub global_positions: Vec<DVec3>,
+    pub global_rotations: Vec<DQuat>,
+}
+
+impl<'a> PoseEdit<'a> {
+    /// Starts from a pose's local transforms.
+    ///
+    /// # Panics
+    /// If the slices are shorter than the skeleton.
+    pub fn new(
+        skeleton: &'a Skeleton,
+        local_translations: &[DVec3],
+        local_rotations: &[DQuat],
+    ) -> PoseEdit<'a> {
+        let n = skeleton.joint_count();
+        let mut edit = PoseEdit {
+            skeleton,
+            local_translations: local_translations[..n].to_vec(),
+            local_rotations: local_rotations[..n].to_vec(),
+            global_positions: vec![DVec3::ZERO; n],
+            global_rotations: vec![DQuat::IDENTITY; n],
+        };
+        edit.refresh();
+        edit
+    }
+
+    /// Recomputes the global transforms after local edits.
+    pub fn refresh(&mut self) {
+        forward_frame(
+            self.skeleton,
+            &self.local_translations,
+            &self.local_rotations,
+            &mut self.global_positions,
+            &mut self.global_rotations,
+        );
+    }
+
+    fn parent_rotation(&self, joint: usize) -> DQuat {
+        self.skeleton.parents()[joint].map_or(DQuat::IDENTITY, |p| self.global_rotations[p])
+    }
+
+    /// Gives `joint` the global rotation `rotation` (its children follow). Call
+    /// [`PoseEdit::refresh`] before reading global transforms again.
+    pub fn set_global_rotation(&mut self, joint: usize, rotation: DQuat) {
+        self.local_rotations[joint] =
+            (self.parent_rotation(joint).inverse() * rotation).normalize();
+    }
+
+    /// Turns `joint` (and everything below it) by the world rotation `rotation` about the
+    /// joint's own position, and refreshes.
+    pub fn rotate(&mut self, joint: usize, rotation: DQuat) {
+        let target = rotation * self.global_rotations[joint];
+        self.set_global_rotation(joint, target);
+        self.refresh();
+    }
+
+    /// Moves `joint` (and everything below it) by `delta` in the world, through the nearest
+    /// joint at or above it whose translation can change (`carrier`), and refreshes.
+    pub fn translate(&mut self, carrier: usize, delta: DVec3) {
+        let parent = self.parent_rotation(carrier);
+        self.local_translations[carrier] += parent.inverse() * delta;
+        self.refresh();
+    }
+
+    /// Spreads the world rotation `rotation` evenly over `chain` (root first), so that the
+    /// last joint of the chain ends up turned by all of it.
+    pub fn rotate_chain(&mut self, chain: &[usize], rotation: DQuat) {
+        if chain.is_empty() {
+            return;
+        }
+        let share = DQuat::IDENTITY.slerp(canonical(rotation), 1.0 / chain.len() as f64);
+        for &j in chain {
+            self.rotate(j, share);
+        }
+    }
+}
+
+/// The same rotation with a non-negative scalar part (the shorter way round).
+pub fn canonical(q: DQuat) -> DQuat {
+    if q.w < 0.0 { -q } else { q }
+}
+
+/// Solves a two-bone limb: turns `mid` (elbow or knee) to the bend that puts `end` at the
+/// target's distance from `root`, then swings `root` to point the limb at `target`, by the
+/// smallest rotations: the plane the limb bends in, and so the input's elbow or knee
+/// direction, turns no more than it must. Targets outside the limb's reach are taken to the
+/// nearest reachable point first. `bend_axis` is the axis to bend about when the limb is
+/// straight (the direction of `(root − mid) × (end − mid)` for a natural bend).
+///
+/// Returns the distance left between `end` and `target` (0 when reached).
+pub fn two_bone(
+    edit: &mut PoseEdit,
+    root: usize,
+    mid: usize,
+    end: usize,
+    target: DVec3,
+    bend_axis: DVec3,
+) -> f64 {
+    let s = edit.global_positions[root];
+    let e = edit.global_positions[mid];
+    let h = edit.global_positions[end];
+    let (l1, l2) = ((e - s).length(), (h - e).length());
+    if !target.is_finite() || l1 < 1e-12 || l2 < 1e-12 {
+        return (h - target).length();
+    }
+    let to_target = target - s;
+    let shortest = (l1 - l2).abs() + REACH_MARGIN * (l1 + l2);
+    let longest = (l1 + l2) * (1.0 - REACH_MARGIN);
+    let d = to_target.length().clamp(shortest, longest);
+    let (a, b) = (s - e, h - e);
+    let current = a.angle_between(b);
+    let wanted = ((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2))
+        .clamp(-1.0, 1.0)
+        .acos();
+    let axis = a
+        .cross(b)
+        .try_normalize()
+        .or_else(|| bend_axis.try_normalize())
+        .unwrap_or(DVec3::X);
+    edit.rotate(mid, DQuat::from_axis_angle(axis, wanted - current));
+    let reached = edit.global_positions[end] - s;
+    if let (Some(from), Some(to)) = (reached.try_normalize(), to_target.try_normalize()) {
+        edit.rotate(root, DQuat::from_rotation_arc(from, to));
+    }
+    (edit.global_positions[end] - target).length()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::skeleton::JointSpec;
+
+    fn arm() -> Skeleton {
+        let j = |name: &str, parent: Option<usize>, offset: DVec3| JointSpec {
+            name: name.into(),
+            parent,
+            offset,
+            channels: Vec::new(),
+            end_site: None,
+        };
+        Skeleton::new(vec![
+            j("shoulder", None, DVec3::ZERO),
+            j("elbow", Some(0), DVec3::new(0.0, -3.0, 0.0)),
+            j("hand", Some(1), DVec3::new(0.0, -2.0, 0.0)),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn reachable_targets_are_reached_and_bones_keep_their_lengths() {
+        let s = arm();
+        let bent = [
+            DQuat::IDENTITY,
+            DQuat::from_rotation_x(-0.4),
+            DQuat::IDENTITY,
+        ];
+        for target in [
+            DVec3::new(0.0, -2.0, 2.0),
+            DVec3::new(1.0, 1.0, 1.0),
+            DVec3::new(-3.5, -1.0, 0.5),
+        ] {
+            let mut e = PoseEdit::new(&s, s.offsets(), &bent);
+            let miss = two_bone(&mut e, 0, 1, 2, target, DVec3::X);
+            assert!(miss < 1e-9, "missed {target} by {miss}");
+            let gp = &e.global_positions;
+            assert!(((gp[1] - gp[0]).length() - 3.0).abs() < 1e-9);
+            assert!(((gp[2] - gp[1]).length() - 2.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn unreachable_target_straightens_the_limb_towards_it() {
+        let s = arm();
+        let mut e = PoseEdit::new(&s, s.offsets(), &[DQuat::IDENTITY; 3]);
+        let target = DVec3::new(0.0, 0.0, 10.0);
+        let miss = two_bone(&mut e, 0, 1, 2, target, DVec3::X);
+        assert!((miss - 5.0).abs() < 0.01, "{miss}");
+        let dir = (e.global_positions[2] - e.global_positions[0]).normalize();
+        assert!((dir - DVec3::Z).length() < 1e-9, "{dir}");
+    }
+
+    #[test]
+    fn straight_limb_bends_about_the_given_axis() {
+        let s = arm();
+        let mut e = PoseEdit::new(&s, s.offsets(), &[DQuat::IDENTITY; 3]);
+        two_bone(&mut e, 0, 1, 2, DVec3::new(0.0, -4.0, 0.0), DVec3::X);
+        // Bending about +X from a straight limb hanging down moves the elbow backwards or the
+        // hand forwards; either way the limb now bends in the YZ plane.
+        assert!(e.global_positions[1].x.abs() < 1e-9 && e.global_positions[2].x.abs() < 1e-9);
+        assert!((e.global_positions[2] - DVec3::new(0.0, -4.0, 0.0)).length() < 1e-9);
+    }
+
+    #[test]
+    fn rotate_chain_turns_the_last_joint_by_the_whole_rotation() {
+        let s = arm();
+        let mut e = PoseEdit::new(&s, s.offsets(), &[DQuat::IDENTITY; 3]);
+        let r = DQuat::from_rotation_z(0.9);
+        e.rotate_chain(&[0, 1], r);
+        assert!(e.global_rotations[1].angle_between(r) < 1e-12);
+    }
+}

@@ -1,0 +1,352 @@
+//! Extracting style features and applying them: known answers on the sample motions, and
+//! every style/action pair of the real data without errors.
+
+mod common;
+
+use common::{assert_close, shared_data};
+use glam::DVec3;
+use styledb::apply::{ApplyOptions, Parts, Styled, apply_clip};
+use styledb::codec::{self, CodecError};
+use styledb::evaluate::{Prepared, bone_length_change, foot_sliding};
+use styledb::features::{StyleFeatures, analyse, extract};
+use styledb::kinematics::forward_clip;
+
+fn data(name: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(name)
+}
+
+fn prepare(path: &std::path::Path) -> Prepared {
+    let m = styledb::read_motion(path).unwrap_or_else(|e| panic!("{e}"));
+    Prepared::new(&path.display().to_string(), m.skeleton, &m.clip).unwrap()
+}
+
+fn features(base: &Prepared, reference: &Prepared) -> StyleFeatures {
+    extract(
+        &base.analysis,
+        &base.name,
+        &reference.analysis,
+        &reference.name,
+    )
+    .unwrap()
+}
+
+fn styled(f: &StyleFeatures, input: &Prepared, options: ApplyOptions) -> Styled {
+    apply_clip(
+        f,
+        &input.skeleton,
+        &input.roles,
+        &input.analysis,
+        input.period,
+        options,
+    )
+    .unwrap()
+}
+
+/// Mean forward tilt (degrees) of the line from the hips to the shoulders.
+fn trunk_tilt(p: &Prepared, clip: &styledb::Clip) -> f64 {
+    let poses = forward_clip(&p.skeleton, clip);
+    let r = &p.roles;
+    let n = poses.frame_count();
+    (0..n)
+        .map(|f| {
+            let gp = poses.global_positions(f);
+            let hips = 0.5 * (gp[r.legs[0].thigh] + gp[r.legs[1].thigh]);
+            let shoulders = 0.5 * (gp[r.arms[0].upper_arm] + gp[r.arms[1].upper_arm]);
+            let up = shoulders - hips;
+            up.z.atan2(up.y).to_degrees()
+        })
+        .sum::<f64>()
+        / n as f64
+}
+
+fn output_analysis(input: &Prepared, s: &Styled) -> styledb::features::Analysis {
+    let count = input.analysis.keys.len();
+    let keys = s.keys[s.own_keys..s.own_keys + count].to_vec();
+    analyse(
+        &input.skeleton,
+        &input.roles,
+        &s.clip,
+        &keys,
+        s.is_loop.then(|| s.clip.frame_count()),
+        input.analysis.cyclic,
+    )
+}
+
+#[test]
+fn a_trunk_lean_style_leans_the_output_trunk_by_that_angle() {
+    let walk = prepare(&data("walk_neutral.bvh"));
+    let lean = prepare(&data("walk_lean15.bvh"));
+    let f = features(&walk, &lean);
+    let wanted = trunk_tilt(&lean, &lean.analysis.clip) - trunk_tilt(&walk, &walk.analysis.clip);
+    assert!(wanted > 8.0, "the sample leans by {wanted:.2}°");
+    for input_file in ["run_neutral.bvh", "walkback_neutral.bvh", "walk_happy.bvh"] {
+        let input = prepare(&data(input_file));
+        let out = styled(&f, &input, ApplyOptions::default());
+        let got = trunk_tilt(&input, &out.clip) - trunk_tilt(&input, &input.analysis.clip);
+        assert!(
+            (got - wanted).abs() < 1.0,
+            "{input_file}: the trunk leans {got:.2}° further, the style {wanted:.2}°"
+        );
+        // A lean-only style changes no timing.
+        assert_eq!(
+            out.clip.frame_count(),
+            input.analysis.clip.frame_count(),
+            "{input_file}"
+        );
+        // Half the scale, half the lean.
+        let half = styled(
+            &f,
+            &input,
+            ApplyOptions {
+                scale: 0.5,
+                ..ApplyOptions::default()
+            },
+        );
+        let got = trunk_tilt(&input, &half.clip) - trunk_tilt(&input, &input.analysis.clip);
+        assert!(
+            (got - wanted / 2.0).abs() < 1.0,
+            "{input_file}: at scale 0.5, {got:.2}°"
+        );
+    }
+}
+
+#[test]
+fn scale_zero_gives_back_the_input() {
+    let walk = prepare(&data("walk_neutral.bvh"));
+    let tired = prepare(&data("walk_tired.bvh"));
+    let f = features(&walk, &tired);
+    let input = prepare(&data("run_neutral.bvh"));
+    let out = styled(
+        &f,
+        &input,
+        ApplyOptions {
+            scale: 0.0,
+            ..ApplyOptions::default()
+        },
+    );
+    let a = forward_clip(&input.skeleton, &input.analysis.clip);
+    let b = forward_clip(&input.skeleton, &out.clip);
+    assert_eq!(a.frame_count(), b.frame_count());
+    for f in 0..a.frame_count() {
+        for (j, (x, y)) in a
+            .global_positions(f)
+            .iter()
+            .zip(b.global_positions(f))
+            .enumerate()
+        {
+            common::assert_vec_close(*x, *y, 1e-6, &format!("frame {f} joint {j}"));
+        }
+    }
+}
+
+#[test]
+fn outputs_are_finite_with_bones_unchanged_and_feet_planted_for_any_scale() {
+    let walk = prepare(&data("walk_neutral.bvh"));
+    let tired = prepare(&data("walk_tired.bvh"));
+    let happy = prepare(&data("walk_happy.bvh"));
+    let input = prepare(&data("run_neutral.bvh"));
+    for reference in [&tired, &happy] {
+        let f = features(&walk, reference);
+        for scale in [-2.0, -1.0, 0.5, 1.0, 2.0, 3.0] {
+            let out = styled(
+                &f,
+                &input,
+                ApplyOptions {
+                    scale,
+                    ..ApplyOptions::default()
+                },
+            );
+            let what = format!("{} at scale {scale}", reference.name);
+            assert!(out.clip.frame_count() > 0, "{what}");
+            assert!(
+                out.clip.all_local_rotations().iter().all(|q| q.is_finite())
+                    && out
+                        .clip
+                        .all_local_translations()
+                        .iter()
+                        .all(|t| t.is_finite()),
+                "{what}: non-finite output"
+            );
+            let a = output_analysis(&input, &out);
+            let change = bone_length_change(&input.skeleton, &input.analysis, &a);
+            assert!(change < 1e-9, "{what}: bone lengths changed by {change:e}");
+            // Planted feet stay where the input put them. At extreme scales a styled swing foot
+            // can be pushed down to skim the ground, which reads as a sliding contact.
+            let sliding = foot_sliding(&input.skeleton, &input.roles, &a);
+            let allowed = if (-1.0..=2.0).contains(&scale) {
+                0.05
+            } else {
+                0.15
+            };
+            assert!(
+                sliding < allowed,
+                "{what}: feet slide in {sliding:.3} of contact frames"
+            );
+        }
+    }
+}
+
+#[test]
+fn temporal_features_change_timing_and_only_timing() {
+    let walk = prepare(&data("walk_neutral.bvh"));
+    let tired = prepare(&data("walk_tired.bvh"));
+    let f = features(&walk, &tired);
+    // The tired walk's cycle is 1.45 s against 1.1 s.
+    for r in &f.duration_ratios {
+        assert_close(*r, 1.45 / 1.1, 0.06, "duration ratio");
+    }
+    let input = prepare(&data("run_neutral.bvh"));
+    let n = input.analysis.clip.frame_count() as f64;
+    let temporal = styled(
+        &f,
+        &input,
+        ApplyOptions {
+            parts: "temporal".parse::<Parts>().unwrap(),
+            ..ApplyOptions::default()
+        },
+    );
+    let frames = temporal.clip.frame_count() as f64;
+    assert!(frames > 1.15 * n, "slower: {frames} frames from {n}");
+    let posture_only = styled(
+        &f,
+        &input,
+        ApplyOptions {
+            parts: "keyposes,trajectories".parse::<Parts>().unwrap(),
+            ..ApplyOptions::default()
+        },
+    );
+    assert_eq!(posture_only.clip.frame_count() as f64, n);
+    assert!("temporal,oops".parse::<Parts>().is_err());
+}
+
+#[test]
+fn features_survive_the_codec_and_corrupt_bytes_are_errors() {
+    let walk = prepare(&data("walk_neutral.bvh"));
+    let proud = prepare(&data("walk_proud.bvh"));
+    let f = features(&walk, &proud);
+    let bytes = codec::encode(&f);
+    assert_eq!(&bytes[..5], b"SFEAT");
+    assert_eq!(bytes[5], codec::FORMAT_VERSION);
+    assert_eq!(codec::decode(&bytes).unwrap(), f);
+    let mut newer = bytes.clone();
+    newer[5] = codec::FORMAT_VERSION + 1;
+    assert!(matches!(
+        codec::decode(&newer),
+        Err(CodecError::Version { .. })
+    ));
+    assert!(matches!(codec::decode(b"GARBAGE"), Err(CodecError::Magic)));
+    for cut in [6, 7, 50, bytes.len() / 2, bytes.len() - 1] {
+        assert!(codec::decode(&bytes[..cut]).is_err(), "cut at {cut}");
+    }
+    // Flipped bytes anywhere: an error or a valid feature set, never a panic.
+    for i in (6..bytes.len()).step_by(97) {
+        let mut b = bytes.clone();
+        b[i] ^= 0xA5;
+        if let Ok(decoded) = codec::decode(&b) {
+            codec::validate(&decoded).unwrap();
+        }
+    }
+}
+
+#[test]
+fn the_output_keeps_the_input_skeleton_and_channel_layout() {
+    let walk = prepare(&data("walk_neutral.bvh"));
+    let sad = prepare(&data("walk_sad.bvh"));
+    let f = features(&walk, &sad);
+    let m = styledb::read_motion(data("walkback_neutral.bvh")).unwrap();
+    let input = prepare(&data("walkback_neutral.bvh"));
+    let out = styled(&f, &input, ApplyOptions::default());
+    let bvh = out.clip.to_bvh(&m.skeleton, None).unwrap();
+    assert_eq!(bvh.joints, m.source.joints);
+    assert_eq!(bvh.frame_time, m.source.frame_time);
+    let again = styledb::bvh::from_str(&styledb::bvh::to_string(&bvh).unwrap(), "x.bvh").unwrap();
+    assert_eq!(again.joints, m.source.joints);
+}
+
+#[test]
+fn punch_features_move_an_uppercut_along_its_own_direction() {
+    // Strong vs straight punch: the hand reaches further along its path. On the uppercut the
+    // path is upward, so the style should raise the hand at the peak more than push it forward.
+    let straight = prepare(&data("punch_straight.bvh"));
+    let strong = prepare(&data("punch_strong.bvh"));
+    let f = features(&straight, &strong);
+    let upper = prepare(&data("punch_uppercut.bvh"));
+    let out = styled(&f, &upper, ApplyOptions::default());
+    assert!(out.clip.all_local_rotations().iter().all(|q| q.is_finite()));
+    let hand = upper.roles.arms[1].hand;
+    let peak_in = upper.analysis.keys[2];
+    let peak_out = out.keys[2];
+    let a = forward_clip(&upper.skeleton, &upper.analysis.clip);
+    let b = forward_clip(&upper.skeleton, &out.clip);
+    let moved: DVec3 = b.global_positions(peak_out)[hand] - a.global_positions(peak_in)[hand];
+    assert!(
+        moved.length() > 1.0,
+        "the style moved the peak hand by {moved}"
+    );
+}
+
+#[test]
+fn every_shared_style_applies_to_every_locomotion_and_across_skeletons() {
+    let Some(dir) =
+        shared_data("every_shared_style_applies_to_every_locomotion_and_across_skeletons")
+    else {
+        return;
+    };
+    let bandai = dir.join("bandai-namco-1");
+    let b = |name: &str| prepare(&bandai.join(format!("dataset-1_{name}.bvh")));
+    let base = b("walk_normal_001");
+    let inputs = [
+        b("run_normal_001"),
+        b("walk-back_normal_001"),
+        b("dash_normal_001"),
+        b("walk_normal_002"),
+    ];
+    let xia_walk = prepare(&dir.join("xia/neutral_01_000.bvh"));
+    let styles = [
+        "active",
+        "angry",
+        "childish",
+        "chimpira",
+        "feminine",
+        "giant",
+        "happy",
+        "masculinity",
+        "musical",
+        "not-confident",
+        "old",
+        "proud",
+        "sad",
+        "tired",
+    ];
+    let check = |f: &StyleFeatures, input: &Prepared, what: &str| {
+        let out = styled(f, input, ApplyOptions::default());
+        assert!(out.clip.frame_count() > 1, "{what}");
+        assert!(
+            out.clip.all_local_rotations().iter().all(|q| q.is_finite())
+                && out
+                    .clip
+                    .all_local_translations()
+                    .iter()
+                    .all(|t| t.is_finite()),
+            "{what}: non-finite output"
+        );
+        let a = output_analysis(input, &out);
+        let change = bone_length_change(&input.skeleton, &input.analysis, &a);
+        assert!(change < 1e-9, "{what}: bones changed by {change:e}");
+    };
+    for style in styles {
+        let f = features(&base, &b(&format!("walk_{style}_001")));
+        for input in inputs.iter().chain([&xia_walk]) {
+            check(&f, input, &format!("{style} on {}", input.name));
+        }
+    }
+    // Xia styles onto Bandai motions, and the reverse direction already covered above.
+    for style in ["sexy_01_000", "strutting_01_000"] {
+        let f = features(&xia_walk, &prepare(&dir.join(format!("xia/{style}.bvh"))));
+        for input in &inputs {
+            check(&f, input, &format!("xia {style} on {}", input.name));
+        }
+    }
+}
