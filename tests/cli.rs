@@ -272,3 +272,55 @@ fn keys_suggests_writes_and_posture_uses_the_sidecar() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("[0, 10, 20] (from --keys)"), "{err}");
 }
+
+#[test]
+fn extract_then_apply_writes_a_styled_bvh_with_the_input_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    styledb(dir.path())
+        .arg("extract")
+        .arg("--base")
+        .arg(sample("walk_neutral.bvh"))
+        .arg("--reference")
+        .arg(sample("walk_tired.bvh"))
+        .args(["-o", "tired style.sfeat"])
+        .assert()
+        .success();
+    let out = styledb(dir.path())
+        .args(["apply", "--feature", "tired style.sfeat"])
+        .arg(sample("run_neutral.bvh"))
+        .args(["-o", "tired_run.bvh", "--scale", "-0.5"])
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("keytimes"),
+        "says which keytimes it used: {err}"
+    );
+    let input = styledb::bvh::read_file(sample("run_neutral.bvh")).unwrap();
+    let styled = styledb::bvh::read_file(dir.path().join("tired_run.bvh")).unwrap();
+    assert_eq!(styled.joints, input.joints);
+    // A feature file that is not one is refused with the reason, not a panic.
+    std::fs::write(dir.path().join("bad.sfeat"), b"SFEAT\x01garbage").unwrap();
+    let assert = styledb(dir.path())
+        .args(["apply", "--feature", "bad.sfeat"])
+        .arg(sample("run_neutral.bvh"))
+        .args(["-o", "x.bvh"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("corrupt"), "{err}");
+}
+
+#[test]
+fn demo_writes_styled_outputs_and_a_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = stdout_of(styledb(dir.path()).args(["demo", "--out", "results"]));
+    assert!(text.contains("run_tired.bvh"), "{text}");
+    let report = std::fs::read_to_string(dir.path().join("results/report.txt")).unwrap();
+    assert!(report.contains("walkback_lean15.bvh"), "{report}");
+    for name in ["run_tired.bvh", "walkback_sad.bvh", "tired.sfeat"] {
+        assert!(dir.path().join("results").join(name).is_file(), "{name}");
+    }
+}

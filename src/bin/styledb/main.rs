@@ -4,6 +4,7 @@
 mod apply;
 mod common;
 mod convert;
+mod demo;
 mod eval;
 mod extract;
 mod info;
@@ -50,6 +51,8 @@ enum Command {
     Apply(apply::Args),
     /// Score style transfers against ground truth: extract, apply, measure.
     Eval(eval::Args),
+    /// Run the whole pipeline on the built-in sample motions and write the results.
+    Demo(demo::Args),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +67,7 @@ fn main() -> ExitCode {
         Command::Extract(args) => extract::run(args),
         Command::Apply(args) => apply::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Demo(args) => demo::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
