@@ -41,6 +41,7 @@ pub mod apply;
 pub mod bvh;
 pub mod codec;
 pub mod contacts;
+pub mod descriptors;
 pub mod edit;
 pub mod euler;
 pub mod evaluate;
@@ -51,6 +52,7 @@ pub mod kinematics;
 pub mod posture;
 pub mod roles;
 pub mod skeleton;
+pub mod store;
 pub mod summary;
 pub mod synth;
 

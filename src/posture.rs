@@ -528,12 +528,9 @@ mod tests {
         let back = add(&b, &d);
         for f in &FIELDS {
             let (x, y) = (get3(&a, f.start), get3(&back, f.start));
-            let err = match f.kind {
-                FieldKind::Vector => (x - y).length(),
-                FieldKind::Rotation => {
-                    from_rotation_vector(x).angle_between(from_rotation_vector(y))
-                }
-            };
+            // Rotation vectors with angles below π are unique, so they compare as vectors
+            // (angle_between's acos cannot resolve differences this small).
+            let err = (x - y).length();
             assert!(err < 1e-12, "{}: {x} vs {y}", f.name);
         }
     }

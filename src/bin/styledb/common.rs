@@ -46,6 +46,16 @@ pub struct Prepared {
 }
 
 pub fn prepare(path: &Path, keys: Option<&KeyList>, rig: Option<&PathBuf>) -> Result<Prepared> {
+    prepare_quietly(path, keys, rig, false)
+}
+
+/// As [`prepare`]; `quiet` keeps the keytime report off stderr (for progress-bar work).
+pub fn prepare_quietly(
+    path: &Path,
+    keys: Option<&KeyList>,
+    rig: Option<&PathBuf>,
+    quiet: bool,
+) -> Result<Prepared> {
     let (motion, roles) = load(path, rig)?;
     let (keys, source, period) = styledb::keytimes::resolve(
         path,
@@ -56,7 +66,9 @@ pub fn prepare(path: &Path, keys: Option<&KeyList>, rig: Option<&PathBuf>) -> Re
     )
     .with_context(|| format!("{}: keytimes", path.display()))?;
     let cyclic = styledb::keytimes::detect(&motion.skeleton, &roles, &motion.clip).cyclic;
-    eprintln!("{}: keytimes {keys:?} ({source})", path.display());
+    if !quiet {
+        eprintln!("{}: keytimes {keys:?} ({source})", path.display());
+    }
     let analysis = styledb::features::analyse(
         &motion.skeleton,
         &roles,
@@ -71,4 +83,37 @@ pub fn prepare(path: &Path, keys: Option<&KeyList>, rig: Option<&PathBuf>) -> Re
         analysis,
         period,
     })
+}
+
+/// A motion file prepared for the library: its record (hash, descriptors, …) and analysis.
+pub struct Recorded {
+    pub prepared: Prepared,
+    pub record: styledb::store::MotionRecord,
+}
+
+/// Reads, analyses and describes a motion for the library.
+pub fn record(
+    path: &Path,
+    keys: Option<&KeyList>,
+    action: Option<&str>,
+    rig: Option<&PathBuf>,
+    quiet: bool,
+) -> Result<Recorded> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let prepared = prepare_quietly(path, keys, rig, quiet)?;
+    let descriptors = styledb::descriptors::describe(&prepared.analysis, action);
+    let record = styledb::store::MotionRecord {
+        content_hash: styledb::store::content_hash(&bytes),
+        name: path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        ),
+        source_path: Some(path.display().to_string()),
+        skeleton_signature: styledb::store::skeleton_signature(&prepared.motion.skeleton),
+        frames: prepared.motion.clip.frame_count(),
+        frame_rate: 1.0 / prepared.motion.clip.frame_time(),
+        keytimes: prepared.analysis.keys.clone(),
+        descriptors,
+    };
+    Ok(Recorded { prepared, record })
 }

@@ -1,17 +1,27 @@
 //! The `styledb` command: thin wrappers turning arguments into library calls, one file per
 //! subcommand. Errors print as `error: …` with their causes and exit with status 2.
 
+mod add;
 mod apply;
+mod check;
 mod common;
 mod convert;
 mod demo;
 mod eval;
+mod export;
 mod extract;
+mod import;
 mod info;
+mod init;
 mod keys;
+mod list;
 mod positions;
 mod posture;
+mod query;
+mod remove;
 mod rig;
+mod show;
+mod styles;
 
 use std::process::ExitCode;
 
@@ -24,6 +34,14 @@ use clap::{Parser, Subcommand};
     about = "Motion style features: extract, store, apply"
 )]
 struct Cli {
+    /// The style library (SQLite).
+    #[arg(
+        long,
+        global = true,
+        env = "STYLEDB_DB",
+        default_value = "styledb.sqlite"
+    )]
+    db: std::path::PathBuf,
     #[command(subcommand)]
     command: Command,
 }
@@ -53,6 +71,26 @@ enum Command {
     Eval(eval::Args),
     /// Run the whole pipeline on the built-in sample motions and write the results.
     Demo(demo::Args),
+    /// Create the style library (the first `add` also does).
+    Init(init::Args),
+    /// Extract a style from a base/reference pair (or a manifest of them) into the library.
+    Add(add::Args),
+    /// List the stored feature sets.
+    List(list::Args),
+    /// Show one feature set.
+    Show(show::Args),
+    /// Remove a feature set.
+    Remove(remove::Args),
+    /// List the styles in the library.
+    Styles(styles::Args),
+    /// Write the library to a portable bundle.
+    Export(export::Args),
+    /// Add a bundle's feature sets to the library.
+    Import(import::Args),
+    /// Check the library's integrity and that every feature set decodes.
+    Check(check::Args),
+    /// Apply the stored style nearest to an input motion.
+    Query(query::Args),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +106,16 @@ fn main() -> ExitCode {
         Command::Apply(args) => apply::run(args),
         Command::Eval(args) => eval::run(args),
         Command::Demo(args) => demo::run(args),
+        Command::Init(args) => init::run(args, &cli.db),
+        Command::Add(args) => add::run(args, &cli.db),
+        Command::List(args) => list::run(args, &cli.db),
+        Command::Show(args) => show::run(args, &cli.db),
+        Command::Remove(args) => remove::run(args, &cli.db),
+        Command::Styles(args) => styles::run(args, &cli.db),
+        Command::Export(args) => export::run(args, &cli.db),
+        Command::Import(args) => import::run(args, &cli.db),
+        Command::Check(args) => check::run(args, &cli.db),
+        Command::Query(args) => query::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,243 @@
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use styledb::features::{StyleFeatures, extract};
+use styledb::store::{MotionRecord, Store};
+
+use crate::common::{KeyList, record};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The style's name (tired, happy, …).
+    #[arg(long, required_unless_present = "batch")]
+    style: Option<String>,
+    /// The neutral example.
+    #[arg(long, required_unless_present = "batch")]
+    base: Option<PathBuf>,
+    /// The styled example.
+    #[arg(long, required_unless_present = "batch")]
+    reference: Option<PathBuf>,
+    /// The action (walk, run, …), stored as a descriptor.
+    #[arg(long)]
+    action: Option<String>,
+    #[arg(long, value_name = "LIST")]
+    base_keys: Option<KeyList>,
+    #[arg(long, value_name = "LIST")]
+    reference_keys: Option<KeyList>,
+    /// Notes kept with the feature set.
+    #[arg(long)]
+    notes: Option<String>,
+    /// A tab-separated manifest: header row, columns style, base, reference and optionally
+    /// action, base_keys, reference_keys (paths relative to the manifest's folder).
+    #[arg(long, value_name = "MANIFEST", conflicts_with_all = ["style", "base", "reference"])]
+    batch: Option<PathBuf>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+struct Row {
+    line: usize,
+    style: String,
+    base: PathBuf,
+    reference: PathBuf,
+    action: Option<String>,
+    base_keys: Option<KeyList>,
+    reference_keys: Option<KeyList>,
+}
+
+type Extracted = (MotionRecord, MotionRecord, StyleFeatures);
+
+fn extract_row(row: &Row, quiet: bool) -> Result<Extracted> {
+    let base = record(
+        &row.base,
+        row.base_keys.as_ref(),
+        row.action.as_deref(),
+        None,
+        quiet,
+    )?;
+    let reference = record(
+        &row.reference,
+        row.reference_keys.as_ref(),
+        row.action.as_deref(),
+        None,
+        quiet,
+    )?;
+    let features = extract(
+        &base.prepared.analysis,
+        &base.record.name,
+        &reference.prepared.analysis,
+        &reference.record.name,
+    )?;
+    Ok((base.record, reference.record, features))
+}
+
+fn read_manifest(path: &Path) -> Result<Vec<Result<Row>>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header) = lines
+        .next()
+        .with_context(|| format!("{}: empty manifest", path.display()))?;
+    let columns: Vec<String> = header.split('\t').map(|c| c.trim().to_string()).collect();
+    let col = |name: &str| columns.iter().position(|c| c == name);
+    let (Some(cs), Some(cb), Some(cr)) = (col("style"), col("base"), col("reference")) else {
+        bail!(
+            "{}:1: the header must name the columns style, base and reference (tab-separated)",
+            path.display()
+        );
+    };
+    let (ca, cbk, crk) = (col("action"), col("base_keys"), col("reference_keys"));
+    Ok(lines
+        .map(|(n, line)| {
+            let cells: Vec<&str> = line.split('\t').map(str::trim).collect();
+            let get = |c: Option<usize>| c.and_then(|c| cells.get(c)).filter(|s| !s.is_empty());
+            let need = |c: usize, name: &str| {
+                get(Some(c)).with_context(|| format!("{}:{}: no {name}", path.display(), n + 1))
+            };
+            let file = |p: &str| {
+                let p = PathBuf::from(p);
+                if p.is_absolute() { p } else { folder.join(p) }
+            };
+            let keys = |c: Option<usize>| -> Result<Option<KeyList>> {
+                get(c)
+                    .map(|s| {
+                        s.parse::<KeyList>()
+                            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", path.display(), n + 1))
+                    })
+                    .transpose()
+            };
+            Ok(Row {
+                line: n + 1,
+                style: need(cs, "style")?.to_string(),
+                base: file(need(cb, "base")?),
+                reference: file(need(cr, "reference")?),
+                action: get(ca).map(|s| s.to_string()),
+                base_keys: keys(cbk)?,
+                reference_keys: keys(crk)?,
+            })
+        })
+        .collect())
+}
+
+pub fn run(args: Args, db: &Path) -> Result<()> {
+    let mut store = Store::open(db)?;
+    if let Some(manifest) = &args.batch {
+        return run_batch(&mut store, manifest, args.json);
+    }
+    let row = Row {
+        line: 0,
+        style: args.style.expect("clap requires it"),
+        base: args.base.expect("clap requires it"),
+        reference: args.reference.expect("clap requires it"),
+        action: args.action,
+        base_keys: args.base_keys,
+        reference_keys: args.reference_keys,
+    };
+    let (base, reference, features) = extract_row(&row, false)?;
+    let added = store.add(
+        &row.style,
+        &base,
+        &reference,
+        &features,
+        args.notes.as_deref(),
+    )?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({"id": added.id, "existed": added.existed, "descriptors": base.descriptors})
+        );
+    } else if added.existed {
+        println!(
+            "feature set {} already holds style '{}' from {} → {}; nothing added",
+            added.id, row.style, base.name, reference.name
+        );
+    } else {
+        let d = &base.descriptors;
+        println!("added feature set {} (style '{}')", added.id, row.style);
+        println!(
+            "  descriptors: {}, primary effector {}, direction ({:+.2}, {:+.2}), speed {:.2} leg lengths/s{}",
+            if d.cyclic { "cyclic" } else { "non-cyclic" },
+            d.primary_effector
+                .map_or("none", |e| styledb::keytimes::EFFECTOR_NAMES[e]),
+            d.direction[0],
+            d.direction[1],
+            d.speed,
+            d.action
+                .as_ref()
+                .map(|a| format!(", action {a}"))
+                .unwrap_or_default()
+        );
+    }
+    Ok(())
+}
+
+fn run_batch(store: &mut Store, manifest: &Path, json: bool) -> Result<()> {
+    let rows = read_manifest(manifest)?;
+    let bar = ProgressBar::new(rows.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("a valid template"),
+    );
+    // Extraction in parallel; each result stored in its own transaction as it comes, so an
+    // interrupted import keeps everything stored before it.
+    let (sender, receiver) = std::sync::mpsc::channel();
+    let (mut added, mut existed, mut failed) = (0usize, 0usize, 0usize);
+    let mut report = Vec::new();
+    std::thread::scope(|scope| -> Result<()> {
+        scope.spawn(|| {
+            rows.par_iter().for_each_with(sender, |s, row| {
+                let result = row
+                    .as_ref()
+                    .map_err(|e| anyhow::anyhow!("{e:#}"))
+                    .and_then(|r| extract_row(r, true).map(|x| (r, x)));
+                let _ = s.send(result);
+            });
+        });
+        for result in receiver {
+            bar.inc(1);
+            match result.and_then(|(row, (b, r, f))| {
+                store
+                    .add(&row.style, &b, &r, &f, None)
+                    .map(|a| (row, a))
+                    .map_err(Into::into)
+            }) {
+                Ok((row, a)) => {
+                    if a.existed {
+                        existed += 1;
+                    } else {
+                        added += 1;
+                    }
+                    report.push(serde_json::json!({"line": row.line, "style": row.style, "id": a.id, "existed": a.existed}));
+                }
+                Err(e) => {
+                    failed += 1;
+                    bar.suspend(|| eprintln!("error: {e:#} (row skipped)"));
+                    report.push(serde_json::json!({"error": format!("{e:#}")}));
+                }
+            }
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    }
+    eprintln!(
+        "{}: {added} added, {existed} already there, {failed} failed, of {} rows",
+        manifest.display(),
+        rows.len()
+    );
+    if failed > 0 {
+        bail!(
+            "{failed} rows of {} failed (the others were stored)",
+            manifest.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,20 @@
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use styledb::store::Store;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A bundle written by `styledb export`.
+    bundle: PathBuf,
+}
+
+pub fn run(args: Args, db: &Path) -> Result<()> {
+    let mut store = Store::open(db)?;
+    let (new, old) = store.import(&args.bundle)?;
+    println!(
+        "imported {new} feature sets from {} ({old} already there)",
+        args.bundle.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,18 @@
+use std::path::Path;
+
+use anyhow::Result;
+use styledb::store::{Store, known_schema_version};
+
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: Args, db: &Path) -> Result<()> {
+    let store = Store::open(db)?;
+    println!(
+        "{}: schema version {} (this styledb knows {})",
+        store.path(),
+        store.schema_version()?,
+        known_schema_version()
+    );
+    Ok(())
+}

@@ -1,0 +1,127 @@
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use styledb::apply::{ApplyOptions, Parts, apply_clip};
+use styledb::store::Store;
+
+use crate::common::{KeyList, record};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The style to apply.
+    #[arg(long)]
+    style: String,
+    /// The motion to style.
+    input: PathBuf,
+    /// Where to write the styled motion.
+    #[arg(short, long)]
+    output: PathBuf,
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    scale: f64,
+    /// Show the ranking and why.
+    #[arg(long)]
+    explain: bool,
+    /// How many candidates to show with --explain.
+    #[arg(long, default_value_t = 5)]
+    top: usize,
+    /// Use this feature set instead of the nearest.
+    #[arg(long, value_name = "ID")]
+    feature: Option<i64>,
+    /// The input's action label, compared with the stored ones.
+    #[arg(long)]
+    action: Option<String>,
+    #[arg(long, value_name = "LIST")]
+    keys: Option<KeyList>,
+    /// Apply only these parts (default: all, but without trajectories when even the nearest
+    /// feature set is far from the input).
+    #[arg(long, value_name = "PARTS")]
+    only: Option<Parts>,
+}
+
+/// Beyond this descriptor distance the input is "far" from the examples: the paper suggests
+/// dropping the trajectory deltas then.
+const FAR: f64 = 2.0;
+
+pub fn run(args: Args, db: &Path) -> Result<()> {
+    let store = Store::open(db)?;
+    let input = record(
+        &args.input,
+        args.keys.as_ref(),
+        args.action.as_deref(),
+        None,
+        false,
+    )?;
+    let ranked = store.rank(&args.style, &input.record.descriptors, args.top)?;
+    let (id, distance) = match args.feature {
+        Some(id) => (id, None),
+        None => (ranked[0].id, Some(ranked[0].distance)),
+    };
+    if args.explain {
+        let d = &input.record.descriptors;
+        println!(
+            "input: {}, primary effector {}, direction ({:+.2}, {:+.2}), speed {:.2}",
+            if d.cyclic { "cyclic" } else { "non-cyclic" },
+            d.primary_effector
+                .map_or("none", |e| styledb::keytimes::EFFECTOR_NAMES[e]),
+            d.direction[0],
+            d.direction[1],
+            d.speed
+        );
+        println!(
+            "distance = 100·cyclic differs + 3·effector differs + (1 − cos direction) + |ln speed ratio| + 0.5·action differs"
+        );
+        for r in &ranked {
+            let c = &r.descriptors;
+            println!(
+                "  {:>5}  d {:>7.3}  {:<10} effector {:<10} direction ({:+.2}, {:+.2}) speed {:.2}  from {}",
+                r.id,
+                r.distance,
+                if c.cyclic { "cyclic" } else { "non-cyclic" },
+                c.primary_effector
+                    .map_or("none", |e| styledb::keytimes::EFFECTOR_NAMES[e]),
+                c.direction[0],
+                c.direction[1],
+                c.speed,
+                r.base
+            );
+        }
+    }
+    let features = store.features(id)?;
+    let parts = args.only.unwrap_or(match distance {
+        Some(d) if d > FAR => Parts {
+            trajectories: false,
+            ..Parts::ALL
+        },
+        _ => Parts::ALL,
+    });
+    let styled = apply_clip(
+        &features,
+        &input.prepared.motion.skeleton,
+        &input.prepared.roles,
+        &input.prepared.analysis,
+        input.prepared.period,
+        ApplyOptions {
+            scale: args.scale,
+            parts,
+        },
+    )
+    .with_context(|| format!("applying feature set {id}"))?;
+    let bvh = styled.clip.to_bvh(&input.prepared.motion.skeleton, None)?;
+    styledb::bvh::write_file(&bvh, &args.output)?;
+    println!(
+        "applied feature set {id} (style '{}'{}{}) to {}: wrote {} ({} frames)",
+        args.style,
+        distance
+            .map(|d| format!(", distance {d:.3}"))
+            .unwrap_or_default(),
+        if parts.trajectories {
+            ""
+        } else {
+            ", without trajectories: far from the examples"
+        },
+        args.input.display(),
+        args.output.display(),
+        bvh.frame_count
+    );
+    Ok(())
+}

@@ -1,0 +1,67 @@
+use std::path::Path;
+
+use anyhow::Result;
+use styledb::store::Store;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The feature set's id (see `styledb list`).
+    id: i64,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args, db: &Path) -> Result<()> {
+    let store = Store::open(db)?;
+    let row = store.row(args.id)?;
+    let features = store.features(args.id)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "row": row,
+                "segments": features.segment_count(),
+                "duration_ratios": features.duration_ratios,
+                "base": features.base,
+                "reference": features.reference,
+            }))?
+        );
+        return Ok(());
+    }
+    println!("feature set {} — style '{}'", row.id, row.style);
+    println!(
+        "  base        {} (keytimes {:?})",
+        row.base, features.base.keytimes
+    );
+    println!(
+        "  reference   {} (keytimes {:?})",
+        row.reference, features.reference.keytimes
+    );
+    println!("  created     {}", row.created_at);
+    println!(
+        "  codec       version {}, {} bytes",
+        row.codec_version, row.bytes
+    );
+    println!(
+        "  segments    {}, duration ratios {:?}",
+        features.segment_count(),
+        features.duration_ratios
+    );
+    println!(
+        "  descriptors {}, primary effector {}, direction ({:+.2}, {:+.2}), speed {:.2}{}",
+        if row.cyclic { "cyclic" } else { "non-cyclic" },
+        row.primary_effector
+            .map_or("none", |e| styledb::keytimes::EFFECTOR_NAMES[e]),
+        row.direction[0],
+        row.direction[1],
+        row.speed,
+        row.action
+            .as_ref()
+            .map(|a| format!(", action {a}"))
+            .unwrap_or_default()
+    );
+    if let Some(n) = &row.notes {
+        println!("  notes       {n}");
+    }
+    Ok(())
+}

@@ -1,0 +1,110 @@
+//! Motion descriptors (§8 of the paper): what a query compares to pick the stored features
+//! extracted from the motion closest to an input.
+//!
+//! - **cyclic**: locomotion (alternating foot strikes) or not;
+//! - **primary effector**: the hand, foot or trunk that moves most (its activity: the RMS of
+//!   its movement about its mean over the keyed range, in limb lengths, the trunk in radians);
+//! - **direction**: the pelvis's travel over the keyed range in the body's own frame
+//!   (`(x, z)`: +z forward, +x to the left; a backward walk is about `(0, −1)`), a unit vector,
+//!   or zero when it travels less than a tenth of a leg length per second;
+//! - **speed**: that travel in leg lengths per second;
+//! - **action**: a label the user gives (`walk`, `run`, …), if any.
+//!
+//! # Distance
+//!
+//! `100·[cyclic differs] + 3·[primary effector differs] + (1 − cos angle between the
+//! directions) + |ln((speed_a + 0.1)/(speed_b + 0.1))| + 0.5·[both labelled, labels differ]`:
+//! a cyclic mismatch outweighs everything, then what moves, then where it goes, then how fast.
+//! A zero direction counts as perpendicular to any other.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use crate::features::Analysis;
+use crate::posture::effector_field;
+
+/// Travel slower than this (leg lengths per second) has no direction.
+const STILL: f64 = 0.1;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Descriptors {
+    pub cyclic: bool,
+    /// 0 left hand, 1 right hand, 2 left foot, 3 right foot, 4 trunk.
+    pub primary_effector: Option<usize>,
+    /// Activity of each of the five, in that order.
+    pub activity: [f64; 5],
+    /// Unit `(x, z)` travel direction in the body frame, or zero.
+    pub direction: [f64; 2],
+    /// Leg lengths per second.
+    pub speed: f64,
+    pub action: Option<String>,
+}
+
+/// Describes an analysed motion over its keyed range.
+pub fn describe(a: &Analysis, action: Option<&str>) -> Descriptors {
+    let n = a.track.postures.len();
+    let (start, end) = match (a.keys.first(), a.keys.last()) {
+        (Some(&s), Some(&e)) if e > s && e < n => (s, e),
+        _ => (0, n.saturating_sub(1)),
+    };
+    let frames = end - start + 1;
+    let mut activity = [0.0; 5];
+    for (e, slot) in activity.iter_mut().enumerate() {
+        let s = if e < 4 { effector_field(e) } else { 33 };
+        let at = |f: usize| {
+            let p = &a.track.postures[f];
+            DVec3::new(p[s], p[s + 1], p[s + 2])
+        };
+        let mean = (start..=end).map(at).sum::<DVec3>() / frames as f64;
+        let var = (start..=end)
+            .map(|f| (at(f) - mean).length_squared())
+            .sum::<f64>()
+            / frames as f64;
+        *slot = var.sqrt();
+    }
+    let primary_effector = (0..5)
+        .max_by(|&x, &y| activity[x].total_cmp(&activity[y]))
+        .filter(|&e| activity[e] > 1e-6);
+    let seconds = (end - start).max(1) as f64 * a.clip.frame_time();
+    let travel = a.track.pelvis_absolute[end] - a.track.pelvis_absolute[start];
+    // The travel in the body's frame, averaged over the range.
+    let mut local = DVec3::ZERO;
+    for f in start..=end {
+        let m = a.track.frames[f].pelvis;
+        local += m.transpose() * DVec3::new(travel.x, 0.0, travel.z);
+    }
+    local /= frames as f64;
+    let speed = DVec3::new(travel.x, 0.0, travel.z).length() / seconds / a.track.body.leg_length;
+    let flat = DVec3::new(local.x, 0.0, local.z);
+    let direction = if speed >= STILL {
+        flat.try_normalize().map_or([0.0, 0.0], |d| [d.x, d.z])
+    } else {
+        [0.0, 0.0]
+    };
+    Descriptors {
+        cyclic: a.cyclic,
+        primary_effector,
+        activity,
+        direction,
+        speed,
+        action: action.map(str::to_string),
+    }
+}
+
+/// The distance between two descriptor sets (see the module documentation).
+pub fn distance(a: &Descriptors, b: &Descriptors) -> f64 {
+    let cyclic = if a.cyclic == b.cyclic { 0.0 } else { 100.0 };
+    let effector = if a.primary_effector == b.primary_effector {
+        0.0
+    } else {
+        3.0
+    };
+    let cos = a.direction[0] * b.direction[0] + a.direction[1] * b.direction[1];
+    let direction = (1.0 - cos).max(0.0);
+    let speed = ((a.speed + 0.1) / (b.speed + 0.1)).ln().abs();
+    let action = match (&a.action, &b.action) {
+        (Some(x), Some(y)) if x != y => 0.5,
+        _ => 0.0,
+    };
+    cyclic + effector + direction + speed + action
+}
