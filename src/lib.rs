@@ -49,6 +49,7 @@ pub mod features;
 pub mod ik;
 pub mod keytimes;
 pub mod kinematics;
+pub mod picture;
 pub mod posture;
 pub mod roles;
 pub mod skeleton;

@@ -320,7 +320,35 @@ fn demo_writes_styled_outputs_and_a_report() {
     assert!(text.contains("run_tired.bvh"), "{text}");
     let report = std::fs::read_to_string(dir.path().join("results/report.txt")).unwrap();
     assert!(report.contains("walkback_lean15.bvh"), "{report}");
-    for name in ["run_tired.bvh", "walkback_sad.bvh", "tired.sfeat"] {
+    for name in ["run_tired.bvh", "walkback_sad.bvh", "styledb.sqlite", "runs.png"] {
         assert!(dir.path().join("results").join(name).is_file(), "{name}");
     }
+}
+
+#[test]
+fn render_draws_a_filmstrip_png_and_eval_plots_a_chart() {
+    let dir = tempfile::tempdir().unwrap();
+    styledb(dir.path())
+        .arg("render")
+        .arg(sample("walk_neutral.bvh"))
+        .arg(sample("walk_tired.bvh"))
+        .args(["-o", "strip.png", "--frames", "5", "--labels", "neutral,tired"])
+        .assert()
+        .success();
+    let png = std::fs::read(dir.path().join("strip.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let image = tiny_skia::Pixmap::decode_png(&png).unwrap();
+    // Five cells of 160 px plus margins; two rows.
+    assert_eq!(image.width(), 5 * 160 + 20);
+    let background = image.pixel(0, 0).unwrap();
+    let inked = image.pixels().iter().filter(|p| **p != background).count();
+    assert!(inked > 2000, "the figures are drawn ({inked} pixels)");
+    let assert = styledb(dir.path())
+        .arg("render")
+        .arg(sample("walk_neutral.bvh"))
+        .args(["-o", "x.png", "--view", "sideways"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("side, front, top and auto"), "{err}");
 }

@@ -7,6 +7,8 @@ use anyhow::{Context, Result};
 use styledb::apply::{ApplyOptions, apply_clip};
 use styledb::evaluate::Prepared;
 use styledb::features::extract;
+use styledb::picture::{StripRow, View, filmstrip};
+use styledb::store::{MotionRecord, Store, content_hash, skeleton_signature};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -34,15 +36,33 @@ const SAMPLES: [(&str, &str); 8] = [
 ];
 
 fn sample(name: &str) -> Result<(styledb::Motion, Prepared)> {
-    let text = SAMPLES
-        .iter()
-        .find(|s| s.0 == name)
-        .map(|s| s.1)
-        .with_context(|| format!("no embedded sample {name}"))?;
+    let text = sample_text(name)?;
     let file = format!("data/{name}.bvh");
     let motion = styledb::Motion::from_bvh(styledb::bvh::from_str(text, &file)?, &file)?;
     let prepared = Prepared::new(&file, motion.skeleton.clone(), &motion.clip)?;
     Ok((motion, prepared))
+}
+
+fn sample_text(name: &str) -> Result<&'static str> {
+    SAMPLES
+        .iter()
+        .find(|s| s.0 == name)
+        .map(|s| s.1)
+        .with_context(|| format!("no embedded sample {name}"))
+}
+
+/// The library's record of a sample motion.
+fn record(name: &str, motion: &styledb::Motion, p: &Prepared) -> Result<MotionRecord> {
+    Ok(MotionRecord {
+        content_hash: content_hash(sample_text(name)?.as_bytes()),
+        name: format!("{name}.bvh"),
+        source_path: Some(format!("data/{name}.bvh")),
+        skeleton_signature: skeleton_signature(&motion.skeleton),
+        frames: motion.clip.frame_count(),
+        frame_rate: 1.0 / motion.clip.frame_time(),
+        keytimes: p.analysis.keys.clone(),
+        descriptors: styledb::descriptors::describe(&p.analysis, Some("walk")),
+    })
 }
 
 /// Mean forward tilt of the hips-to-shoulders line, degrees.
@@ -65,29 +85,49 @@ pub fn run(args: Args) -> Result<()> {
     let started = std::time::Instant::now();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let (_, base) = sample("walk_neutral")?;
-    let inputs = [sample("run_neutral")?, sample("walkback_neutral")?];
-    let mut report = String::from(
-        "styledb demo: styles extracted from the sample walks, applied to a run and a backward walk\n\n",
-    );
-    let _ = writeln!(
-        report,
-        "{:<26} {:>7} {:>7} {:>9} {:>9}",
-        "output", "frames", "in", "tilt in", "tilt out"
-    );
-    let mut written = Vec::new();
-    for style in ["tired", "happy", "proud", "sad", "lean15"] {
-        let (_, reference) = sample(&format!("walk_{style}"))?;
+    // A fresh library each run, so that the demo's numbers are its own.
+    let db = args.out.join("styledb.sqlite");
+    for suffix in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{suffix}", db.display()));
+    }
+    let mut store = Store::open(&db)?;
+    let (base_motion, base) = sample("walk_neutral")?;
+    let base_record = record("walk_neutral", &base_motion, &base)?;
+    let styles = ["tired", "happy", "proud", "sad", "lean15"];
+    for style in styles {
+        let name = format!("walk_{style}");
+        let (motion, reference) = sample(&name)?;
         let features = extract(
             &base.analysis,
             &base.name,
             &reference.analysis,
             &reference.name,
         )?;
-        let feature_path = args.out.join(format!("{style}.sfeat"));
-        styledb::codec::write_file(&features, &feature_path)?;
-        written.push(feature_path);
+        let added = store.add(
+            style,
+            &base_record,
+            &record(&name, &motion, &reference)?,
+            &features,
+            None,
+        )?;
+        println!("library: added '{style}' as feature set {}", added.id);
+    }
+    let inputs = [sample("run_neutral")?, sample("walkback_neutral")?];
+    let mut report = String::from(
+        "styledb demo: styles extracted from the sample walks into a library, queried for a run and a backward walk\n\n",
+    );
+    let _ = writeln!(
+        report,
+        "{:<26} {:>8} {:>7} {:>7} {:>9} {:>9}",
+        "output", "feature", "frames", "in", "tilt in", "tilt out"
+    );
+    let mut written = vec![db.clone()];
+    let mut strip_inputs = Vec::new();
+    for style in styles {
         for (motion, input) in &inputs {
+            let descriptors = styledb::descriptors::describe(&input.analysis, None);
+            let best = &store.rank(style, &descriptors, 1)?[0];
+            let features = store.features(best.id)?;
             let styled = apply_clip(
                 &features,
                 &input.skeleton,
@@ -106,13 +146,17 @@ pub fn run(args: Args) -> Result<()> {
             styledb::bvh::write_file(&bvh, &path)?;
             let _ = writeln!(
                 report,
-                "{:<26} {:>7} {:>7} {:>8.1}° {:>8.1}°",
+                "{:<26} {:>8} {:>7} {:>7} {:>8.1}° {:>8.1}°",
                 path.file_name().unwrap_or_default().to_string_lossy(),
+                best.id,
                 bvh.frame_count,
                 input.analysis.clip.frame_count(),
                 trunk_tilt(input, &input.analysis.clip),
                 trunk_tilt(input, &styled.clip)
             );
+            if action == "run" && (style == "tired" || style == "happy") {
+                strip_inputs.push((format!("{style} run"), input, styled));
+            }
             written.push(path);
         }
     }
@@ -122,6 +166,32 @@ pub fn run(args: Args) -> Result<()> {
         trunk_tilt(&sample("walk_lean15")?.1, &sample("walk_lean15")?.0.clip)
             - trunk_tilt(&base, &base.analysis.clip)
     );
+    // A picture: the neutral run above its tired and happy versions.
+    let run = &inputs[0].1;
+    let poses =
+        |p: &Prepared, clip: &styledb::Clip| styledb::kinematics::forward_clip(&p.skeleton, clip);
+    let mut clips = vec![(
+        "neutral run".to_string(),
+        run,
+        poses(run, &run.analysis.clip),
+    )];
+    for (label, p, styled) in &strip_inputs {
+        clips.push((label.clone(), *p, poses(p, &styled.clip)));
+    }
+    let rows: Vec<StripRow> = clips
+        .iter()
+        .map(|(label, p, poses)| StripRow {
+            label: label.clone(),
+            skeleton: &p.skeleton,
+            poses,
+            frames: StripRow::pick_frames(poses.frame_count(), Some(8), None),
+            feet: Vec::new(),
+        })
+        .collect();
+    let picture = args.out.join("runs.png");
+    std::fs::write(&picture, filmstrip(&rows, View::Side, 140))
+        .with_context(|| format!("writing {}", picture.display()))?;
+    written.push(picture);
     let report_path = args.out.join("report.txt");
     std::fs::write(&report_path, &report)
         .with_context(|| format!("writing {}", report_path.display()))?;

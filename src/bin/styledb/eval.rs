@@ -20,6 +20,9 @@ pub struct Args {
     /// Apply only these parts: temporal, keyposes, trajectories (comma-separated).
     #[arg(long, value_name = "PARTS")]
     only: Option<styledb::apply::Parts>,
+    /// Also draw a bar chart of the improvement per case, ours against the naive baseline.
+    #[arg(long, value_name = "PNG")]
+    plot: Option<PathBuf>,
 }
 
 struct Case {
@@ -173,6 +176,22 @@ pub fn run(args: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&results)?);
     } else {
         print_table(&results);
+    }
+    if let Some(path) = &args.plot {
+        let groups: Vec<styledb::picture::BarGroup> = results
+            .iter()
+            .map(|r| styledb::picture::BarGroup {
+                label: r.case.clone(),
+                values: vec![r.improvement, r.naive_improvement],
+            })
+            .collect();
+        let png = styledb::picture::bar_chart(
+            "improvement over the unchanged input (1 - d(out, truth) / d(in, truth))",
+            &["ours", "naive: mean joint rotation offsets"],
+            &groups,
+        );
+        std::fs::write(path, png).with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
     }
     if failed > 0 {
         bail!("{failed} of {} cases failed", cases.len());

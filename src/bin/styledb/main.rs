@@ -19,6 +19,7 @@ mod positions;
 mod posture;
 mod query;
 mod remove;
+mod render;
 mod rig;
 mod show;
 mod styles;
@@ -91,6 +92,8 @@ enum Command {
     Check(check::Args),
     /// Apply the stored style nearest to an input motion.
     Query(query::Args),
+    /// Draw clips as filmstrips of stick figures (PNG).
+    Render(render::Args),
 }
 
 fn main() -> ExitCode {
@@ -116,6 +119,7 @@ fn main() -> ExitCode {
         Command::Import(args) => import::run(args, &cli.db),
         Command::Check(args) => check::run(args, &cli.db),
         Command::Query(args) => query::run(args, &cli.db),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

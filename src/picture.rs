@@ -1,0 +1,417 @@
+//! Pictures in pure Rust (tiny-skia): filmstrips of stick figures and bar charts, with a
+//! small built-in bitmap font for labels. Everything returns PNG bytes; writing them is the
+//! caller's business.
+
+use glam::DVec3;
+use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
+
+use crate::contacts::Contacts;
+use crate::kinematics::ClipPoses;
+use crate::skeleton::Skeleton;
+
+/// 5×7 glyphs, rows top to bottom, the low five bits of each byte left to right.
+const GLYPHS: &[(char, [u8; 7])] = &[
+    ('0', [0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E]),
+    ('1', [0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E]),
+    ('2', [0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F]),
+    ('3', [0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E]),
+    ('4', [0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02]),
+    ('5', [0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E]),
+    ('6', [0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E]),
+    ('7', [0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08]),
+    ('8', [0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E]),
+    ('9', [0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C]),
+    ('A', [0x0E, 0x11, 0x11, 0x11, 0x1F, 0x11, 0x11]),
+    ('B', [0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E]),
+    ('C', [0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E]),
+    ('D', [0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C]),
+    ('E', [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F]),
+    ('F', [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10]),
+    ('G', [0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F]),
+    ('H', [0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11]),
+    ('I', [0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E]),
+    ('J', [0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C]),
+    ('K', [0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11]),
+    ('L', [0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F]),
+    ('M', [0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11]),
+    ('N', [0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11]),
+    ('O', [0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E]),
+    ('P', [0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10]),
+    ('Q', [0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D]),
+    ('R', [0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11]),
+    ('S', [0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E]),
+    ('T', [0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04]),
+    ('U', [0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E]),
+    ('V', [0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04]),
+    ('W', [0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A]),
+    ('X', [0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11]),
+    ('Y', [0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04]),
+    ('Z', [0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F]),
+    ('.', [0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C]),
+    (',', [0x00, 0x00, 0x00, 0x00, 0x0C, 0x04, 0x08]),
+    ('-', [0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00]),
+    ('+', [0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00]),
+    ('_', [0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F]),
+    (':', [0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00]),
+    ('/', [0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00]),
+    ('(', [0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02]),
+    (')', [0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08]),
+    ('%', [0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03]),
+    ('=', [0x00, 0x00, 0x1F, 0x00, 0x1F, 0x00, 0x00]),
+    ('<', [0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02]),
+    ('>', [0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08]),
+];
+
+fn color(r: u8, g: u8, b: u8) -> Paint<'static> {
+    let mut p = Paint::default();
+    p.set_color(Color::from_rgba8(r, g, b, 255));
+    p.anti_alias = true;
+    p
+}
+
+/// Draws `text` (upper-cased; unknown characters as gaps) with its top left at `(x, y)`,
+/// each font pixel `size` pixels wide. Returns the width drawn.
+pub fn draw_text(pixmap: &mut Pixmap, text: &str, x: f32, y: f32, size: f32, paint: &Paint) -> f32 {
+    let mut cx = x;
+    for ch in text.chars().map(|c| c.to_ascii_uppercase()) {
+        if let Some((_, rows)) = GLYPHS.iter().find(|g| g.0 == ch) {
+            for (r, bits) in rows.iter().enumerate() {
+                for c in 0..5 {
+                    if bits & (0x10 >> c) != 0
+                        && let Some(rect) =
+                            Rect::from_xywh(cx + c as f32 * size, y + r as f32 * size, size, size)
+                    {
+                        pixmap.fill_rect(rect, paint, Transform::identity(), None);
+                    }
+                }
+            }
+        }
+        cx += 6.0 * size;
+    }
+    cx - x
+}
+
+/// The width [`draw_text`] would draw.
+pub fn text_width(text: &str, size: f32) -> f32 {
+    text.chars().count() as f32 * 6.0 * size
+}
+
+/// Which way the filmstrip camera looks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// From the side of the direction of travel (the figure moves left to right).
+    Side,
+    /// From in front.
+    Front,
+    /// From above.
+    Top,
+    /// Side-on to the first clip's travel; front-on when it does not travel.
+    Auto,
+}
+
+impl std::str::FromStr for View {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "side" => Ok(View::Side),
+            "front" => Ok(View::Front),
+            "top" => Ok(View::Top),
+            "auto" => Ok(View::Auto),
+            other => Err(format!("'{other}': views are side, front, top and auto")),
+        }
+    }
+}
+
+/// One row of a filmstrip: a clip's poses, which frames to draw, and foot contacts.
+pub struct StripRow<'a> {
+    pub label: String,
+    pub skeleton: &'a Skeleton,
+    pub poses: &'a ClipPoses,
+    pub frames: Vec<usize>,
+    /// Feet joints and their contact flags, to mark planted feet.
+    pub feet: Vec<(usize, &'a [bool])>,
+}
+
+impl<'a> StripRow<'a> {
+    /// `count` frames evenly spread over the clip (or every `every`th frame).
+    pub fn pick_frames(frames: usize, count: Option<usize>, every: Option<usize>) -> Vec<usize> {
+        if frames == 0 {
+            return Vec::new();
+        }
+        if let Some(k) = every {
+            return (0..frames).step_by(k.max(1)).collect();
+        }
+        let n = count.unwrap_or(8).clamp(1, frames);
+        if n == 1 {
+            return vec![0];
+        }
+        (0..n).map(|i| i * (frames - 1) / (n - 1)).collect()
+    }
+
+    /// Contact flags of `contacts` for the feet `feet` (left, right).
+    pub fn feet_of(feet: [usize; 2], contacts: &'a Contacts) -> Vec<(usize, &'a [bool])> {
+        vec![
+            (feet[0], &contacts.feet[0][..]),
+            (feet[1], &contacts.feet[1][..]),
+        ]
+    }
+}
+
+/// The horizontal unit direction the first root-most joint travels over a clip.
+fn travel_direction(poses: &ClipPoses) -> Option<DVec3> {
+    let n = poses.frame_count();
+    if n < 2 {
+        return None;
+    }
+    // The body's centre: the mean of all joints, which ignores a root left at the origin.
+    let centre = |f: usize| {
+        let gp = poses.global_positions(f);
+        gp.iter().sum::<DVec3>() / gp.len() as f64
+    };
+    let d = centre(n - 1) - centre(0);
+    DVec3::new(d.x, 0.0, d.z)
+        .try_normalize()
+        .filter(|_| d.length() > 1e-6)
+}
+
+/// Renders a filmstrip: one row per clip, the same camera and scale for all, each frame in
+/// its own cell centred on the body, bones as lines, joints as dots, a ground line, planted
+/// feet in red. Returns PNG bytes.
+///
+/// # Panics
+/// Never for valid poses; an empty row list gives a small blank picture.
+pub fn filmstrip(rows: &[StripRow], view: View, cell: u32) -> Vec<u8> {
+    let columns = rows
+        .iter()
+        .map(|r| r.frames.len())
+        .max()
+        .unwrap_or(1)
+        .max(1) as u32;
+    let label_height = 22u32;
+    let width = columns * cell + 20;
+    let height = rows.len().max(1) as u32 * (cell + label_height) + 10;
+    let mut pixmap = Pixmap::new(width, height).expect("positive size");
+    pixmap.fill(Color::from_rgba8(250, 250, 248, 255));
+    // Axes: horizontal screen axis and depth from the view.
+    let forward = rows
+        .first()
+        .and_then(|r| travel_direction(r.poses))
+        .unwrap_or(DVec3::Z);
+    let (across, view) = match view {
+        View::Auto
+            if rows
+                .first()
+                .and_then(|r| travel_direction(r.poses))
+                .is_none() =>
+        {
+            (forward.cross(DVec3::Y), View::Front)
+        }
+        View::Front => (forward.cross(DVec3::Y), View::Front),
+        v => (forward, v),
+    };
+    let project = |p: DVec3| -> (f64, f64) {
+        match view {
+            View::Top => (p.dot(across), p.dot(DVec3::Y.cross(across))),
+            _ => (p.dot(across), p.y),
+        }
+    };
+    // One scale for every row: the tallest extent of any drawn pose.
+    let mut extent: f64 = 1e-9;
+    for r in rows {
+        for &f in &r.frames {
+            let pts: Vec<(f64, f64)> = r
+                .poses
+                .global_positions(f)
+                .iter()
+                .map(|&p| project(p))
+                .collect();
+            let (lo, hi) = pts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p.1), hi.max(p.1))
+                });
+            let (lx, hx) = pts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p.0), hi.max(p.0))
+                });
+            extent = extent.max(hi - lo).max(hx - lx);
+        }
+    }
+    let scale = 0.8 * cell as f64 / extent;
+    let ink = color(40, 40, 48);
+    let joint_paint = color(30, 90, 180);
+    let planted = color(210, 40, 40);
+    let ground = color(150, 150, 140);
+    let stroke = Stroke {
+        width: (cell as f32 / 90.0).max(1.5),
+        ..Stroke::default()
+    };
+    for (ri, r) in rows.iter().enumerate() {
+        let top = 5.0 + ri as f32 * (cell + label_height) as f32;
+        draw_text(&mut pixmap, &r.label, 10.0, top + 4.0, 2.0, &ink);
+        // The floor of this row: the lowest point over its drawn frames.
+        let floor = r
+            .frames
+            .iter()
+            .flat_map(|&f| r.poses.global_positions(f).iter().map(|&p| project(p).1))
+            .fold(f64::INFINITY, f64::min);
+        for (ci, &f) in r.frames.iter().enumerate() {
+            let gp = r.poses.global_positions(f);
+            let centre = gp.iter().map(|&p| project(p).0).sum::<f64>() / gp.len() as f64;
+            let ox = 10.0 + ci as f64 * cell as f64 + cell as f64 / 2.0;
+            let base = (top + label_height as f32) as f64 + 0.9 * cell as f64;
+            let to_screen = |p: DVec3| {
+                let (x, y) = project(p);
+                (
+                    (ox + (x - centre) * scale) as f32,
+                    (base - (y - floor) * scale) as f32,
+                )
+            };
+            let mut pb = PathBuilder::new();
+            pb.move_to((ox - 0.45 * cell as f64) as f32, base as f32);
+            pb.line_to((ox + 0.45 * cell as f64) as f32, base as f32);
+            if let Some(path) = pb.finish() {
+                pixmap.stroke_path(&path, &ground, &stroke, Transform::identity(), None);
+            }
+            let mut bones = PathBuilder::new();
+            for (j, parent) in r.skeleton.parents().iter().enumerate() {
+                if let Some(p) = parent {
+                    let (a, b) = (to_screen(gp[*p]), to_screen(gp[j]));
+                    bones.move_to(a.0, a.1);
+                    bones.line_to(b.0, b.1);
+                }
+            }
+            if let Some(path) = bones.finish() {
+                pixmap.stroke_path(&path, &ink, &stroke, Transform::identity(), None);
+            }
+            let radius = stroke.width * 1.3;
+            for &p in gp {
+                let (x, y) = to_screen(p);
+                if let Some(c) = PathBuilder::from_circle(x, y, radius) {
+                    pixmap.fill_path(
+                        &c,
+                        &joint_paint,
+                        FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                }
+            }
+            for (joint, flags) in &r.feet {
+                if flags.get(f).copied().unwrap_or(false) {
+                    let (x, y) = to_screen(gp[*joint]);
+                    if let Some(c) = PathBuilder::from_circle(x, y, radius * 2.2) {
+                        pixmap.fill_path(
+                            &c,
+                            &planted,
+                            FillRule::Winding,
+                            Transform::identity(),
+                            None,
+                        );
+                    }
+                }
+            }
+        }
+    }
+    pixmap.encode_png().expect("a pixmap encodes")
+}
+
+/// One group of bars: a label and values (one per series).
+pub struct BarGroup {
+    pub label: String,
+    pub values: Vec<f64>,
+}
+
+/// A grouped bar chart with a zero line, value axis ticks and a legend. Returns PNG bytes.
+pub fn bar_chart(title: &str, series: &[&str], groups: &[BarGroup]) -> Vec<u8> {
+    let palette = [
+        (60, 120, 200),
+        (220, 140, 40),
+        (120, 120, 120),
+        (80, 170, 90),
+    ];
+    let bar = 12.0f32;
+    let group_width = bar * series.len().max(1) as f32 + 10.0;
+    let left = 70.0f32;
+    let plot_height = 320.0f32;
+    let label_space = 8.0 + 12.0 * groups.iter().map(|g| g.label.len()).max().unwrap_or(1) as f32;
+    let width = (left + 20.0 + group_width * groups.len().max(1) as f32).max(500.0) as u32;
+    let height = (60.0 + plot_height + label_space + 40.0) as u32;
+    let mut pixmap = Pixmap::new(width, height).expect("positive size");
+    pixmap.fill(Color::from_rgba8(255, 255, 255, 255));
+    let ink = color(30, 30, 30);
+    draw_text(&mut pixmap, title, left, 10.0, 2.0, &ink);
+    for (k, s) in series.iter().enumerate() {
+        let (r, g, b) = palette[k % palette.len()];
+        let x = left + k as f32 * 160.0;
+        if let Some(rect) = Rect::from_xywh(x, 32.0, 12.0, 12.0) {
+            pixmap.fill_rect(rect, &color(r, g, b), Transform::identity(), None);
+        }
+        draw_text(&mut pixmap, s, x + 18.0, 34.0, 1.5, &ink);
+    }
+    let values = groups
+        .iter()
+        .flat_map(|g| g.values.iter().copied())
+        .filter(|v| v.is_finite());
+    let (lo, hi) = values.fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let span = (hi - lo).max(1e-9);
+    let top = 60.0f32;
+    let y_of = |v: f64| top + ((hi - v) / span) as f32 * plot_height;
+    let thin = Stroke {
+        width: 1.0,
+        ..Stroke::default()
+    };
+    for t in 0..=4 {
+        let v = lo + span * t as f64 / 4.0;
+        let y = y_of(v);
+        let mut pb = PathBuilder::new();
+        pb.move_to(left, y);
+        pb.line_to(width as f32 - 10.0, y);
+        if let Some(p) = pb.finish() {
+            pixmap.stroke_path(
+                &p,
+                &color(225, 225, 225),
+                &thin,
+                Transform::identity(),
+                None,
+            );
+        }
+        draw_text(&mut pixmap, &format!("{v:+.2}"), 5.0, y - 5.0, 1.5, &ink);
+    }
+    let zero = y_of(0.0);
+    let mut pb = PathBuilder::new();
+    pb.move_to(left, zero);
+    pb.line_to(width as f32 - 10.0, zero);
+    if let Some(p) = pb.finish() {
+        pixmap.stroke_path(&p, &ink, &thin, Transform::identity(), None);
+    }
+    for (gi, g) in groups.iter().enumerate() {
+        let x0 = left + 5.0 + gi as f32 * group_width;
+        for (k, v) in g.values.iter().enumerate() {
+            if !v.is_finite() {
+                continue;
+            }
+            let (r, gg, b) = palette[k % palette.len()];
+            let (y1, y2) = (y_of(*v).min(zero), y_of(*v).max(zero));
+            if let Some(rect) =
+                Rect::from_xywh(x0 + k as f32 * bar, y1, bar - 1.0, (y2 - y1).max(1.0))
+            {
+                pixmap.fill_rect(rect, &color(r, gg, b), Transform::identity(), None);
+            }
+        }
+        // Labels run downwards, one character under the other.
+        for (c, ch) in g.label.chars().enumerate() {
+            draw_text(
+                &mut pixmap,
+                &ch.to_string(),
+                x0 + 2.0,
+                top + plot_height + 8.0 + c as f32 * 12.0,
+                1.5,
+                &ink,
+            );
+        }
+    }
+    pixmap.encode_png().expect("a pixmap encodes")
+}
