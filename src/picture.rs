@@ -415,3 +415,135 @@ pub fn bar_chart(title: &str, series: &[&str], groups: &[BarGroup]) -> Vec<u8> {
     }
     pixmap.encode_png().expect("a pixmap encodes")
 }
+
+/// One curve of a [`line_chart`]: a label and points `(x, y)`, x in `[0, 1]`.
+pub struct Curve {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Curves over normalised time on shared axes, with vertical markers (keytimes) and a
+/// legend. Returns PNG bytes.
+pub fn line_chart(title: &str, y_label: &str, curves: &[Curve], markers: &[f64]) -> Vec<u8> {
+    let palette = [
+        (60, 120, 200),
+        (220, 140, 40),
+        (80, 170, 90),
+        (200, 60, 60),
+        (140, 90, 190),
+    ];
+    let (width, height) = (900u32, 460u32);
+    let (left, top, right, bottom) = (80.0f32, 70.0f32, 20.0f32, 50.0f32);
+    let plot_w = width as f32 - left - right;
+    let plot_h = height as f32 - top - bottom;
+    let mut pixmap = Pixmap::new(width, height).expect("positive size");
+    pixmap.fill(Color::from_rgba8(255, 255, 255, 255));
+    let ink = color(30, 30, 30);
+    draw_text(&mut pixmap, title, left, 10.0, 2.0, &ink);
+    for (k, c) in curves.iter().enumerate() {
+        let (r, g, b) = palette[k % palette.len()];
+        let x = left + (k % 3) as f32 * 270.0;
+        let y = 34.0 + (k / 3) as f32 * 14.0;
+        if let Some(rect) = Rect::from_xywh(x, y, 12.0, 10.0) {
+            pixmap.fill_rect(rect, &color(r, g, b), Transform::identity(), None);
+        }
+        draw_text(&mut pixmap, &c.label, x + 18.0, y, 1.5, &ink);
+    }
+    let ys = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.1))
+        .filter(|v| v.is_finite());
+    let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 1.0);
+    }
+    if hi - lo < 1e-9 {
+        lo -= 0.5;
+        hi += 0.5;
+    }
+    let pad = 0.05 * (hi - lo);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let sx = |x: f64| left + x.clamp(0.0, 1.0) as f32 * plot_w;
+    let sy = |y: f64| top + ((hi - y) / (hi - lo)) as f32 * plot_h;
+    let thin = Stroke {
+        width: 1.0,
+        ..Stroke::default()
+    };
+    let grid = color(228, 228, 228);
+    for t in 0..=4 {
+        let v = lo + (hi - lo) * t as f64 / 4.0;
+        let mut pb = PathBuilder::new();
+        pb.move_to(left, sy(v));
+        pb.line_to(left + plot_w, sy(v));
+        if let Some(p) = pb.finish() {
+            pixmap.stroke_path(&p, &grid, &thin, Transform::identity(), None);
+        }
+        draw_text(
+            &mut pixmap,
+            &format!("{v:+.2}"),
+            5.0,
+            sy(v) - 5.0,
+            1.5,
+            &ink,
+        );
+    }
+    let marker = color(170, 170, 170);
+    let dashed = Stroke {
+        width: 1.5,
+        ..Stroke::default()
+    };
+    for &m in markers {
+        let mut pb = PathBuilder::new();
+        pb.move_to(sx(m), top);
+        pb.line_to(sx(m), top + plot_h);
+        if let Some(p) = pb.finish() {
+            pixmap.stroke_path(&p, &marker, &dashed, Transform::identity(), None);
+        }
+    }
+    let frame =
+        PathBuilder::from_rect(Rect::from_xywh(left, top, plot_w, plot_h).expect("positive"));
+    pixmap.stroke_path(&frame, &ink, &thin, Transform::identity(), None);
+    draw_text(
+        &mut pixmap,
+        "normalised time (keytimes dashed)",
+        left,
+        top + plot_h + 12.0,
+        1.5,
+        &ink,
+    );
+    draw_text(
+        &mut pixmap,
+        y_label,
+        left + plot_w - text_width(y_label, 1.5),
+        top + plot_h + 30.0,
+        1.5,
+        &ink,
+    );
+    let line = Stroke {
+        width: 2.0,
+        ..Stroke::default()
+    };
+    for (k, c) in curves.iter().enumerate() {
+        let (r, g, b) = palette[k % palette.len()];
+        let mut pb = PathBuilder::new();
+        let mut started = false;
+        for &(x, y) in &c.points {
+            if !y.is_finite() {
+                started = false;
+                continue;
+            }
+            if started {
+                pb.line_to(sx(x), sy(y));
+            } else {
+                pb.move_to(sx(x), sy(y));
+                started = true;
+            }
+        }
+        if let Some(p) = pb.finish() {
+            pixmap.stroke_path(&p, &color(r, g, b), &line, Transform::identity(), None);
+        }
+    }
+    pixmap.encode_png().expect("a pixmap encodes")
+}

@@ -320,7 +320,12 @@ fn demo_writes_styled_outputs_and_a_report() {
     assert!(text.contains("run_tired.bvh"), "{text}");
     let report = std::fs::read_to_string(dir.path().join("results/report.txt")).unwrap();
     assert!(report.contains("walkback_lean15.bvh"), "{report}");
-    for name in ["run_tired.bvh", "walkback_sad.bvh", "styledb.sqlite", "runs.png"] {
+    for name in [
+        "run_tired.bvh",
+        "walkback_sad.bvh",
+        "styledb.sqlite",
+        "runs.png",
+    ] {
         assert!(dir.path().join("results").join(name).is_file(), "{name}");
     }
 }
@@ -332,7 +337,14 @@ fn render_draws_a_filmstrip_png_and_eval_plots_a_chart() {
         .arg("render")
         .arg(sample("walk_neutral.bvh"))
         .arg(sample("walk_tired.bvh"))
-        .args(["-o", "strip.png", "--frames", "5", "--labels", "neutral,tired"])
+        .args([
+            "-o",
+            "strip.png",
+            "--frames",
+            "5",
+            "--labels",
+            "neutral,tired",
+        ])
         .assert()
         .success();
     let png = std::fs::read(dir.path().join("strip.png")).unwrap();
@@ -351,4 +363,26 @@ fn render_draws_a_filmstrip_png_and_eval_plots_a_chart() {
         .code(2);
     let err = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
     assert!(err.contains("side, front, top and auto"), "{err}");
+}
+
+#[test]
+fn plot_draws_curves_of_a_chosen_channel() {
+    let dir = tempfile::tempdir().unwrap();
+    styledb(dir.path())
+        .arg("plot")
+        .arg(sample("walk_neutral.bvh"))
+        .arg(sample("walk_happy.bvh"))
+        .args(["--channel", "pelvis-height", "-o", "p.png"])
+        .assert()
+        .success();
+    let image =
+        tiny_skia::Pixmap::decode_png(&std::fs::read(dir.path().join("p.png")).unwrap()).unwrap();
+    // Both curves' colours appear.
+    let has = |r: u8, g: u8, b: u8| {
+        image
+            .pixels()
+            .iter()
+            .any(|p| p.red() == r && p.green() == g && p.blue() == b)
+    };
+    assert!(has(60, 120, 200) && has(220, 140, 40));
 }

@@ -15,6 +15,7 @@ mod info;
 mod init;
 mod keys;
 mod list;
+mod plot;
 mod positions;
 mod posture;
 mod query;
@@ -94,6 +95,8 @@ enum Command {
     Query(query::Args),
     /// Draw clips as filmstrips of stick figures (PNG).
     Render(render::Args),
+    /// Plot a posture quantity over normalised time for one or more clips (PNG).
+    Plot(plot::Args),
 }
 
 fn main() -> ExitCode {
@@ -120,6 +123,7 @@ fn main() -> ExitCode {
         Command::Check(args) => check::run(args, &cli.db),
         Command::Query(args) => query::run(args, &cli.db),
         Command::Render(args) => render::run(args),
+        Command::Plot(args) => plot::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

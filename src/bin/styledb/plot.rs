@@ -1,0 +1,100 @@
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use styledb::picture::{Curve, line_chart};
+
+use crate::common::{KeyList, prepare};
+
+/// What `plot` can draw.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Channel {
+    /// Forward tilt of the hips-to-shoulders line, degrees.
+    Lean,
+    /// Height of the middle of the hips above the planted ankles, leg lengths.
+    PelvisHeight,
+    /// Hand heights relative to the shoulders, arm lengths.
+    LeftHand,
+    RightHand,
+    /// Ankle heights above their planted height, leg lengths (contacts read as zero).
+    LeftFoot,
+    RightFoot,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// BVH files to compare on the same axes.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    #[arg(long, value_enum, default_value = "lean")]
+    channel: Channel,
+    /// The PNG to write.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Keytimes for all files (else each file's sidecar, else automatic).
+    #[arg(long, value_name = "LIST")]
+    keys: Option<KeyList>,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let mut curves = Vec::new();
+    let mut markers = Vec::new();
+    for path in &args.files {
+        let p = prepare(path, args.keys.as_ref(), None)?;
+        let a = &p.analysis;
+        let roles = &p.roles;
+        let keys = &a.keys;
+        let (start, end) = (keys[0], *keys.last().expect("keys"));
+        let span = (end - start).max(1) as f64;
+        if markers.is_empty() {
+            markers = keys.iter().map(|&k| (k - start) as f64 / span).collect();
+        }
+        let body = &a.track.body;
+        let points = (start..=end.min(a.poses.frame_count() - 1))
+            .map(|f| {
+                let gp = a.poses.global_positions(f);
+                let hips = 0.5 * (gp[roles.legs[0].thigh] + gp[roles.legs[1].thigh]);
+                let shoulders = 0.5 * (gp[roles.arms[0].upper_arm] + gp[roles.arms[1].upper_arm]);
+                let y = match args.channel {
+                    Channel::Lean => {
+                        let up = shoulders - hips;
+                        let forward = a.track.frames[f].pelvis.z_axis;
+                        up.dot(forward).atan2(up.y).to_degrees()
+                    }
+                    Channel::PelvisHeight => (hips.y - body.ankle_floor) / body.leg_length,
+                    Channel::LeftHand => {
+                        (gp[roles.arms[0].hand].y - gp[roles.arms[0].upper_arm].y) / body.arm_length
+                    }
+                    Channel::RightHand => {
+                        (gp[roles.arms[1].hand].y - gp[roles.arms[1].upper_arm].y) / body.arm_length
+                    }
+                    Channel::LeftFoot => {
+                        (gp[roles.legs[0].foot].y - body.ankle_floor) / body.leg_length
+                    }
+                    Channel::RightFoot => {
+                        (gp[roles.legs[1].foot].y - body.ankle_floor) / body.leg_length
+                    }
+                };
+                ((f - start) as f64 / span, y)
+            })
+            .collect();
+        curves.push(Curve {
+            label: path
+                .file_stem()
+                .map_or_else(String::new, |s| s.to_string_lossy().into_owned()),
+            points,
+        });
+    }
+    let (title, unit) = match args.channel {
+        Channel::Lean => ("trunk lean", "degrees forward"),
+        Channel::PelvisHeight => ("pelvis height", "leg lengths"),
+        Channel::LeftHand => ("left hand height", "arm lengths above the shoulder"),
+        Channel::RightHand => ("right hand height", "arm lengths above the shoulder"),
+        Channel::LeftFoot => ("left foot height", "leg lengths"),
+        Channel::RightFoot => ("right foot height", "leg lengths"),
+    };
+    let png = line_chart(title, unit, &curves, &markers);
+    std::fs::write(&args.output, png)
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    eprintln!("wrote {}", args.output.display());
+    Ok(())
+}
