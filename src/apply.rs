@@ -275,7 +275,6 @@ impl<'a> FrameApplier<'a> {
         // Pelvis: orientation relative to the heading, then the hip centre's position.
         let pelvis_rotation = input.heading * from_rotation_vector(get3(&p, 30));
         edit.set_global_rotation(roles.pelvis, pelvis_rotation.normalize());
-        edit.refresh();
         let centre_target =
             input.pelvis_absolute + input.heading * (get3(&p, 27) * body.leg_length);
         let centre = body_frames(roles, &edit.global_positions).pelvis_centre;
@@ -283,16 +282,27 @@ impl<'a> FrameApplier<'a> {
         // Back: turn the chain until the shoulder frame sits on the pelvis frame as wanted.
         let back_target = from_rotation_vector(get3(&p, 33));
         // Turning the chain about its own joints, not the hip centre the shoulder frame is
-        // measured from, lands a little short: a few rounds close the gap.
+        // measured from, achieves only part of each correction; dividing by the part last
+        // achieved (a secant step) converges in a few rounds.
+        let mut gain = 1.0;
+        let mut last: Option<(DVec3, DVec3)> = None;
         for _ in 0..8 {
             let f = body_frames(roles, &edit.global_positions);
             let want = DQuat::from_mat3(&f.pelvis) * back_target;
             let have = DQuat::from_mat3(&f.shoulders);
-            let correction = canonical(want * have.inverse());
-            if correction.angle_between(DQuat::IDENTITY) < 1e-7 {
+            let error = canonical(want * have.inverse()).to_scaled_axis();
+            if error.length() < 1e-7 {
                 break;
             }
-            edit.rotate_chain(&roles.back, correction);
+            if let Some((before, applied)) = last {
+                let achieved = (before - error).dot(applied) / applied.length_squared().max(1e-300);
+                if (0.05..2.0).contains(&achieved) {
+                    gain = achieved;
+                }
+            }
+            let step = error / gain;
+            last = Some((error, step));
+            edit.rotate_chain(&roles.back, DQuat::from_scaled_axis(step));
         }
         // Neck: the head's orientation in the shoulder frame.
         let f = body_frames(roles, &edit.global_positions);
@@ -339,7 +349,6 @@ impl<'a> FrameApplier<'a> {
             let leg = &roles.legs[s];
             two_bone(&mut edit, leg.thigh, leg.knee, leg.foot, *target, knee_axis);
             edit.set_global_rotation(leg.foot, *rotation);
-            edit.refresh();
         }
         // Hands in the shoulder frame.
         let shoulder_q = DQuat::from_mat3(&f.shoulders);
@@ -358,7 +367,6 @@ impl<'a> FrameApplier<'a> {
             );
             let rotation = shoulder_q * from_rotation_vector(get3(&p, e + 3));
             edit.set_global_rotation(arm.hand, rotation.normalize());
-            edit.refresh();
         }
         (edit.local_translations, edit.local_rotations)
     }

@@ -18,6 +18,9 @@ pub struct PoseEdit<'a> {
     pub local_rotations: Vec<DQuat>,
     pub global_positions: Vec<DVec3>,
     pub global_rotations: Vec<DQuat>,
+    /// Joint `j`'s subtree is `j..subtree_end[j]` (joints are in depth-first order), so an
+    /// edit updates only the globals below it instead of running FK over the skeleton.
+    subtree_end: Vec<usize>,
 }
 
 impl<'a> PoseEdit<'a> {
@@ -37,12 +40,19 @@ impl<'a> PoseEdit<'a> {
             local_rotations: local_rotations[..n].to_vec(),
             global_positions: vec![DVec3::ZERO; n],
             global_rotations: vec![DQuat::IDENTITY; n],
+            subtree_end: (1..=n).collect(),
         };
+        for j in (0..n).rev() {
+            if let Some(p) = skeleton.parents()[j] {
+                edit.subtree_end[p] = edit.subtree_end[p].max(edit.subtree_end[j]);
+            }
+        }
         edit.refresh();
         edit
     }
 
-    /// Recomputes the global transforms after local edits.
+    /// Recomputes the global transforms from the local ones (after editing the public local
+    /// arrays directly; the methods below keep the globals current themselves).
     pub fn refresh(&mut self) {
         forward_frame(
             self.skeleton,
@@ -57,27 +67,35 @@ impl<'a> PoseEdit<'a> {
         self.skeleton.parents()[joint].map_or(DQuat::IDENTITY, |p| self.global_rotations[p])
     }
 
-    /// Gives `joint` the global rotation `rotation` (its children follow). Call
-    /// [`PoseEdit::refresh`] before reading global transforms again.
+    /// Gives `joint` the global rotation `rotation`; its subtree turns with it.
     pub fn set_global_rotation(&mut self, joint: usize, rotation: DQuat) {
         self.local_rotations[joint] =
             (self.parent_rotation(joint).inverse() * rotation).normalize();
+        let turn = rotation * self.global_rotations[joint].inverse();
+        let pivot = self.global_positions[joint];
+        for k in joint..self.subtree_end[joint] {
+            self.global_rotations[k] = turn * self.global_rotations[k];
+            self.global_positions[k] = pivot + turn * (self.global_positions[k] - pivot);
+        }
+        // The joint's own rotation exactly as forward kinematics would give it, so that
+        // rounding does not build up over many edits.
+        self.global_rotations[joint] = self.parent_rotation(joint) * self.local_rotations[joint];
     }
 
     /// Turns `joint` (and everything below it) by the world rotation `rotation` about the
-    /// joint's own position, and refreshes.
+    /// joint's own position.
     pub fn rotate(&mut self, joint: usize, rotation: DQuat) {
         let target = rotation * self.global_rotations[joint];
         self.set_global_rotation(joint, target);
-        self.refresh();
     }
 
-    /// Moves `joint` (and everything below it) by `delta` in the world, through the nearest
-    /// joint at or above it whose translation can change (`carrier`), and refreshes.
+    /// Moves `carrier` (and everything below it) by `delta` in the world.
     pub fn translate(&mut self, carrier: usize, delta: DVec3) {
         let parent = self.parent_rotation(carrier);
         self.local_translations[carrier] += parent.inverse() * delta;
-        self.refresh();
+        for k in carrier..self.subtree_end[carrier] {
+            self.global_positions[k] += delta;
+        }
     }
 
     /// Spreads the world rotation `rotation` evenly over `chain` (root first), so that the
@@ -206,6 +224,28 @@ mod tests {
         // hand forwards; either way the limb now bends in the YZ plane.
         assert!(e.global_positions[1].x.abs() < 1e-9 && e.global_positions[2].x.abs() < 1e-9);
         assert!((e.global_positions[2] - DVec3::new(0.0, -4.0, 0.0)).length() < 1e-9);
+    }
+
+    #[test]
+    fn edits_keep_the_globals_equal_to_forward_kinematics() {
+        let s = arm();
+        let mut e = PoseEdit::new(&s, s.offsets(), &[DQuat::IDENTITY; 3]);
+        e.rotate(1, DQuat::from_rotation_x(0.7));
+        e.translate(0, DVec3::new(1.0, 2.0, 3.0));
+        e.set_global_rotation(0, DQuat::from_rotation_y(-1.2));
+        two_bone(&mut e, 0, 1, 2, DVec3::new(2.0, -1.0, 4.0), DVec3::X);
+        let (gp, gr) = (e.global_positions.clone(), e.global_rotations.clone());
+        e.refresh();
+        for j in 0..3 {
+            assert!(
+                (gp[j] - e.global_positions[j]).length() < 1e-12,
+                "joint {j}"
+            );
+            assert!(
+                gr[j].angle_between(e.global_rotations[j]) < 1e-7,
+                "joint {j}"
+            );
+        }
     }
 
     #[test]

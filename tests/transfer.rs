@@ -350,3 +350,72 @@ fn every_shared_style_applies_to_every_locomotion_and_across_skeletons() {
         }
     }
 }
+
+#[test]
+fn applied_poses_have_the_posture_the_features_ask_for() {
+    use styledb::apply::{FrameApplier, InputFrame, SegmentTime};
+    let walk = prepare(&data("walk_neutral.bvh"));
+    let tired = prepare(&data("walk_tired.bvh"));
+    let f = features(&walk, &tired);
+    let input = prepare(&data("run_neutral.bvh"));
+    let keys = input.analysis.keys.clone();
+    let applier = FrameApplier::new(
+        &f,
+        &input.skeleton,
+        &input.roles,
+        &input.analysis,
+        &keys,
+        ApplyOptions::default(),
+    );
+    let track = &input.analysis.track;
+    let mut worst = [0.0f64; 13];
+    for frame in keys[0]..keys[2] {
+        let seg = usize::from(frame >= keys[1]);
+        let t = (frame - keys[seg]) as f64 / (keys[seg + 1] - keys[seg]) as f64;
+        let at = SegmentTime::In {
+            input: seg,
+            feature: seg,
+            t,
+        };
+        let foot = |s: usize| {
+            let j = input.roles.legs[s].foot;
+            (
+                input.analysis.poses.global_positions(frame)[j],
+                input.analysis.poses.global_rotations(frame)[j],
+            )
+        };
+        let inp = InputFrame {
+            local_translations: input.analysis.clip.local_translations(frame),
+            local_rotations: input.analysis.clip.local_rotations(frame),
+            heading: track.headings[frame],
+            pelvis_absolute: track.pelvis_absolute[frame],
+            pelvis_absolute_velocity: DVec3::ZERO,
+            planted: [0.0, 0.0],
+            footprints: [foot(0), foot(1)],
+        };
+        let want = applier.target_posture(&inp, at);
+        let (t_out, r_out) = applier.apply(&inp, at);
+        let got = applier.input_posture(&InputFrame {
+            local_translations: &t_out,
+            local_rotations: &r_out,
+            ..inp.clone()
+        });
+        let d = styledb::posture::difference(&got, &want);
+        for (k, field) in styledb::posture::FIELDS.iter().enumerate() {
+            let e = field.range().map(|i| d[i] * d[i]).sum::<f64>().sqrt();
+            worst[k] = worst[k].max(e);
+        }
+    }
+    for (k, field) in styledb::posture::FIELDS.iter().enumerate() {
+        // Hands and feet can be asked for more reach than the limb has (the pelvis is then
+        // lowered or the limb straightened); everything else is met to rounding.
+        let tol = if field.name.contains("hand_position") {
+            0.05
+        } else if field.name.contains("foot_position") || field.name == "pelvis_relative_position" {
+            0.01
+        } else {
+            1e-5
+        };
+        assert!(worst[k] <= tol, "{}: off by {:.2e}", field.name, worst[k]);
+    }
+}
