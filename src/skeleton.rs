@@ -40,7 +40,14 @@ pub enum SkeletonError {
     },
     #[error("frame time {0} is not a positive number of seconds")]
     FrameTime(f64),
+    #[error(
+        "{frames} frames of {joints} joints is more than styledb holds in memory ({MAX_TRANSFORMS} joint transforms)"
+    )]
+    TooLarge { frames: usize, joints: usize },
 }
+
+/// The most joint transforms (frames × joints) a clip may hold: about 3 GB.
+pub const MAX_TRANSFORMS: usize = 50_000_000;
 
 /// A flat skeleton: joints in depth-first order, each with its parent, rest offset, channel
 /// layout and optional End Site.
@@ -331,8 +338,12 @@ impl Clip {
         }
         let joints = skeleton.joint_count();
         let frames = bvh.frame_count;
-        let mut translations = Vec::with_capacity(frames * joints);
-        let mut rotations = Vec::with_capacity(frames * joints);
+        let transforms = frames
+            .checked_mul(joints)
+            .filter(|&t| t <= MAX_TRANSFORMS)
+            .ok_or(SkeletonError::TooLarge { frames, joints })?;
+        let mut translations = Vec::with_capacity(transforms);
+        let mut rotations = Vec::with_capacity(transforms);
         let mut angles = Vec::with_capacity(3);
         for f in 0..frames {
             let row = &bvh.values[f * n..(f + 1) * n];

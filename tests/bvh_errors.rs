@@ -114,16 +114,17 @@ fn missing_hierarchy() {
 
 #[test]
 fn hierarchy_keyword_only() {
-    // NOTE (reported): end-of-file errors point at column 1 of the last line read, here the
-    // `H` of HIERARCHY, instead of just past the end of the text (1:10 or 2:1).
-    assert_rejects("HIERARCHY\n", "t.bvh:1:1: expected ROOT, found end of file");
+    // End-of-file errors point just past the text of the last line.
+    assert_rejects(
+        "HIERARCHY\n",
+        "t.bvh:1:10: expected ROOT, found end of file",
+    );
 }
 
 #[test]
 fn truncated_motion_data() {
-    // NOTE (reported): the position is column 1 of the last frame line (20:1), which is where
-    // that complete frame starts, not where the data ends (20:22 or 21:1).
-    let expected = "t.bvh:20:1: expected 3 frames ('Frames:' at line 17), found 2: the motion \
+    // Just past the last frame's text: where more data was expected.
+    let expected = "t.bvh:20:22: expected 3 frames ('Frames:' at line 17), found 2: the motion \
                     data is truncated";
     assert_rejects(&base_with("Frames: 2", "Frames: 3"), expected);
     // Without a final newline the position is the same.
@@ -237,10 +238,9 @@ fn duplicate_channel() {
 fn missing_closing_brace_at_eof() {
     // The text ends right after the `}` that closes Spine (line 14), so Hips is still open.
     let text = &BASE[..BASE.find("}\nMOTION").unwrap()];
-    // NOTE (reported): 14:1 is where line 14 starts, not the end of the file.
     assert_rejects(
         text,
-        "t.bvh:14:1: expected '}' closing joint 'Hips' (opened at line 2), found end of file",
+        "t.bvh:14:4: expected '}' closing joint 'Hips' (opened at line 2), found end of file",
     );
 }
 
@@ -327,21 +327,26 @@ fn non_integer_frame_count() {
 
 #[test]
 fn frame_count_too_large_for_usize() {
-    // NOTE (reported): a whole number that overflows usize gets the "whole number" message.
+    // Regression: a count too large to hold was called "not a whole number".
     assert_rejects(
         &base_with("Frames: 2", "Frames: 99999999999999999999"),
-        "t.bvh:17:9: expected a whole number of frames after 'Frames:', found \
+        "t.bvh:17:9: expected at most 10000000 frames after 'Frames:', found \
          '99999999999999999999'",
+    );
+    // Regression (fuzzing): a file without channels declaring 10^11 frames made the reader
+    // loop, and the clip allocate, for each of them.
+    assert_rejects(
+        "HIERARCHY\nROOT A\n{\n\tOFFSET 0 0 0\n}\nMOTION\nFrames: 100000000000\nFrame Time: 1\n",
+        "t.bvh:7:9: expected at most 10000000 frames after 'Frames:', found '100000000000'",
     );
 }
 
 #[test]
 fn missing_frame_labels() {
-    // NOTE (reported): the message shows the label tokens lowercased and glued together
-    // ('frametime:'), not the text of the file ('Frame Time:').
+    // Regression: the message showed the label lowercased and glued ('frametime:').
     assert_rejects(
         &base_with("Frames: 2\n", ""),
-        "t.bvh:17:1: expected 'Frames:', found 'frametime:'",
+        "t.bvh:17:1: expected 'Frames:', found 'Frame Time:'",
     );
     assert_rejects(
         &base_with("Frame Time: 0.033333\n", ""),
@@ -355,10 +360,10 @@ fn missing_frame_labels() {
 
 #[test]
 fn junk_after_frame_time() {
-    // NOTE (reported): column 21 is the space before '30'; the token starts at column 22.
+    // Regression: the column was the space before '30'.
     assert_rejects(
         &base_with("0.033333", "0.033333 30"),
-        "t.bvh:18:21: expected the end of the 'Frame Time:' line, found '30'",
+        "t.bvh:18:22: expected the end of the 'Frame Time:' line, found '30'",
     );
 }
 
@@ -411,10 +416,9 @@ fn end_site_without_offset() {
 
 #[test]
 fn end_site_with_four_values() {
-    // NOTE (reported): unlike every other message, the expected '}' is not quoted here.
     assert_rejects(
         &base_with("OFFSET 0 5 0", "OFFSET 0 5 0 7"),
-        "t.bvh:12:20: expected } closing End Site, found '7'",
+        "t.bvh:12:20: expected '}' closing End Site, found '7'",
     );
 }
 
@@ -470,10 +474,9 @@ fn joint_without_name() {
 
 #[test]
 fn hierarchy_without_motion() {
-    // NOTE (reported): 15:1 is the `}` on the last line, not the end of the file.
     assert_rejects(
         &BASE[..BASE.find("MOTION").unwrap()],
-        "t.bvh:15:1: expected ROOT or MOTION, found end of file",
+        "t.bvh:15:2: expected ROOT or MOTION, found end of file",
     );
 }
 

@@ -789,9 +789,8 @@ proptest! {
         let q = euler::quat_from_angles(&[axis], &[a]);
         let free = euler::angles_from_quat(q, &[axis], None);
         assert_same_rotation(q, euler::quat_from_angles(&[axis], &free), 1e-9, "one axis");
-        // NOTE (reported): the documented range (-π, π] does not hold for one axis: a turn of
-        // 4 rad comes back as 4 rad, not 4 - 2π.
-        prop_assert!(free[0].abs() <= TAU + 1e-12, "{}", free[0]);
+        // Regression: one axis without a hint came back outside (-π, π].
+        prop_assert!(free[0].abs() <= std::f64::consts::PI + 1e-12, "{}", free[0]);
         let near = euler::angles_from_quat(q, &[axis], Some(&[a]));
         assert_close(near[0], a, 1e-9, "one axis with hint");
     }

@@ -12,7 +12,7 @@ mod writer;
 
 use std::fmt;
 
-pub use reader::{BvhReader, from_bytes, from_str, read_file};
+pub use reader::{BvhReader, MAX_FRAMES, from_bytes, from_str, read_file};
 pub use writer::{format_number, to_string, write, write_file};
 
 /// One channel of a BVH joint, named as in the file.

@@ -1,5 +1,6 @@
 //! A streaming BVH reader: a hand-written tokenizer for the hierarchy, then one line per frame
-//! parsed in place with `fast-float2`.
+//! parsed in place with `fast-float2` (common values by an inlined exact fast path first, and
+//! text in memory straight from the source, without finding each line's end first).
 //!
 //! Nothing here recurses, so a hostile file with a million nested `JOINT`s cannot overflow the
 //! stack; every failure is a [`BvhError::Syntax`] with a 1-based line and byte column.
@@ -9,6 +10,10 @@ use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use super::{Bvh, BvhError, BvhJoint, Channel};
+
+/// The most frames a file may declare: over 23 hours at 120 fps. More is a corrupt or hostile
+/// header (a file without channels would otherwise make that many empty frames).
+pub const MAX_FRAMES: usize = 10_000_000;
 
 /// Values reserved up front at most, whatever `Frames:` claims: a file may lie about its length.
 const MAX_RESERVE: usize = 1 << 22;
@@ -37,6 +42,8 @@ pub struct BvhReader<R> {
     frames_declared: usize,
     frames_read: usize,
     frames_line: usize,
+    /// Length of the last line read, for positions at the end of the file.
+    last_len: usize,
 }
 
 /// The hierarchy and the `MOTION` header, before any frame values.
@@ -66,6 +73,122 @@ fn found(token: Option<&Token>) -> String {
     token.map_or_else(|| "end of file".to_string(), |t| quote(&t.text))
 }
 
+/// The powers of ten that are exact in an `f64`.
+const EXACT_POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The digits at `s[*i..]` appended to `mantissa` (wrapping: the caller bounds the count).
+#[inline(always)]
+fn take_digits(s: &[u8], i: &mut usize, mantissa: &mut u64) {
+    while let Some(&b) = s.get(*i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        *mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        *i += 1;
+    }
+}
+
+/// The number at the start of `s` when it is the common kind of motion value:
+/// `[+-]digits[.digits][(e|E)[+-]digits]` with at most 19 digits, a mantissa of at most 2^53
+/// and a decimal exponent within ±22. Such a value is one exact integer times or divided by
+/// one exact power of ten, so a single IEEE operation rounds it correctly (Clinger's fast
+/// path, the one `fast-float2` itself takes first); value and length are therefore exactly
+/// what `fast_float2::parse_partial` returns. `None` for anything else, which then goes to
+/// `fast-float2`. Inlined into the frame loop, it saves the call and its general set-up.
+#[inline(always)]
+fn parse_simple(s: &[u8]) -> Option<(f64, usize)> {
+    let mut i = 0;
+    let negative = match s.first() {
+        Some(b'-') => {
+            i = 1;
+            true
+        }
+        Some(b'+') => {
+            i = 1;
+            false
+        }
+        _ => false,
+    };
+    let mut mantissa = 0_u64;
+    let int_start = i;
+    take_digits(s, &mut i, &mut mantissa);
+    let mut digits = i - int_start;
+    let mut exponent = 0_i64;
+    if s.get(i) == Some(&b'.') {
+        i += 1;
+        let frac_start = i;
+        take_digits(s, &mut i, &mut mantissa);
+        digits += i - frac_start;
+        exponent = -((i - frac_start) as i64);
+    }
+    if digits == 0 || digits > 19 {
+        return None;
+    }
+    if let Some(b'e' | b'E') = s.get(i) {
+        let mut j = i + 1;
+        let negative_exponent = match s.get(j) {
+            Some(b'-') => {
+                j += 1;
+                true
+            }
+            Some(b'+') => {
+                j += 1;
+                false
+            }
+            _ => false,
+        };
+        let exp_start = j;
+        let mut e = 0_i64;
+        while let Some(&b) = s.get(j) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            if e < 0x10000 {
+                e = 10 * e + i64::from(d);
+            }
+            j += 1;
+        }
+        if j == exp_start {
+            return None;
+        }
+        exponent += if negative_exponent { -e } else { e };
+        i = j;
+    }
+    if mantissa > 1 << 53 || !(-22..=22).contains(&exponent) {
+        return None;
+    }
+    let m = mantissa as f64;
+    let v = if exponent < 0 {
+        m / EXACT_POW10[(-exponent) as usize]
+    } else {
+        m * EXACT_POW10[exponent as usize]
+    };
+    Some((if negative { -v } else { v }, i))
+}
+
+/// `fast_float2::parse_partial` for an `f64`, with [`parse_simple`] tried first.
+#[inline(always)]
+fn parse_value(s: &[u8]) -> Option<(f64, usize)> {
+    match parse_simple(s) {
+        Some(r) => Some(r),
+        None => fast_float2::parse_partial::<f64, _>(s).ok(),
+    }
+}
+
+/// The token starting at `start` of `line`, up to the next white space, for an error message.
+fn token_text(line: &[u8], start: usize) -> String {
+    let end = line[start..]
+        .iter()
+        .position(|&b| is_space(b))
+        .map_or(line.len(), |p| start + p);
+    String::from_utf8_lossy(&line[start..end]).into_owned()
+}
+
 fn parse_finite(text: &str) -> Option<f64> {
     fast_float2::parse::<f64, _>(text)
         .ok()
@@ -86,6 +209,7 @@ impl<R: BufRead> BvhReader<R> {
             frames_declared: 0,
             frames_read: 0,
             frames_line: 0,
+            last_len: 0,
         }
     }
 
@@ -101,7 +225,17 @@ impl<R: BufRead> BvhReader<R> {
     fn error_at(&self, token: Option<&Token>, message: impl Into<String>) -> BvhError {
         match token {
             Some(t) => self.error(t.line, t.col, message),
-            None => self.error(self.line_no.max(1), self.line.len() + 1, message),
+            None => self.error(self.line_no.max(1), self.end_col(), message),
+        }
+    }
+
+    /// The column just past the text of the current line, or at the end of the file, of the
+    /// last one.
+    fn end_col(&self) -> usize {
+        if self.at_eof {
+            self.last_len + 1
+        } else {
+            self.line.len() + 1
         }
     }
 
@@ -110,6 +244,7 @@ impl<R: BufRead> BvhReader<R> {
         if self.at_eof {
             return Ok(false);
         }
+        self.last_len = self.line.len();
         self.line.clear();
         self.pos = 0;
         let n = self
@@ -171,10 +306,17 @@ impl<R: BufRead> BvhReader<R> {
         let token = self.next_token()?;
         match token {
             Some(t) if t.text.eq_ignore_ascii_case(word) => Ok(t),
-            other => Err(self.error_at(
-                other.as_ref(),
-                format!("expected {word}{context}, found {}", found(other.as_ref())),
-            )),
+            other => {
+                let shown = if matches!(word, "{" | "}") {
+                    format!("'{word}'")
+                } else {
+                    word.to_string()
+                };
+                Err(self.error_at(
+                    other.as_ref(),
+                    format!("expected {shown}{context}, found {}", found(other.as_ref())),
+                ))
+            }
         }
     }
 
@@ -239,9 +381,13 @@ impl<R: BufRead> BvhReader<R> {
         };
         let (line, col) = (first.line, first.col);
         let mut seen = first.text.to_ascii_lowercase();
+        let mut written = vec![first.text];
         while seen.len() < label.len() && label.starts_with(&seen) {
             match self.next_token()? {
-                Some(t) => seen.push_str(&t.text.to_ascii_lowercase()),
+                Some(t) => {
+                    seen.push_str(&t.text.to_ascii_lowercase());
+                    written.push(t.text);
+                }
                 None => break,
             }
         }
@@ -249,7 +395,7 @@ impl<R: BufRead> BvhReader<R> {
             return Err(self.error(
                 line,
                 col,
-                format!("expected '{shown}', found {}", quote(&seen)),
+                format!("expected '{shown}', found {}", quote(&written.join(" "))),
             ));
         }
         let rest = &seen[label.len()..];
@@ -288,16 +434,28 @@ impl<R: BufRead> BvhReader<R> {
         }
         let joints = self.read_hierarchy()?;
         let frames_token = self.expect_label(FRAMES_LABEL, "Frames:")?;
-        let frame_count: usize = frames_token.text.parse().map_err(|_| {
-            self.error(
-                frames_token.line,
-                frames_token.col,
-                format!(
-                    "expected a whole number of frames after 'Frames:', found {}",
-                    quote(&frames_token.text)
-                ),
-            )
-        })?;
+        let digits =
+            !frames_token.text.is_empty() && frames_token.text.bytes().all(|b| b.is_ascii_digit());
+        let frame_count = frames_token
+            .text
+            .parse::<usize>()
+            .ok()
+            .filter(|&n| n <= MAX_FRAMES)
+            .ok_or_else(|| {
+                let expected = if digits {
+                    format!("at most {MAX_FRAMES} frames")
+                } else {
+                    "a whole number of frames".to_string()
+                };
+                self.error(
+                    frames_token.line,
+                    frames_token.col,
+                    format!(
+                        "expected {expected} after 'Frames:', found {}",
+                        quote(&frames_token.text)
+                    ),
+                )
+            })?;
         self.frames_line = frames_token.line;
         let time_token = self.expect_label(FRAME_TIME_LABEL, "Frame Time:")?;
         let frame_time = match parse_finite(&time_token.text) {
@@ -314,12 +472,9 @@ impl<R: BufRead> BvhReader<R> {
             }
         };
         if !self.rest_of_line_is_blank() {
-            let col = self.pos + 1;
-            let line = self.line_no;
             let extra = self.next_token()?;
-            return Err(self.error(
-                line,
-                col,
+            return Err(self.error_at(
+                extra.as_ref(),
                 format!(
                     "expected the end of the 'Frame Time:' line, found {}",
                     found(extra.as_ref())
@@ -533,7 +688,7 @@ impl<R: BufRead> BvhReader<R> {
             if !self.next_line()? {
                 return Err(self.error(
                     self.line_no.max(1),
-                    self.line.len() + 1,
+                    self.end_col(),
                     format!(
                         "expected {} frames ('Frames:' at line {}), found {}: the motion data is truncated",
                         self.frames_declared, self.frames_line, self.frames_read
@@ -546,22 +701,21 @@ impl<R: BufRead> BvhReader<R> {
         }
         let start_len = out.len();
         let n = self.channel_count;
-        let line = &self.line;
+        // The values go straight into their slots; `out` is cut back on any error.
+        out.resize(start_len + n, 0.0);
+        let line = self.line.as_slice();
+        let len = line.len();
         let mut i = 0;
         let mut count = 0;
         loop {
-            while i < line.len() && is_space(line[i]) {
+            while i < len && is_space(line[i]) {
                 i += 1;
             }
-            if i == line.len() {
+            if i == len {
                 break;
             }
-            let token_end = line[i..]
-                .iter()
-                .position(|&b| is_space(b))
-                .map_or(line.len(), |p| i + p);
             if count == n {
-                let text = String::from_utf8_lossy(&line[i..token_end]).into_owned();
+                let text = token_text(line, i);
                 let (line_no, frame) = (self.line_no, self.frames_read + 1);
                 out.truncate(start_len);
                 return Err(self.error(
@@ -573,14 +727,18 @@ impl<R: BufRead> BvhReader<R> {
                     ),
                 ));
             }
-            match fast_float2::parse_partial::<f64, _>(&line[i..]) {
-                Ok((v, used)) if used == token_end - i && v.is_finite() => {
-                    out.push(v);
-                    i = token_end;
+            // The number must be the whole token: it ends at white space or the line's end.
+            // (A number never contains white space, so this is "used == token length".)
+            match parse_value(&line[i..]) {
+                Some((v, used))
+                    if v.is_finite() && line.get(i + used).is_none_or(|&b| is_space(b)) =>
+                {
+                    out[start_len + count] = v;
+                    i += used;
                     count += 1;
                 }
                 _ => {
-                    let text = String::from_utf8_lossy(&line[i..token_end]).into_owned();
+                    let text = token_text(line, i);
                     let (line_no, frame) = (self.line_no, self.frames_read + 1);
                     out.truncate(start_len);
                     return Err(self.error(
@@ -649,7 +807,15 @@ impl<R: BufRead> BvhReader<R> {
     ///
     /// # Errors
     /// As [`BvhReader::read_header`], [`BvhReader::read_frame`] and [`BvhReader::finish`].
-    pub fn read_all(mut self) -> Result<Bvh, BvhError> {
+    pub fn read_all(self) -> Result<Bvh, BvhError> {
+        self.read_all_with(Self::read_frame)
+    }
+
+    /// [`BvhReader::read_all`] with `read_frame` reading each frame.
+    fn read_all_with(
+        mut self,
+        mut read_frame: impl FnMut(&mut Self, &mut Vec<f64>) -> Result<bool, BvhError>,
+    ) -> Result<Bvh, BvhError> {
         let header = self.read_header()?;
         let mut values = Vec::with_capacity(
             header
@@ -657,7 +823,12 @@ impl<R: BufRead> BvhReader<R> {
                 .saturating_mul(self.channel_count)
                 .min(MAX_RESERVE),
         );
-        while self.read_frame(&mut values)? {}
+        if self.channel_count == 0 {
+            // Frames of no values have no lines: all of them at once, the same as reading them
+            // one by one, but without looping `Frames:` times (which may be 10^18).
+            self.frames_read = self.frames_declared;
+        }
+        while read_frame(&mut self, &mut values)? {}
         self.finish()?;
         Ok(Bvh {
             joints: header.joints,
@@ -668,12 +839,85 @@ impl<R: BufRead> BvhReader<R> {
     }
 }
 
+impl BvhReader<&[u8]> {
+    /// [`BvhReader::read_frame`] for text in memory: the common frame (a non-blank line of
+    /// exactly `channel_count` finite numbers) is parsed straight from the source, its end
+    /// found by the parse itself rather than by a search for the newline first. Anything else
+    /// (a blank line, a bad value, too few or too many values, the end of the text) leaves
+    /// the source untouched and goes to [`BvhReader::read_frame`], so results and errors are
+    /// the same by construction.
+    fn read_frame_in_place(&mut self, out: &mut Vec<f64>) -> Result<bool, BvhError> {
+        if self.frames_read < self.frames_declared
+            && self.channel_count > 0
+            && let Some(line_len) = self.parse_frame_in_place(out)
+        {
+            // As `next_line` would leave it: the line without its ending, the source after it.
+            let src: &[u8] = self.src;
+            let mut end = line_len;
+            while end > 0 && src[end - 1] == b'\r' {
+                end -= 1;
+            }
+            self.line.clear();
+            self.line.extend_from_slice(&src[..end]);
+            self.pos = 0;
+            self.line_no += 1;
+            self.src = &src[(line_len + 1).min(src.len())..];
+            self.frames_read += 1;
+            return Ok(true);
+        }
+        self.read_frame(out)
+    }
+
+    /// Parses one frame at the start of the source into `out`; on success returns the length
+    /// of its line (up to, not including, the `\n` or the end of the text). `None`, with `out`
+    /// as it was, for anything but a non-blank line of exactly `channel_count` finite numbers.
+    #[inline(always)]
+    fn parse_frame_in_place(&self, out: &mut Vec<f64>) -> Option<usize> {
+        let src: &[u8] = self.src;
+        let len = src.len();
+        let n = self.channel_count;
+        let start_len = out.len();
+        out.resize(start_len + n, 0.0);
+        let slots = &mut out[start_len..];
+        let mut i = 0;
+        let mut count = 0;
+        let ok = loop {
+            while i < len && src[i] != b'\n' && is_space(src[i]) {
+                i += 1;
+            }
+            if i == len || src[i] == b'\n' {
+                break count == n;
+            }
+            if count == n {
+                break false;
+            }
+            // A number never holds white space, so it stops before any `\n`.
+            match parse_value(&src[i..]) {
+                Some((v, used))
+                    if v.is_finite() && src.get(i + used).is_none_or(|&b| is_space(b)) =>
+                {
+                    slots[count] = v;
+                    i += used;
+                    count += 1;
+                }
+                _ => break false,
+            }
+        };
+        if ok {
+            Some(i)
+        } else {
+            out.truncate(start_len);
+            None
+        }
+    }
+}
+
 /// Parses BVH text held in memory; `file` names it in error messages.
 ///
 /// # Errors
 /// A located [`BvhError::Syntax`] for anything that is not valid BVH.
 pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Bvh, BvhError> {
-    BvhReader::new(bytes, file).read_all()
+    BvhReader::new(bytes, file).read_all_with(BvhReader::read_frame_in_place)
 }
 
 /// Parses BVH text held in memory; `file` names it in error messages.
@@ -704,4 +948,108 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<Bvh, BvhError> {
             source,
         })?;
     from_bytes(&bytes, &name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_simple;
+    use proptest::prelude::*;
+
+    /// Whatever `parse_simple` accepts, `fast-float2` reads to the same bits and length.
+    fn check(text: &str) {
+        let ours = parse_simple(text.as_bytes());
+        let theirs = fast_float2::parse_partial::<f64, _>(text.as_bytes()).ok();
+        if let Some((v, used)) = ours {
+            let (w, their_used) = theirs.unwrap_or_else(|| panic!("{text:?}: fast-float rejects"));
+            assert_eq!(
+                (v.to_bits(), used),
+                (w.to_bits(), their_used),
+                "{text:?}: {v:e} vs {w:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn fast_path_matches_fast_float_on_edge_cases() {
+        for text in [
+            "0",
+            "-0",
+            "+0",
+            "-0.000000",
+            "0.",
+            ".5",
+            "-.5",
+            "+.5",
+            "5.",
+            "-",
+            "+",
+            ".",
+            "-.",
+            "1e",
+            "1e+",
+            "1e-",
+            "1E5",
+            "1e22",
+            "1e23",
+            "1e-22",
+            "1e-23",
+            "9007199254740992",
+            "9007199254740993",
+            "9007199254740992e1",
+            "1234567890123456789",
+            "12345678901234567890",
+            "0.0000000000000000001",
+            "00000000000000000001",
+            "5.1072e-06",
+            "-1.3905e-06",
+            "-407.123",
+            "90.2704",
+            "0.0333333",
+            "1e99999999",
+            "1e-99999999",
+            "0e400",
+            "inf",
+            "-nan",
+            "1.5e3x",
+            "1.5 2",
+            "1..2",
+            "--1",
+            "0x10",
+            "1_0",
+            "3.141592653589793",
+            "-179.99999999999997",
+            "1e0000000000000000000005",
+        ] {
+            check(text);
+        }
+        // The motion values of real files do take the fast path.
+        for text in [
+            "-407.123",
+            "5.1072e-06",
+            "-0",
+            "0.000000",
+            "16.3773",
+            "-19.591942",
+        ] {
+            assert!(parse_simple(text.as_bytes()).is_some(), "{text}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        #[test]
+        fn fast_path_matches_fast_float(
+            text in r"[+-]?[0-9]{0,12}(\.[0-9]{0,12})?([eE][+-]?[0-9]{0,3})?[ a-z.]?"
+        ) {
+            check(&text);
+        }
+
+        #[test]
+        fn fast_path_matches_fast_float_on_printed_values(v in any::<f64>(), p in 0_usize..20) {
+            check(&format!("{v:.p$}"));
+            check(&format!("{v:e}"));
+            check(&format!("{v}"));
+        }
+    }
 }
