@@ -22,7 +22,9 @@ const LIMIT: usize = 64 << 20;
 /// Why bytes are not a feature set this build can use.
 #[derive(Debug, thiserror::Error)]
 pub enum CodecError {
-    #[error("not a styledb feature file (it does not start with SFEAT)")]
+    #[error(
+        "not a styledb feature file (it does not start with SFEAT): corrupt, or the wrong file"
+    )]
     Magic,
     #[error(
         "feature format version {found} is newer than this styledb reads ({FORMAT_VERSION}); upgrade styledb"
@@ -30,12 +32,8 @@ pub enum CodecError {
     Version { found: u8 },
     #[error("the feature data is corrupt: {0}")]
     Corrupt(String),
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
 }
 
 /// The bytes of `features`.
@@ -131,7 +129,7 @@ pub fn write_file(features: &StyleFeatures, path: impl AsRef<Path>) -> Result<()
     let path = path.as_ref();
     std::fs::write(path, encode(features)).map_err(|source| CodecError::Io {
         path: path.display().to_string(),
-        source,
+        cause: source,
     })
 }
 
@@ -143,7 +141,7 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<StyleFeatures, CodecError> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|source| CodecError::Io {
         path: path.display().to_string(),
-        source,
+        cause: source,
     })?;
     decode(&bytes)
 }

@@ -68,12 +68,8 @@ const MIN_CYCLE_TRAVEL: f64 = 0.3;
 /// Why keytimes could not be read, written or used.
 #[derive(Debug, thiserror::Error)]
 pub enum KeyError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
     #[error("{path}: {message}")]
     Parse { path: String, message: String },
     #[error("keytimes {keys:?} do not fit a clip of {frames} frames: {reason}")]
@@ -156,7 +152,7 @@ pub fn read_sidecar(bvh: &Path) -> Result<Option<(Vec<usize>, PathBuf)>, KeyErro
         let name = path.display().to_string();
         let text = std::fs::read_to_string(&path).map_err(|source| KeyError::Io {
             path: name.clone(),
-            source,
+            cause: source,
         })?;
         let keys = if name.ends_with(".json") {
             serde_json::from_str::<JsonKeys>(&text)
@@ -184,7 +180,7 @@ pub fn write_sidecar(bvh: &Path, keys: &[usize], comment: &str) -> Result<PathBu
     let text = format!("# {comment}\n{}\n", list.join(" "));
     std::fs::write(&path, text).map_err(|source| KeyError::Io {
         path: path.display().to_string(),
-        source,
+        cause: source,
     })?;
     Ok(path)
 }

@@ -74,12 +74,8 @@ pub struct Motion {
 pub enum Error {
     #[error(transparent)]
     Bvh(#[from] BvhError),
-    #[error("{path}: {source}")]
-    Skeleton {
-        path: String,
-        #[source]
-        source: SkeletonError,
-    },
+    #[error("{path}: {cause}")]
+    Skeleton { path: String, cause: SkeletonError },
 }
 
 /// Reads a BVH file and builds its skeleton and clip.
@@ -99,9 +95,9 @@ impl Motion {
     /// # Errors
     /// [`Error::Skeleton`] if the hierarchy is not a valid skeleton.
     pub fn from_bvh(source: Bvh, name: &str) -> Result<Motion, Error> {
-        let with_path = |source| Error::Skeleton {
+        let with_path = |cause| Error::Skeleton {
             path: name.to_string(),
-            source,
+            cause,
         };
         let skeleton = Skeleton::from_bvh(&source).map_err(with_path)?;
         let clip = Clip::from_bvh(&skeleton, &source).map_err(with_path)?;

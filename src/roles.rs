@@ -262,12 +262,8 @@ impl SideFile {
 /// Why a rig file could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum RigFileError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
     #[error("{path}: {message}")]
     Parse { path: String, message: String },
 }
@@ -298,7 +294,7 @@ impl RigFile {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| RigFileError::Io {
             path: name.clone(),
-            source,
+            cause: source,
         })?;
         RigFile::from_text(&text, &name)
     }

@@ -27,17 +27,15 @@ const BUSY_TIMEOUT_MS: u32 = 30_000;
 /// Why a store operation failed; `operation` says which.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
-    #[error("{operation}: {source}")]
+    #[error("{operation}: {cause}")]
     Sqlite {
         operation: String,
-        #[source]
-        source: rusqlite::Error,
+        cause: rusqlite::Error,
     },
-    #[error("{operation}: {source}")]
+    #[error("{operation}: {cause}")]
     Migration {
         operation: String,
-        #[source]
-        source: rusqlite_migration::Error,
+        cause: rusqlite_migration::Error,
     },
     #[error(
         "{path} has schema version {found}, newer than this styledb knows ({known}): upgrade styledb to use it"
@@ -47,11 +45,15 @@ pub enum StoreError {
         found: i64,
         known: i64,
     },
-    #[error("feature {id}: {source}")]
-    Codec {
-        id: i64,
-        #[source]
-        source: CodecError,
+    #[error("feature {id}: {cause}")]
+    Codec { id: i64, cause: CodecError },
+    #[error(
+        "{path} has schema version {found}, older than this styledb's {known}: upgrade it first with `styledb --db {path} check`"
+    )]
+    OldBundle {
+        path: String,
+        found: i64,
+        known: i64,
     },
     #[error("no feature set with id {0}")]
     NotFound(i64),
@@ -59,10 +61,25 @@ pub enum StoreError {
     NoStyle { style: String, available: String },
 }
 
+/// How often [`Store::open`] retries after losing a race with another process.
+const OPEN_RETRIES: usize = 20;
+
+impl StoreError {
+    /// Whether the error comes from another process holding the database at that moment.
+    fn is_contention(&self) -> bool {
+        let text = match self {
+            StoreError::Sqlite { cause, .. } => cause.to_string(),
+            StoreError::Migration { cause, .. } => cause.to_string(),
+            _ => return false,
+        };
+        text.contains("locked") || text.contains("busy") || text.contains("already exists")
+    }
+}
+
 fn sql(operation: &str) -> impl FnOnce(rusqlite::Error) -> StoreError + '_ {
     move |source| StoreError::Sqlite {
         operation: operation.to_string(),
-        source,
+        cause: source,
     }
 }
 
@@ -174,7 +191,21 @@ impl Store {
     /// [`StoreError::TooNew`] for a database written by a newer styledb; SQLite and migration
     /// errors naming the operation.
     pub fn open(path: impl AsRef<Path>) -> Result<Store, StoreError> {
-        let path = path.as_ref();
+        // Two processes creating one library race for its first migration and for the switch
+        // to WAL; the loser sees "locked" or "already exists" and simply tries again.
+        let mut attempt = 0;
+        loop {
+            match Store::open_once(path.as_ref()) {
+                Err(e) if attempt < OPEN_RETRIES && e.is_contention() => {
+                    attempt += 1;
+                    std::thread::sleep(std::time::Duration::from_millis(20 * attempt as u64));
+                }
+                other => return other,
+            }
+        }
+    }
+
+    fn open_once(path: &Path) -> Result<Store, StoreError> {
         let name = path.display().to_string();
         let mut conn = Connection::open(path).map_err(sql(&format!("opening {name}")))?;
         conn.busy_timeout(std::time::Duration::from_millis(BUSY_TIMEOUT_MS.into()))
@@ -197,13 +228,11 @@ impl Store {
             });
         }
         if found < known {
-            // Two processes may both find an old schema; the immediate transaction in the
-            // migration makes the second wait and then find nothing to do.
             migrations()
                 .to_latest(&mut conn)
                 .map_err(|source| StoreError::Migration {
                     operation: format!("upgrading {name} from schema {found} to {known}"),
-                    source,
+                    cause: source,
                 })?;
         }
         Ok(Store { conn, path: name })
@@ -353,7 +382,7 @@ impl Store {
             .optional()
             .map_err(sql("reading a feature blob"))?
             .ok_or(StoreError::NotFound(id))?;
-        codec::decode(&blob).map_err(|source| StoreError::Codec { id, source })
+        codec::decode(&blob).map_err(|source| StoreError::Codec { id, cause: source })
     }
 
     /// Removes a feature set, and its motions when nothing else uses them.
@@ -526,7 +555,30 @@ impl Store {
     /// # Errors
     /// [`StoreError::TooNew`] for a bundle from a newer styledb; SQLite errors.
     pub fn import(&mut self, path: impl AsRef<Path>) -> Result<(usize, usize), StoreError> {
-        let bundle = Store::open(path.as_ref())?;
+        let name = path.as_ref().display().to_string();
+        // Read-only: importing must not change the bundle (no WAL switch, no migration).
+        let conn =
+            Connection::open_with_flags(path.as_ref(), rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+                .map_err(sql(&format!("opening the bundle {name}")))?;
+        let found: i64 = conn
+            .pragma_query_value(None, "user_version", |r| r.get(0))
+            .map_err(sql("reading the bundle's schema version"))?;
+        let known = known_schema_version();
+        if found > known {
+            return Err(StoreError::TooNew {
+                path: name,
+                found,
+                known,
+            });
+        }
+        if found < known {
+            return Err(StoreError::OldBundle {
+                path: name,
+                found,
+                known,
+            });
+        }
+        let bundle = Store { conn, path: name };
         let motions: Vec<(i64, MotionColumns)> = {
             let mut stmt = bundle
                 .conn

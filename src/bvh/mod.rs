@@ -138,12 +138,8 @@ impl Bvh {
 #[derive(Debug, thiserror::Error)]
 pub enum BvhError {
     /// The file could not be opened, read or written.
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
     /// The text is not valid BVH; `message` says what was expected and what was found.
     #[error("{file}:{line}:{col}: {message}")]
     Syntax {

@@ -252,7 +252,7 @@ impl<R: BufRead> BvhReader<R> {
             .read_until(b'\n', &mut self.line)
             .map_err(|source| BvhError::Io {
                 path: self.file.clone(),
-                source,
+                cause: source,
             })?;
         if n == 0 {
             self.at_eof = true;
@@ -937,7 +937,7 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<Bvh, BvhError> {
     let name = path.display().to_string();
     let file = File::open(path).map_err(|source| BvhError::Io {
         path: name.clone(),
-        source,
+        cause: source,
     })?;
     // Reading the file whole is faster than buffered line reads and BVH files fit in memory.
     let mut bytes = Vec::new();
@@ -945,7 +945,7 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<Bvh, BvhError> {
         .read_to_end(&mut bytes)
         .map_err(|source| BvhError::Io {
             path: name.clone(),
-            source,
+            cause: source,
         })?;
     from_bytes(&bytes, &name)
 }

@@ -169,7 +169,7 @@ pub fn write<W: Write>(bvh: &Bvh, out: W, name: &str) -> Result<(), BvhError> {
     validate(bvh)?;
     let io = |source| BvhError::Io {
         path: name.to_string(),
-        source,
+        cause: source,
     };
     let mut out = BufWriter::new(out);
     out.write_all(hierarchy_text(bvh).as_bytes()).map_err(io)?;
@@ -217,7 +217,7 @@ pub fn write_file(bvh: &Bvh, path: impl AsRef<Path>) -> Result<(), BvhError> {
     let name = path.display().to_string();
     let file = File::create(path).map_err(|source| BvhError::Io {
         path: name.clone(),
-        source,
+        cause: source,
     })?;
     write(bvh, file, &name)
 }

@@ -86,6 +86,17 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             );
         }
     }
+    if args.feature.is_some() {
+        let row = store.row(id)?;
+        if row.style != args.style {
+            anyhow::bail!(
+                "feature set {id} is style '{}', not '{}': drop --feature or ask for --style {}",
+                row.style,
+                args.style,
+                row.style
+            );
+        }
+    }
     let features = store.features(id)?;
     let parts = args.only.unwrap_or(match distance {
         Some(d) if d > FAR => Parts {
