@@ -51,6 +51,7 @@ pub mod keytimes;
 pub mod kinematics;
 pub mod picture;
 pub mod posture;
+pub mod preview;
 pub mod roles;
 pub mod skeleton;
 pub mod store;

@@ -386,3 +386,36 @@ fn plot_draws_curves_of_a_chosen_channel() {
     };
     assert!(has(60, 120, 200) && has(220, 140, 40));
 }
+
+#[test]
+fn preview_is_one_self_contained_html_file() {
+    let dir = tempfile::tempdir().unwrap();
+    styledb(dir.path())
+        .arg("extract")
+        .arg("--base")
+        .arg(sample("walk_neutral.bvh"))
+        .arg("--reference")
+        .arg(sample("walk_happy.bvh"))
+        .args(["-o", "happy.sfeat"])
+        .assert()
+        .success();
+    styledb(dir.path())
+        .args(["preview", "--feature", "happy.sfeat"])
+        .arg(sample("walkback_neutral.bvh"))
+        .args(["-o", "p.html"])
+        .assert()
+        .success();
+    let page = std::fs::read_to_string(dir.path().join("p.html")).unwrap();
+    assert!(page.starts_with("<!doctype html>"));
+    for external in ["http://", "https://", "<script src", "<link "] {
+        assert!(
+            !page.contains(external),
+            "the page loads nothing from outside: {external}"
+        );
+    }
+    assert!(
+        page.contains("\"scales\":[-1.0, -0.75"),
+        "13 slider steps from -1"
+    );
+    assert!(page.len() < 2_000_000, "{} bytes", page.len());
+}

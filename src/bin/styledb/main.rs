@@ -18,6 +18,7 @@ mod list;
 mod plot;
 mod positions;
 mod posture;
+mod preview;
 mod query;
 mod remove;
 mod render;
@@ -97,6 +98,9 @@ enum Command {
     Render(render::Args),
     /// Plot a posture quantity over normalised time for one or more clips (PNG).
     Plot(plot::Args),
+    /// Write a self-contained HTML page playing a motion beside its styled version, with a
+    /// style-scale slider.
+    Preview(preview::Args),
 }
 
 fn main() -> ExitCode {
@@ -124,6 +128,7 @@ fn main() -> ExitCode {
         Command::Query(args) => query::run(args, &cli.db),
         Command::Render(args) => render::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Preview(args) => preview::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,105 @@
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use styledb::apply::{ApplyOptions, apply_clip};
+use styledb::kinematics::forward_clip;
+use styledb::preview::{Track, html, scale_steps};
+use styledb::store::Store;
+
+use crate::common::{KeyList, record};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The motion to style.
+    input: PathBuf,
+    /// Style features from `styledb extract`.
+    #[arg(long, conflicts_with = "style")]
+    feature: Option<PathBuf>,
+    /// Or the nearest stored feature set of this style (from --db).
+    #[arg(long, required_unless_present = "feature")]
+    style: Option<String>,
+    /// The HTML file to write.
+    #[arg(short, long)]
+    output: PathBuf,
+    #[arg(long, value_name = "LIST")]
+    keys: Option<KeyList>,
+}
+
+fn track(
+    skeleton: &styledb::Skeleton,
+    clip: &styledb::Clip,
+    range: std::ops::Range<usize>,
+) -> Track {
+    let poses = forward_clip(skeleton, clip);
+    Track {
+        frames: range
+            .filter(|&f| f < poses.frame_count())
+            .map(|f| poses.global_positions(f).to_vec())
+            .collect(),
+    }
+}
+
+pub fn run(args: Args, db: &Path) -> Result<()> {
+    let input = record(&args.input, args.keys.as_ref(), None, None, false)?;
+    let (features, label) = match (&args.feature, &args.style) {
+        (Some(path), _) => (styledb::codec::read_file(path)?, path.display().to_string()),
+        (None, Some(style)) => {
+            let store = Store::open(db)?;
+            let best = store.rank(style, &input.record.descriptors, 1)?.remove(0);
+            (
+                store.features(best.id)?,
+                format!("style '{style}' (feature set {})", best.id),
+            )
+        }
+        (None, None) => bail!("give --feature FILE or --style NAME"),
+    };
+    let p = &input.prepared;
+    let mut styled = Vec::new();
+    let mut is_loop = false;
+    for scale in scale_steps() {
+        let out = apply_clip(
+            &features,
+            &p.motion.skeleton,
+            &p.roles,
+            &p.analysis,
+            p.period,
+            ApplyOptions {
+                scale,
+                ..ApplyOptions::default()
+            },
+        )
+        .with_context(|| format!("applying at scale {scale}"))?;
+        is_loop = out.is_loop;
+        styled.push(track(
+            &p.motion.skeleton,
+            &out.clip,
+            0..out.clip.frame_count(),
+        ));
+    }
+    // A styled loop is one cycle: show the input's same cycle beside it.
+    let keys = &p.analysis.keys;
+    let range = if is_loop {
+        keys[0]..*keys.last().expect("keys")
+    } else {
+        0..p.analysis.clip.frame_count()
+    };
+    let input_track = track(&p.motion.skeleton, &p.analysis.clip, range);
+    let title = format!("{} styled by {label}", args.input.display());
+    let page = html(
+        &title,
+        &p.motion.skeleton,
+        p.analysis.clip.frame_time(),
+        &input_track,
+        &styled,
+    );
+    std::fs::write(&args.output, &page)
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    eprintln!(
+        "wrote {} ({:.0} KB: {} frames, {} scale steps from -1 to 2)",
+        args.output.display(),
+        page.len() as f64 / 1024.0,
+        input_track.frames.len(),
+        styled.len()
+    );
+    Ok(())
+}
