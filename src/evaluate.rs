@@ -31,6 +31,25 @@ use crate::posture::{self, POSTURE_LEN, Posture};
 use crate::roles::Roles;
 use crate::skeleton::{Clip, Skeleton};
 
+/// Forward lean of the trunk in one pose, in degrees: the tilt of the line from the middle of
+/// the hips to the middle of the shoulders towards the pelvis frame's forward.
+pub fn trunk_lean(roles: &Roles, positions: &[glam::DVec3]) -> f64 {
+    let frames = crate::posture::body_frames(roles, positions);
+    let shoulders = 0.5 * (positions[roles.arms[0].upper_arm] + positions[roles.arms[1].upper_arm]);
+    let up = shoulders - frames.pelvis_centre;
+    up.dot(frames.pelvis.z_axis).atan2(up.y).to_degrees()
+}
+
+/// The mean [`trunk_lean`] over a clip's frames.
+pub fn mean_trunk_lean(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> f64 {
+    let poses = crate::kinematics::forward_clip(skeleton, clip);
+    let n = poses.frame_count().max(1);
+    (0..poses.frame_count())
+        .map(|f| trunk_lean(roles, poses.global_positions(f)))
+        .sum::<f64>()
+        / n as f64
+}
+
 /// Samples per keytime segment in a signature.
 pub const SAMPLES_PER_SEGMENT: usize = 16;
 

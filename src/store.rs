@@ -88,6 +88,31 @@ pub fn known_schema_version() -> i64 {
     MIGRATIONS_DIR.dirs().count() as i64
 }
 
+/// The schema version of the database open on `conn` and this build's, refusing a database
+/// from a newer styledb.
+fn schema_versions(conn: &Connection, name: &str) -> Result<(i64, i64), StoreError> {
+    let found: i64 = conn
+        .pragma_query_value(None, "user_version", |r| r.get(0))
+        .map_err(sql(&format!("reading the schema version of {name}")))?;
+    let known = known_schema_version();
+    if found > known {
+        return Err(StoreError::TooNew {
+            path: name.to_string(),
+            found,
+            known,
+        });
+    }
+    Ok((found, known))
+}
+
+/// Records a motion unless one with its content hash is there (`?1` is the hash).
+const INSERT_MOTION: &str = "INSERT OR IGNORE INTO motions (content_hash, name, source_path,
+    skeleton_signature, frames, frame_rate, keytimes, cyclic, action, speed, direction_x,
+    direction_z, primary_effector, activity)
+    VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)";
+
+const FIND_MOTION: &str = "SELECT id FROM motions WHERE content_hash = ?1";
+
 fn migrations() -> Migrations<'static> {
     Migrations::from_directory(&MIGRATIONS_DIR).expect("the embedded migrations are well formed")
 }
@@ -216,17 +241,7 @@ impl Store {
             .map_err(sql("enabling foreign keys"))?;
         conn.pragma_update(None, "synchronous", "NORMAL")
             .map_err(sql("setting synchronous"))?;
-        let found: i64 = conn
-            .pragma_query_value(None, "user_version", |r| r.get(0))
-            .map_err(sql("reading the schema version"))?;
-        let known = known_schema_version();
-        if found > known {
-            return Err(StoreError::TooNew {
-                path: name,
-                found,
-                known,
-            });
-        }
+        let (found, known) = schema_versions(&conn, &name)?;
         if found < known {
             migrations()
                 .to_latest(&mut conn)
@@ -560,17 +575,7 @@ impl Store {
         let conn =
             Connection::open_with_flags(path.as_ref(), rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
                 .map_err(sql(&format!("opening the bundle {name}")))?;
-        let found: i64 = conn
-            .pragma_query_value(None, "user_version", |r| r.get(0))
-            .map_err(sql("reading the bundle's schema version"))?;
-        let known = known_schema_version();
-        if found > known {
-            return Err(StoreError::TooNew {
-                path: name,
-                found,
-                known,
-            });
-        }
+        let (found, known) = schema_versions(&conn, &name)?;
         if found < known {
             return Err(StoreError::OldBundle {
                 path: name,
@@ -686,29 +691,19 @@ impl MotionColumns {
 
     fn upsert(&self, tx: &rusqlite::Transaction) -> Result<i64, StoreError> {
         tx.execute(
-            "INSERT OR IGNORE INTO motions (content_hash, name, source_path, skeleton_signature,
-                 frames, frame_rate, keytimes, cyclic, action, speed, direction_x, direction_z,
-                 primary_effector, activity)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)",
+            INSERT_MOTION,
             rusqlite::params_from_iter(self.values.iter()),
         )
         .map_err(sql("importing a motion"))?;
-        tx.query_row(
-            "SELECT id FROM motions WHERE content_hash = ?1",
-            [&self.values[0]],
-            |r| r.get(0),
-        )
-        .map_err(sql("finding an imported motion"))
+        tx.query_row(FIND_MOTION, [&self.values[0]], |r| r.get(0))
+            .map_err(sql("finding an imported motion"))
     }
 }
 
 fn upsert_motion(tx: &rusqlite::Transaction, m: &MotionRecord) -> Result<i64, StoreError> {
     let d = &m.descriptors;
     tx.execute(
-        "INSERT OR IGNORE INTO motions (content_hash, name, source_path, skeleton_signature,
-             frames, frame_rate, keytimes, cyclic, action, speed, direction_x, direction_z,
-             primary_effector, activity)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)",
+        INSERT_MOTION,
         params![
             m.content_hash,
             m.name,
@@ -727,10 +722,6 @@ fn upsert_motion(tx: &rusqlite::Transaction, m: &MotionRecord) -> Result<i64, St
         ],
     )
     .map_err(sql("recording a motion"))?;
-    tx.query_row(
-        "SELECT id FROM motions WHERE content_hash = ?1",
-        [&m.content_hash],
-        |r| r.get(0),
-    )
-    .map_err(sql("finding a recorded motion"))
+    tx.query_row(FIND_MOTION, [&m.content_hash], |r| r.get(0))
+        .map_err(sql("finding a recorded motion"))
 }

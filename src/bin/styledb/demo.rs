@@ -65,20 +65,9 @@ fn record(name: &str, motion: &styledb::Motion, p: &Prepared) -> Result<MotionRe
     })
 }
 
-/// Mean forward tilt of the hips-to-shoulders line, degrees.
+/// Mean forward lean of the trunk, degrees.
 fn trunk_tilt(p: &Prepared, clip: &styledb::Clip) -> f64 {
-    let poses = styledb::kinematics::forward_clip(&p.skeleton, clip);
-    let r = &p.roles;
-    let n = poses.frame_count();
-    (0..n)
-        .map(|f| {
-            let gp = poses.global_positions(f);
-            let hips = 0.5 * (gp[r.legs[0].thigh] + gp[r.legs[1].thigh]);
-            let top = 0.5 * (gp[r.arms[0].upper_arm] + gp[r.arms[1].upper_arm]);
-            (top - hips).z.atan2((top - hips).y).to_degrees()
-        })
-        .sum::<f64>()
-        / n as f64
+    styledb::evaluate::mean_trunk_lean(&p.skeleton, &p.roles, clip)
 }
 
 pub fn run(args: Args) -> Result<()> {

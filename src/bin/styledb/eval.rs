@@ -102,14 +102,26 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
+/// The table: distances to the truth (input, ours, naive), improvements, timing errors
+/// (|ln cycle-duration ratio|), output foot sliding, bone-length change, extract+apply time.
 pub fn print_table(results: &[CaseResult]) {
     println!(
-        "{:<28} {:>7} {:>7} {:>7} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7}",
-        "case", "d(in)", "d(out)", "d(naive)", "ours", "naive", "t(in)", "t(out)", "slide", "bones"
+        "{:<28} {:>7} {:>7} {:>7} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "case",
+        "d(in)",
+        "d(out)",
+        "d(naive)",
+        "ours",
+        "naive",
+        "t(in)",
+        "t(out)",
+        "slide",
+        "bones",
+        "ms"
     );
     for r in results {
         println!(
-            "{:<28} {:>7.4} {:>7.4} {:>7.4} {:>+8.3} {:>+8.3} {:>7.3} {:>7.3} {:>7.3} {:>7.1e}",
+            "{:<28} {:>7.4} {:>7.4} {:>7.4} {:>+8.3} {:>+8.3} {:>7.3} {:>7.3} {:>7.3} {:>7.1e} {:>7.2}",
             r.case,
             r.input_distance,
             r.output_distance,
@@ -119,7 +131,8 @@ pub fn print_table(results: &[CaseResult]) {
             r.input_timing_error,
             r.output_timing_error,
             r.output_sliding,
-            r.bone_length_change
+            r.bone_length_change,
+            1000.0 * (r.extract_seconds + r.apply_seconds)
         );
     }
     println!(

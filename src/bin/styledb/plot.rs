@@ -53,13 +53,8 @@ pub fn run(args: Args) -> Result<()> {
             .map(|f| {
                 let gp = a.poses.global_positions(f);
                 let hips = 0.5 * (gp[roles.legs[0].thigh] + gp[roles.legs[1].thigh]);
-                let shoulders = 0.5 * (gp[roles.arms[0].upper_arm] + gp[roles.arms[1].upper_arm]);
                 let y = match args.channel {
-                    Channel::Lean => {
-                        let up = shoulders - hips;
-                        let forward = a.track.frames[f].pelvis.z_axis;
-                        up.dot(forward).atan2(up.y).to_degrees()
-                    }
+                    Channel::Lean => styledb::evaluate::trunk_lean(roles, gp),
                     Channel::PelvisHeight => (hips.y - body.ankle_floor) / body.leg_length,
                     Channel::LeftHand => {
                         (gp[roles.arms[0].hand].y - gp[roles.arms[0].upper_arm].y) / body.arm_length
