@@ -559,8 +559,21 @@ pub fn detect(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> Detection {
         .max(peak + 1)
         .min(n - 1);
     let rest = settle(&mut (release + 1..n)).unwrap_or(n - 1);
+    // Five distinct keytimes whatever the movement, so that every action's segments line up
+    // with another's: a coinciding pair is pulled a frame apart.
     let mut keys = vec![0, onset, peak, release, rest];
-    keys.dedup();
+    for i in 1..keys.len() {
+        keys[i] = keys[i].max(keys[i - 1] + 1);
+    }
+    let last = n - 1;
+    for i in (0..keys.len()).rev() {
+        let limit = if i + 1 < keys.len() {
+            keys[i + 1] - 1
+        } else {
+            last
+        };
+        keys[i] = keys[i].min(limit);
+    }
     Detection {
         keys,
         cyclic: false,

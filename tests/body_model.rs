@@ -644,3 +644,27 @@ fn the_lean_only_sample_differs_from_the_neutral_walk_in_the_back_rotation() {
         }
     }
 }
+
+/// Regression: a non-cyclic clip whose onset or rest coincided with another keytime got
+/// fewer than five keytimes, and features of other actions no longer fitted it.
+#[test]
+fn every_non_cyclic_shared_clip_gets_five_increasing_keytimes() {
+    for path in shared_bvh_files("every_non_cyclic_shared_clip_gets_five_increasing_keytimes") {
+        let m = styledb::read_motion(&path).unwrap();
+        if m.clip.frame_count() < 5 {
+            continue;
+        }
+        let d = keytimes::detect(&m.skeleton, &roles_of(&m), &m.clip);
+        if d.cyclic {
+            continue;
+        }
+        assert_eq!(d.keys.len(), 5, "{}: {:?}", path.display(), d.keys);
+        assert!(
+            d.keys.windows(2).all(|w| w[0] < w[1]),
+            "{}: {:?}",
+            path.display(),
+            d.keys
+        );
+        assert!(*d.keys.last().unwrap() < m.clip.frame_count());
+    }
+}

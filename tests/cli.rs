@@ -419,3 +419,61 @@ fn preview_is_one_self_contained_html_file() {
     );
     assert!(page.len() < 2_000_000, "{} bytes", page.len());
 }
+
+/// render, plot and preview on a spread of the real files, the one-frame rest pose included.
+#[test]
+fn pictures_and_previews_work_on_the_shared_files() {
+    let files = common::shared_bvh_files("pictures_and_previews_work_on_the_shared_files");
+    if files.is_empty() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for (name, base, reference) in [
+        ("cyclic.sfeat", "walk_neutral.bvh", "walk_tired.bvh"),
+        ("action.sfeat", "punch_straight.bvh", "punch_strong.bvh"),
+    ] {
+        styledb(dir.path())
+            .arg("extract")
+            .arg("--base")
+            .arg(sample(base))
+            .arg("--reference")
+            .arg(sample(reference))
+            .args(["-o", name])
+            .assert()
+            .success();
+    }
+    let picked = files
+        .iter()
+        .enumerate()
+        .filter(|(i, p)| {
+            i % 6 == 0 || p.ends_with("rest.bvh") || p.to_string_lossy().contains("bow_musical")
+        })
+        .map(|(_, p)| p);
+    for path in picked {
+        styledb(dir.path())
+            .arg("render")
+            .arg(path)
+            .args(["-o", "r.png", "--frames", "4"])
+            .assert()
+            .success();
+        styledb(dir.path())
+            .arg("plot")
+            .arg(path)
+            .args(["-o", "p.png"])
+            .assert()
+            .success();
+        let keys = stdout_of(styledb(dir.path()).arg("keys").arg(path).arg("--json"));
+        let cyclic = serde_json::from_str::<serde_json::Value>(&keys).unwrap()[0]["cyclic"] == true;
+        let feature = if cyclic {
+            "cyclic.sfeat"
+        } else {
+            "action.sfeat"
+        };
+        styledb(dir.path())
+            .args(["preview", "--feature", feature])
+            .arg(path)
+            .args(["-o", "v.html"])
+            .assert()
+            .success();
+    }
+}

@@ -35,10 +35,31 @@ pub struct Args {
     keys: Option<KeyList>,
 }
 
+fn label_of(path: &std::path::Path) -> String {
+    path.file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
+}
+
 pub fn run(args: Args) -> Result<()> {
     let mut curves = Vec::new();
     let mut markers = Vec::new();
     for path in &args.files {
+        let motion = styledb::read_motion(path)?;
+        if motion.clip.frame_count() < 2 {
+            // One pose has no time to plot over; show where it stands.
+            let (motion, roles) = crate::common::load(path, None)?;
+            let gp = styledb::kinematics::forward_clip(&motion.skeleton, &motion.clip);
+            let value = match args.channel {
+                Channel::Lean => styledb::evaluate::trunk_lean(&roles, gp.global_positions(0)),
+                _ => f64::NAN,
+            };
+            eprintln!("{}: one frame, plotted as a single point", path.display());
+            curves.push(Curve {
+                label: label_of(path),
+                points: vec![(0.0, value), (1.0, value)],
+            });
+            continue;
+        }
         let p = prepare(path, args.keys.as_ref(), None)?;
         let a = &p.analysis;
         let roles = &p.roles;

@@ -40,6 +40,33 @@ fn track(
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
+    let motion = styledb::read_motion(&args.input)?;
+    if motion.clip.frame_count() < 2 {
+        // A single pose has no segments to style: show it on both sides, and say so.
+        let pose = track(&motion.skeleton, &motion.clip, 0..1);
+        let same: Vec<Track> = scale_steps()
+            .iter()
+            .map(|_| Track {
+                frames: pose.frames.clone(),
+            })
+            .collect();
+        let title = format!("{} (one frame: nothing to style)", args.input.display());
+        let page = html(
+            &title,
+            &motion.skeleton,
+            motion.clip.frame_time(),
+            &pose,
+            &same,
+        );
+        std::fs::write(&args.output, &page)
+            .with_context(|| format!("writing {}", args.output.display()))?;
+        eprintln!(
+            "{}: one frame, shown unstyled; wrote {}",
+            args.input.display(),
+            args.output.display()
+        );
+        return Ok(());
+    }
     let input = record(&args.input, args.keys.as_ref(), None, None, false)?;
     let (features, label) = match (&args.feature, &args.style) {
         (Some(path), _) => (styledb::codec::read_file(path)?, path.display().to_string()),
