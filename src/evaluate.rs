@@ -258,6 +258,41 @@ impl Prepared {
         })
     }
 
+    /// The style features that turn this (base) motion into `reference`.
+    ///
+    /// # Errors
+    /// As [`extract`].
+    pub fn features_to(
+        &self,
+        reference: &Prepared,
+    ) -> Result<StyleFeatures, crate::features::FeatureError> {
+        extract(
+            &self.analysis,
+            &self.name,
+            &reference.analysis,
+            &reference.name,
+        )
+    }
+
+    /// This motion styled by `features`.
+    ///
+    /// # Errors
+    /// As [`apply_clip`].
+    pub fn styled(
+        &self,
+        features: &StyleFeatures,
+        options: ApplyOptions,
+    ) -> Result<Styled, crate::apply::ApplyError> {
+        apply_clip(
+            features,
+            &self.skeleton,
+            &self.roles,
+            &self.analysis,
+            self.period,
+            options,
+        )
+    }
+
     fn cycle_seconds(&self) -> f64 {
         let k = &self.analysis.keys;
         (k[k.len() - 1] - k[0]) as f64 * self.analysis.clip.frame_time()
@@ -329,22 +364,10 @@ pub fn run_case(
     options: ApplyOptions,
 ) -> Result<(CaseResult, StyleFeatures, Styled), EvalError> {
     let started = std::time::Instant::now();
-    let features = extract(
-        &base.analysis,
-        &base.name,
-        &reference.analysis,
-        &reference.name,
-    )?;
+    let features = base.features_to(reference)?;
     let extract_seconds = started.elapsed().as_secs_f64();
     let started = std::time::Instant::now();
-    let styled = apply_clip(
-        &features,
-        &input.skeleton,
-        &input.roles,
-        &input.analysis,
-        input.period,
-        options,
-    )?;
+    let styled = input.styled(&features, options)?;
     let apply_seconds = started.elapsed().as_secs_f64();
     let output = analyse_output(input, &styled);
     let truth_keys = &truth.analysis.keys;

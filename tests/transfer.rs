@@ -5,10 +5,10 @@ mod common;
 
 use common::{assert_close, shared_data};
 use glam::DVec3;
-use styledb::apply::{ApplyOptions, Parts, Styled, apply_clip};
+use styledb::apply::{ApplyOptions, Parts, Styled};
 use styledb::codec::{self, CodecError};
 use styledb::evaluate::{Prepared, bone_length_change, foot_sliding};
-use styledb::features::{StyleFeatures, analyse, extract};
+use styledb::features::{StyleFeatures, analyse};
 use styledb::kinematics::forward_clip;
 
 fn data(name: &str) -> std::path::PathBuf {
@@ -23,25 +23,11 @@ fn prepare(path: &std::path::Path) -> Prepared {
 }
 
 fn features(base: &Prepared, reference: &Prepared) -> StyleFeatures {
-    extract(
-        &base.analysis,
-        &base.name,
-        &reference.analysis,
-        &reference.name,
-    )
-    .unwrap()
+    base.features_to(reference).unwrap()
 }
 
 fn styled(f: &StyleFeatures, input: &Prepared, options: ApplyOptions) -> Styled {
-    apply_clip(
-        f,
-        &input.skeleton,
-        &input.roles,
-        &input.analysis,
-        input.period,
-        options,
-    )
-    .unwrap()
+    input.styled(f, options).unwrap()
 }
 
 /// Mean forward tilt (degrees) of the line from the hips to the shoulders.

@@ -4,9 +4,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use styledb::apply::{ApplyOptions, apply_clip};
+use styledb::apply::ApplyOptions;
 use styledb::evaluate::Prepared;
-use styledb::features::extract;
 use styledb::picture::{StripRow, View, filmstrip};
 use styledb::store::{MotionRecord, Store, content_hash, skeleton_signature};
 
@@ -86,12 +85,7 @@ pub fn run(args: Args) -> Result<()> {
     for style in styles {
         let name = format!("walk_{style}");
         let (motion, reference) = sample(&name)?;
-        let features = extract(
-            &base.analysis,
-            &base.name,
-            &reference.analysis,
-            &reference.name,
-        )?;
+        let features = base.features_to(&reference)?;
         let added = store.add(
             style,
             &base_record,
@@ -117,14 +111,7 @@ pub fn run(args: Args) -> Result<()> {
             let descriptors = styledb::descriptors::describe(&input.analysis, None);
             let best = &store.rank(style, &descriptors, 1)?[0];
             let features = store.features(best.id)?;
-            let styled = apply_clip(
-                &features,
-                &input.skeleton,
-                &input.roles,
-                &input.analysis,
-                input.period,
-                ApplyOptions::default(),
-            )?;
+            let styled = input.styled(&features, ApplyOptions::default())?;
             let stem = input
                 .name
                 .trim_start_matches("data/")
