@@ -25,6 +25,21 @@
 //!   when the space is not obvious from the type; arrays of per-joint values are plural nouns
 //!   (`local_rotations`, `global_positions`).
 //!
+//! # Example
+//!
+//! ```
+//! let text = "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n \
+//!             CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n \
+//!             JOINT spine\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n \
+//!             }\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n0 90 0 90 0 0 0 0 0\n";
+//! let motion = styledb::Motion::from_bvh(styledb::bvh::from_str(text, "tiny.bvh")?, "tiny.bvh")?;
+//! let poses = styledb::kinematics::forward_clip(&motion.skeleton, &motion.clip);
+//! // The root stands at 90 up and turns 90° about Z, which swings the spine's +Y to -X.
+//! let spine = poses.global_positions(0)[1];
+//! assert!((spine - glam::DVec3::new(-10.0, 90.0, 0.0)).length() < 1e-9);
+//! # Ok::<(), styledb::Error>(())
+//! ```
+//!
 //! # Pipeline
 //!
 //! Modules in data-flow order: [`bvh`] (text ↔ the file-format type) → [`skeleton`] (flat
