@@ -128,7 +128,13 @@ fn chain_length(skeleton: &Skeleton, top: usize, bottom: usize) -> f64 {
     total
 }
 
-fn percentile(values: &mut [f64], q: f64) -> f64 {
+/// Mean of both legs' [`leg_length`]: the length the body model normalises by.
+pub fn mean_leg_length(skeleton: &Skeleton, roles: &Roles) -> f64 {
+    0.5 * (leg_length(skeleton, roles, 0) + leg_length(skeleton, roles, 1))
+}
+
+/// The `q` quantile of `values` (sorting them), the nearest rank; 0 for none.
+pub(crate) fn percentile(values: &mut [f64], q: f64) -> f64 {
     if values.is_empty() {
         return 0.0;
     }
@@ -161,7 +167,7 @@ pub fn detect(
     params: &ContactParams,
 ) -> Contacts {
     let frames = poses.frame_count();
-    let leg = 0.5 * (leg_length(skeleton, roles, 0) + leg_length(skeleton, roles, 1));
+    let leg = mean_leg_length(skeleton, roles);
     let leg = if leg > 0.0 { leg } else { 1.0 };
     // Points per foot: the ankle, then the toe when there is one.
     let points = |side: usize| -> Vec<usize> {

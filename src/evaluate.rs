@@ -25,7 +25,7 @@ use glam::DQuat;
 use serde::Serialize;
 
 use crate::apply::{ApplyOptions, Styled, apply_clip};
-use crate::contacts::leg_length;
+use crate::contacts::mean_leg_length;
 use crate::features::{Analysis, StyleFeatures, analyse, extract, posture_at};
 use crate::posture::{self, POSTURE_LEN, Posture};
 use crate::roles::Roles;
@@ -145,7 +145,7 @@ pub fn apply_offsets(clip: &Clip, offsets: &[DQuat]) -> Clip {
 /// ankle and toe: a foot rolls from heel to toe) moves horizontally faster than a tenth of a
 /// leg length per second.
 pub fn foot_sliding(skeleton: &Skeleton, roles: &Roles, a: &Analysis) -> f64 {
-    let leg = 0.5 * (leg_length(skeleton, roles, 0) + leg_length(skeleton, roles, 1));
+    let leg = mean_leg_length(skeleton, roles);
     let n = a.poses.frame_count();
     let (mut contact, mut sliding) = (0usize, 0usize);
     for side in 0..2 {

@@ -366,12 +366,9 @@ struct GaitCheck {
 
 impl GaitCheck {
     fn new(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses, frame_time: f64) -> GaitCheck {
-        let leg = 0.5
-            * (crate::contacts::leg_length(skeleton, roles, 0)
-                + crate::contacts::leg_length(skeleton, roles, 1));
         GaitCheck {
             frame_time,
-            leg_length: leg,
+            leg_length: crate::contacts::mean_leg_length(skeleton, roles),
             pelvis: (0..poses.frame_count())
                 .map(|f| poses.global_positions(f)[roles.pelvis])
                 .collect(),

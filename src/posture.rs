@@ -58,7 +58,7 @@
 use glam::{DMat3, DQuat, DVec3};
 use serde::Serialize;
 
-use crate::contacts::{Contacts, arm_length, leg_length};
+use crate::contacts::{Contacts, arm_length, mean_leg_length, percentile};
 use crate::kinematics::ClipPoses;
 use crate::roles::Roles;
 use crate::skeleton::Skeleton;
@@ -267,19 +267,11 @@ pub fn body_frames(roles: &Roles, positions: &[DVec3]) -> BodyFrames {
     }
 }
 
-fn percentile(mut values: Vec<f64>, q: f64) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    values[((values.len() - 1) as f64 * q).round() as usize]
-}
-
 /// The body's lengths and planted ankle height over a clip.
 pub fn measure_body(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses) -> Body {
-    let leg = 0.5 * (leg_length(skeleton, roles, 0) + leg_length(skeleton, roles, 1));
+    let leg = mean_leg_length(skeleton, roles);
     let arm = 0.5 * (arm_length(skeleton, roles, 0) + arm_length(skeleton, roles, 1));
-    let ankles: Vec<f64> = (0..poses.frame_count())
+    let mut ankles: Vec<f64> = (0..poses.frame_count())
         .flat_map(|f| {
             let gp = poses.global_positions(f);
             [gp[roles.legs[0].foot].y, gp[roles.legs[1].foot].y]
@@ -288,7 +280,7 @@ pub fn measure_body(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses) -> Bo
     Body {
         leg_length: if leg > 0.0 { leg } else { 1.0 },
         arm_length: if arm > 0.0 { arm } else { 1.0 },
-        ankle_floor: percentile(ankles, 0.05),
+        ankle_floor: percentile(&mut ankles, 0.05),
     }
 }
 
