@@ -24,17 +24,17 @@
 use glam::DQuat;
 use serde::Serialize;
 
-use crate::apply::{ApplyOptions, Styled, apply_clip};
-use crate::contacts::mean_leg_length;
-use crate::features::{Analysis, StyleFeatures, analyse, extract, posture_at};
-use crate::posture::{self, POSTURE_LEN, Posture};
-use crate::roles::Roles;
-use crate::skeleton::{Clip, Skeleton};
+use crate::body::contacts::mean_leg_length;
+use crate::body::posture::{self, POSTURE_LEN, Posture};
+use crate::body::roles::Roles;
+use crate::motion::skeleton::{Clip, Skeleton};
+use crate::style::apply::{ApplyOptions, Styled, apply_clip};
+use crate::style::features::{Analysis, StyleFeatures, analyse, extract, posture_at};
 
 /// Forward lean of the trunk in one pose, in degrees: the tilt of the line from the middle of
 /// the hips to the middle of the shoulders towards the pelvis frame's forward.
 pub fn trunk_lean(roles: &Roles, positions: &[glam::DVec3]) -> f64 {
-    let frames = crate::posture::body_frames(roles, positions);
+    let frames = crate::body::posture::body_frames(roles, positions);
     let shoulders = 0.5 * (positions[roles.arms[0].upper_arm] + positions[roles.arms[1].upper_arm]);
     let up = shoulders - frames.pelvis_centre;
     up.dot(frames.pelvis.z_axis).atan2(up.y).to_degrees()
@@ -42,7 +42,7 @@ pub fn trunk_lean(roles: &Roles, positions: &[glam::DVec3]) -> f64 {
 
 /// The mean [`trunk_lean`] over a clip's frames.
 pub fn mean_trunk_lean(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> f64 {
-    let poses = crate::kinematics::forward_clip(skeleton, clip);
+    let poses = crate::motion::kinematics::forward_clip(skeleton, clip);
     let n = poses.frame_count().max(1);
     (0..poses.frame_count())
         .map(|f| trunk_lean(roles, poses.global_positions(f)))
@@ -237,10 +237,10 @@ impl Prepared {
         name: &str,
         skeleton: Skeleton,
         clip: &Clip,
-    ) -> Result<Prepared, crate::roles::RoleError> {
-        let poses = crate::kinematics::forward_clip(&skeleton, clip);
+    ) -> Result<Prepared, crate::body::roles::RoleError> {
+        let poses = crate::motion::kinematics::forward_clip(&skeleton, clip);
         let roles = Roles::find(&skeleton, Some(&poses))?;
-        let detection = crate::keytimes::detect(&skeleton, &roles, clip);
+        let detection = crate::body::keytimes::detect(&skeleton, &roles, clip);
         let analysis = analyse(
             &skeleton,
             &roles,
@@ -265,7 +265,7 @@ impl Prepared {
     pub fn features_to(
         &self,
         reference: &Prepared,
-    ) -> Result<StyleFeatures, crate::features::FeatureError> {
+    ) -> Result<StyleFeatures, crate::style::features::FeatureError> {
         extract(
             &self.analysis,
             &self.name,
@@ -282,7 +282,7 @@ impl Prepared {
         &self,
         features: &StyleFeatures,
         options: ApplyOptions,
-    ) -> Result<Styled, crate::apply::ApplyError> {
+    ) -> Result<Styled, crate::style::apply::ApplyError> {
         apply_clip(
             features,
             &self.skeleton,
@@ -328,9 +328,9 @@ pub struct CaseResult {
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
     #[error(transparent)]
-    Features(#[from] crate::features::FeatureError),
+    Features(#[from] crate::style::features::FeatureError),
     #[error(transparent)]
-    Apply(#[from] crate::apply::ApplyError),
+    Apply(#[from] crate::style::apply::ApplyError),
     #[error("{0}: the output's keytimes {1:?} do not match the truth's {2:?}")]
     Keys(String, Vec<usize>, Vec<usize>),
 }

@@ -52,26 +52,22 @@
 //! (descriptive numbers), [`euler`] (BVH angles ↔ quaternions) and [`synth`] (the sample
 //! motions in `data/`).
 
-pub mod apply;
+pub mod body;
 pub mod bvh;
-pub mod codec;
-pub mod contacts;
-pub mod descriptors;
-pub mod edit;
-pub mod euler;
 pub mod evaluate;
-pub mod features;
-pub mod ik;
-pub mod keytimes;
-pub mod kinematics;
-pub mod picture;
-pub mod posture;
-pub mod preview;
-pub mod roles;
-pub mod skeleton;
-pub mod store;
-pub mod summary;
+pub mod library;
+pub mod motion;
+pub mod style;
 pub mod synth;
+pub mod view;
+
+// The stage modules by their short names, so that `styledb::kinematics` and the like keep
+// working for tests, benches and users.
+pub use body::{contacts, keytimes, posture, roles};
+pub use library::{descriptors, store};
+pub use motion::{edit, euler, ik, kinematics, skeleton};
+pub use style::{apply, codec, features};
+pub use view::{picture, preview, summary};
 
 pub use bvh::{Bvh, BvhError};
 pub use skeleton::{Clip, Skeleton, SkeletonError};

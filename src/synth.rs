@@ -12,8 +12,8 @@ use std::f64::consts::{PI, TAU};
 use glam::{DQuat, DVec3};
 
 use crate::bvh::Channel;
-use crate::kinematics::forward_frame;
-use crate::skeleton::{Clip, JointSpec, Skeleton};
+use crate::motion::kinematics::forward_frame;
+use crate::motion::skeleton::{Clip, JointSpec, Skeleton};
 
 /// Height of the ankle joint above the sole, and of the toe joint above its tip's sole.
 const ANKLE_HEIGHT: f64 = 8.0;

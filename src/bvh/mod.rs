@@ -2,7 +2,7 @@
 //!
 //! [`Bvh`] mirrors the file: joints in file (depth-first) order with their offsets, channel
 //! lists and End Sites, and the motion as rows of channel values in degrees and file units.
-//! It does no kinematics; [`crate::skeleton`] turns it into the working types.
+//! It does no kinematics; [`crate::motion::skeleton`] turns it into the working types.
 //!
 //! Only this module (and the store, later) does I/O: [`read_file`], [`BvhReader`] for streaming
 //! frame by frame, [`write_file`] and [`write`].

@@ -14,7 +14,7 @@ use std::fmt::Write as _;
 
 use glam::DVec3;
 
-use crate::skeleton::Skeleton;
+use crate::motion::skeleton::Skeleton;
 
 /// The slider's scale steps: −1 to 2 by quarters.
 pub fn scale_steps() -> Vec<f64> {

@@ -3,8 +3,8 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::kinematics::{ClipPoses, end_site_positions, forward_clip};
-use crate::skeleton::{Clip, Skeleton};
+use crate::motion::kinematics::{ClipPoses, end_site_positions, forward_clip};
+use crate::motion::skeleton::{Clip, Skeleton};
 
 /// At most this many frames are looked at to detect the up axis and height.
 const SAMPLE_FRAMES: usize = 240;
@@ -250,7 +250,7 @@ pub fn summarize(skeleton: &Skeleton, clip: &Clip) -> Summary {
         channels: skeleton.channel_count(),
         frames,
         frame_time: clip.frame_time(),
-        fps: 1.0 / crate::edit::nominal_frame_time(clip.frame_time()),
+        fps: 1.0 / crate::motion::edit::nominal_frame_time(clip.frame_time()),
         duration: clip.duration(),
         bounding_box,
         up_axis,

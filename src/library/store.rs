@@ -14,10 +14,10 @@ use rusqlite_migration::Migrations;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
-use crate::codec::{self, CodecError};
-use crate::descriptors::{Descriptors, distance};
-use crate::features::StyleFeatures;
-use crate::skeleton::Skeleton;
+use crate::library::descriptors::{Descriptors, distance};
+use crate::motion::skeleton::Skeleton;
+use crate::style::codec::{self, CodecError};
+use crate::style::features::StyleFeatures;
 
 static MIGRATIONS_DIR: Dir = include_dir!("$CARGO_MANIFEST_DIR/migrations");
 

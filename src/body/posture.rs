@@ -58,10 +58,10 @@
 use glam::{DMat3, DQuat, DVec3};
 use serde::Serialize;
 
-use crate::contacts::{Contacts, arm_length, mean_leg_length, percentile};
-use crate::kinematics::ClipPoses;
-use crate::roles::Roles;
-use crate::skeleton::Skeleton;
+use crate::body::contacts::{Contacts, arm_length, mean_leg_length, percentile};
+use crate::body::roles::Roles;
+use crate::motion::kinematics::ClipPoses;
+use crate::motion::skeleton::Skeleton;
 
 /// Numbers per posture.
 pub const POSTURE_LEN: usize = 39;

@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use crate::features::StyleFeatures;
-use crate::posture::POSTURE_LEN;
+use crate::body::posture::POSTURE_LEN;
+use crate::style::features::StyleFeatures;
 
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";

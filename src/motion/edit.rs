@@ -5,8 +5,8 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::bvh::{Bvh, Channel};
-use crate::euler::RotationOrder;
-use crate::skeleton::{Clip, Skeleton};
+use crate::motion::euler::RotationOrder;
+use crate::motion::skeleton::{Clip, Skeleton};
 
 /// Why an edit could not be made.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -34,11 +34,11 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::contacts::{ContactParams, Contacts};
-use crate::kinematics::{ClipPoses, forward_clip};
-use crate::posture::{self, effector_field};
-use crate::roles::Roles;
-use crate::skeleton::{Clip, Skeleton};
+use crate::body::contacts::{ContactParams, Contacts};
+use crate::body::posture::{self, effector_field};
+use crate::body::roles::Roles;
+use crate::motion::kinematics::{ClipPoses, forward_clip};
+use crate::motion::skeleton::{Clip, Skeleton};
 
 /// Names of the effectors [`Detection::primary_effector`] may name.
 pub const EFFECTOR_NAMES: [&str; 5] = [
@@ -368,7 +368,7 @@ impl GaitCheck {
     fn new(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses, frame_time: f64) -> GaitCheck {
         GaitCheck {
             frame_time,
-            leg_length: crate::contacts::mean_leg_length(skeleton, roles),
+            leg_length: crate::body::contacts::mean_leg_length(skeleton, roles),
             pelvis: (0..poses.frame_count())
                 .map(|f| poses.global_positions(f)[roles.pelvis])
                 .collect(),
@@ -421,13 +421,13 @@ pub fn detect(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> Detection {
         let unrolled = unroll(skeleton, clip, period, 3, &foot_anchors(roles));
         let up = forward_clip(skeleton, &unrolled);
         let mut contacts =
-            crate::contacts::detect(skeleton, roles, &up, clip.frame_time(), &params);
+            crate::body::contacts::detect(skeleton, roles, &up, clip.frame_time(), &params);
         // A loop whose root travel does not quite match its footprints makes the planted foot
         // jump at the seam; a break in contact across a seam shorter than any swing (a foot is
         // in the air for well over a third of a cycle) is that, not a step.
         let bridge = (3 * n / 10).max(2);
         for flags in &mut contacts.feet {
-            for gap in crate::contacts::runs_of(flags, false) {
+            for gap in crate::body::contacts::runs_of(flags, false) {
                 let crosses = (1..3).any(|k| gap.start <= k * n && k * n <= gap.end);
                 if crosses && gap.len() <= bridge && gap.start > 0 && gap.end < flags.len() {
                     flags[gap].fill(true);
@@ -461,7 +461,8 @@ pub fn detect(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> Detection {
             }
         }
     }
-    let contacts = crate::contacts::detect(skeleton, roles, &poses, clip.frame_time(), &params);
+    let contacts =
+        crate::body::contacts::detect(skeleton, roles, &poses, clip.frame_time(), &params);
     let gait = GaitCheck::new(skeleton, roles, &poses, clip.frame_time());
     if let Some(cycle) = middle_cycle(&contacts, 0..n, &gait, 0) {
         return Detection {

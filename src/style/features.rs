@@ -25,12 +25,14 @@ use glam::{DMat3, DVec3};
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
-use crate::contacts::{self, ContactParams, Contacts};
-use crate::keytimes;
-use crate::kinematics::{ClipPoses, forward_clip};
-use crate::posture::{self, POSTURE_LEN, Posture, PostureTrack, effector_field, motion_frame};
-use crate::roles::Roles;
-use crate::skeleton::{Clip, Skeleton};
+use crate::body::contacts::{self, ContactParams, Contacts};
+use crate::body::keytimes;
+use crate::body::posture::{
+    self, POSTURE_LEN, Posture, PostureTrack, effector_field, motion_frame,
+};
+use crate::body::roles::Roles;
+use crate::motion::kinematics::{ClipPoses, forward_clip};
+use crate::motion::skeleton::{Clip, Skeleton};
 
 /// Samples per segment of the time warps and trajectory deltas.
 pub const RESOLUTION: usize = 32;

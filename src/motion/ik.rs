@@ -3,8 +3,8 @@
 
 use glam::{DQuat, DVec3};
 
-use crate::kinematics::forward_frame;
-use crate::skeleton::Skeleton;
+use crate::motion::kinematics::forward_frame;
+use crate::motion::skeleton::Skeleton;
 
 /// Targets closer to a limb's root than this share of its length, or further than this
 /// share short of full reach, are moved to the limit: a straight limb has no defined bend.
@@ -164,7 +164,7 @@ pub fn two_bone(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::skeleton::JointSpec;
+    use crate::motion::skeleton::JointSpec;
 
     fn arm() -> Skeleton {
         let j = |name: &str, parent: Option<usize>, offset: DVec3| JointSpec {

@@ -20,8 +20,8 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::features::Analysis;
-use crate::posture::effector_field;
+use crate::body::posture::effector_field;
+use crate::style::features::Analysis;
 
 /// Travel slower than this (leg lengths per second) has no direction.
 const STILL: f64 = 0.1;

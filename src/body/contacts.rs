@@ -11,9 +11,9 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::kinematics::ClipPoses;
-use crate::roles::Roles;
-use crate::skeleton::Skeleton;
+use crate::body::roles::Roles;
+use crate::motion::kinematics::ClipPoses;
+use crate::motion::skeleton::Skeleton;
 
 /// Thresholds of [`detect`], relative to leg length (`L`) and in seconds.
 #[derive(Clone, Debug, PartialEq)]

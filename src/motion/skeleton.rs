@@ -4,7 +4,7 @@
 use glam::{DQuat, DVec3};
 
 use crate::bvh::{Bvh, BvhJoint, Channel};
-use crate::euler;
+use crate::motion::euler;
 
 /// Why a skeleton or clip could not be built.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -7,7 +7,7 @@
 
 use glam::{DQuat, DVec3};
 
-use crate::skeleton::{Clip, Skeleton};
+use crate::motion::skeleton::{Clip, Skeleton};
 
 /// Global joint positions and rotations of every frame of a clip, frame-major.
 #[derive(Clone, Debug, PartialEq)]

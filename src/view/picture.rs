@@ -5,9 +5,9 @@
 use glam::DVec3;
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
 
-use crate::contacts::Contacts;
-use crate::kinematics::ClipPoses;
-use crate::skeleton::Skeleton;
+use crate::body::contacts::Contacts;
+use crate::motion::kinematics::ClipPoses;
+use crate::motion::skeleton::Skeleton;
 
 /// 5×7 glyphs, rows top to bottom, the low five bits of each byte left to right.
 const GLYPHS: &[(char, [u8; 7])] = &[

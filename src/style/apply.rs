@@ -13,13 +13,13 @@ use std::str::FromStr;
 
 use glam::{DMat3, DQuat, DVec3};
 
-use crate::features::{
+use crate::body::posture::{self, Body, POSTURE_LEN, Posture, body_frames, from_rotation_vector};
+use crate::body::roles::Roles;
+use crate::motion::ik::{PoseEdit, canonical, two_bone};
+use crate::motion::skeleton::{Clip, Skeleton};
+use crate::style::features::{
     Analysis, EFFECTORS, StyleFeatures, convert_effectors, invert_curve, motion_frames,
 };
-use crate::ik::{PoseEdit, canonical, two_bone};
-use crate::posture::{self, Body, POSTURE_LEN, Posture, body_frames, from_rotation_vector};
-use crate::roles::Roles;
-use crate::skeleton::{Clip, Skeleton};
 
 /// Which parts of the features to apply (`--only temporal,keyposes,trajectories`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -236,7 +236,7 @@ impl<'a> FrameApplier<'a> {
         let n = self.skeleton.joint_count();
         let mut gp = vec![DVec3::ZERO; n];
         let mut gr = vec![DQuat::IDENTITY; n];
-        crate::kinematics::forward_frame(
+        crate::motion::kinematics::forward_frame(
             self.skeleton,
             input.local_translations,
             input.local_rotations,

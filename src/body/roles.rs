@@ -16,8 +16,8 @@ use std::fmt;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::kinematics::{ClipPoses, rest_positions};
-use crate::skeleton::Skeleton;
+use crate::motion::kinematics::{ClipPoses, rest_positions};
+use crate::motion::skeleton::Skeleton;
 
 /// Left is index 0 and right index 1 in every per-side array.
 pub const LEFT: usize = 0;
