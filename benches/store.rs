@@ -16,8 +16,8 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rusqlite::params;
+use styledb::body::analysis::AnalysedMotion;
 use styledb::descriptors::Descriptors;
-use styledb::evaluate::Prepared;
 use styledb::store::Store;
 
 const ROWS: usize = 100_000;
@@ -73,7 +73,7 @@ fn real_blob() -> Vec<u8> {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
     let prepare = |name: &str| {
         let m = styledb::read_motion(data.join(name)).expect("sample motion reads");
-        Prepared::new(name, m.skeleton, &m.clip).expect("sample motion maps")
+        AnalysedMotion::automatic(name, m.skeleton, &m.clip).expect("sample motion maps")
     };
     let (base, reference) = (prepare("walk_neutral.bvh"), prepare("walk_tired.bvh"));
     let features = styledb::features::extract(

@@ -15,7 +15,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use styledb::apply::{ApplyOptions, FrameApplier, InputFrame, SegmentTime, apply_clip};
-use styledb::evaluate::Prepared;
+use styledb::body::analysis::AnalysedMotion;
 use styledb::features::extract;
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data");
@@ -67,8 +67,8 @@ fn read(path: &Path) -> styledb::Motion {
     styledb::read_motion(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn prepare(path: &Path, motion: &styledb::Motion) -> Prepared {
-    Prepared::new(
+fn prepare(path: &Path, motion: &styledb::Motion) -> AnalysedMotion {
+    AnalysedMotion::automatic(
         &path.display().to_string(),
         motion.skeleton.clone(),
         &motion.clip,

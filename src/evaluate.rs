@@ -24,12 +24,13 @@
 use glam::DQuat;
 use serde::Serialize;
 
+use crate::body::analysis::{AnalysedMotion, Analysis, analyse};
 use crate::body::contacts::mean_leg_length;
 use crate::body::posture::{self, POSTURE_LEN, Posture};
 use crate::body::roles::Roles;
 use crate::motion::skeleton::{Clip, Skeleton};
-use crate::style::apply::{ApplyOptions, Styled, apply_clip};
-use crate::style::features::{Analysis, StyleFeatures, analyse, extract, posture_at};
+use crate::style::apply::{ApplyOptions, Styled};
+use crate::style::features::{StyleFeatures, posture_at};
 
 /// Forward lean of the trunk in one pose, in degrees: the tilt of the line from the middle of
 /// the hips to the middle of the shoulders towards the pelvis frame's forward.
@@ -42,7 +43,14 @@ pub fn trunk_lean(roles: &Roles, positions: &[glam::DVec3]) -> f64 {
 
 /// The mean [`trunk_lean`] over a clip's frames.
 pub fn mean_trunk_lean(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> f64 {
-    let poses = crate::motion::kinematics::forward_clip(skeleton, clip);
+    mean_trunk_lean_of(
+        roles,
+        &crate::motion::kinematics::forward_clip(skeleton, clip),
+    )
+}
+
+/// The mean [`trunk_lean`] over poses already computed.
+pub fn mean_trunk_lean_of(roles: &Roles, poses: &crate::motion::kinematics::ClipPoses) -> f64 {
     let n = poses.frame_count().max(1);
     (0..poses.frame_count())
         .map(|f| trunk_lean(roles, poses.global_positions(f)))
@@ -79,7 +87,7 @@ pub fn distance(a: &[Posture], b: &[Posture]) -> f64 {
     for (x, y) in a.iter().zip(b) {
         let d = posture::difference(x, y);
         for (k, v) in d.iter().enumerate() {
-            if (24..27).contains(&k) {
+            if posture::Field::of_index(k).is_travel() {
                 continue;
             }
             sum += v * v;
@@ -218,87 +226,6 @@ pub fn bone_length_change(skeleton: &Skeleton, a: &Analysis, b: &Analysis) -> f6
     worst
 }
 
-/// A motion ready for evaluation: skeleton, roles and analysis with its cycle's keytimes.
-#[derive(Clone, Debug)]
-pub struct Prepared {
-    pub name: String,
-    pub skeleton: Skeleton,
-    pub roles: Roles,
-    pub analysis: Analysis,
-    pub period: Option<usize>,
-}
-
-impl Prepared {
-    /// Maps, places keytimes automatically and analyses a motion.
-    ///
-    /// # Errors
-    /// The role error, if the skeleton lacks a role.
-    pub fn new(
-        name: &str,
-        skeleton: Skeleton,
-        clip: &Clip,
-    ) -> Result<Prepared, crate::body::roles::RoleError> {
-        let poses = crate::motion::kinematics::forward_clip(&skeleton, clip);
-        let roles = Roles::find(&skeleton, Some(&poses))?;
-        let detection = crate::body::keytimes::detect(&skeleton, &roles, clip);
-        let analysis = analyse(
-            &skeleton,
-            &roles,
-            clip,
-            &detection.keys,
-            detection.loop_period,
-            detection.cyclic,
-        );
-        Ok(Prepared {
-            name: name.to_string(),
-            skeleton,
-            roles,
-            analysis,
-            period: detection.loop_period,
-        })
-    }
-
-    /// The style features that turn this (base) motion into `reference`.
-    ///
-    /// # Errors
-    /// As [`extract`].
-    pub fn features_to(
-        &self,
-        reference: &Prepared,
-    ) -> Result<StyleFeatures, crate::style::features::FeatureError> {
-        extract(
-            &self.analysis,
-            &self.name,
-            &reference.analysis,
-            &reference.name,
-        )
-    }
-
-    /// This motion styled by `features`.
-    ///
-    /// # Errors
-    /// As [`apply_clip`].
-    pub fn styled(
-        &self,
-        features: &StyleFeatures,
-        options: ApplyOptions,
-    ) -> Result<Styled, crate::style::apply::ApplyError> {
-        apply_clip(
-            features,
-            &self.skeleton,
-            &self.roles,
-            &self.analysis,
-            self.period,
-            options,
-        )
-    }
-
-    fn cycle_seconds(&self) -> f64 {
-        let k = &self.analysis.keys;
-        (k[k.len() - 1] - k[0]) as f64 * self.analysis.clip.frame_time()
-    }
-}
-
 /// The numbers of one evaluated case.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseResult {
@@ -336,7 +263,7 @@ pub enum EvalError {
 }
 
 /// The output of a styled input, analysed over the input's own cycle.
-fn analyse_output(input: &Prepared, styled: &Styled) -> Analysis {
+fn analyse_output(input: &AnalysedMotion, styled: &Styled) -> Analysis {
     let count = input.analysis.keys.len();
     let keys = styled.keys[styled.own_keys..styled.own_keys + count].to_vec();
     let period = styled.is_loop.then(|| styled.clip.frame_count());
@@ -357,10 +284,10 @@ fn analyse_output(input: &Prepared, styled: &Styled) -> Analysis {
 pub fn run_case(
     case: &str,
     style: &str,
-    base: &Prepared,
-    reference: &Prepared,
-    input: &Prepared,
-    truth: &Prepared,
+    base: &AnalysedMotion,
+    reference: &AnalysedMotion,
+    input: &AnalysedMotion,
+    truth: &AnalysedMotion,
     options: ApplyOptions,
 ) -> Result<(CaseResult, StyleFeatures, Styled), EvalError> {
     let started = std::time::Instant::now();
@@ -396,7 +323,7 @@ pub fn run_case(
     let d_out = distance(&output_sig, &truth_sig);
     let d_naive = distance(&naive_sig, &truth_sig);
     let score = |d: f64| if d_in > 0.0 { 1.0 - d / d_in } else { 0.0 };
-    let truth_seconds = truth.cycle_seconds();
+    let truth_seconds = truth.keyed_seconds();
     let out_seconds = {
         let k = &output.keys;
         (k[k.len() - 1] - k[0]) as f64 * output.clip.frame_time()
@@ -409,7 +336,7 @@ pub fn run_case(
         naive_distance: d_naive,
         improvement: score(d_out),
         naive_improvement: score(d_naive),
-        input_timing_error: (input.cycle_seconds() / truth_seconds).ln().abs(),
+        input_timing_error: (input.keyed_seconds() / truth_seconds).ln().abs(),
         output_timing_error: (out_seconds / truth_seconds).ln().abs(),
         input_sliding: foot_sliding(&input.skeleton, &input.roles, &input.analysis),
         output_sliding: foot_sliding(&input.skeleton, &input.roles, &output),

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_close, shared_bvh_files};
+use common::{assert_close, sample, shared_bvh_files};
 use glam::{DQuat, DVec3};
 use styledb::contacts::{self, ContactParams};
 use styledb::keytimes;
@@ -12,12 +12,6 @@ use styledb::posture::{self, FIELDS, FieldKind, POSTURE_LEN};
 use styledb::roles::{RigFile, Roles};
 use styledb::skeleton::{Clip, JointSpec, Skeleton};
 use styledb::synth;
-
-fn data(name: &str) -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("data")
-        .join(name)
-}
 
 fn roles_of(m: &styledb::Motion) -> Roles {
     let poses = forward_clip(&m.skeleton, &m.clip);
@@ -282,7 +276,7 @@ fn assert_postures_equal(a: &[posture::Posture], b: &[posture::Posture], tol: f6
                     x[k],
                     y[k],
                     tol,
-                    &format!("{what}: frame {f} {}[{}]", field.name, k - field.start),
+                    &format!("{what}: frame {f} {}[{}]", field.name(), k - field.start()),
                 );
             }
         }
@@ -293,7 +287,7 @@ fn assert_postures_equal(a: &[posture::Posture], b: &[posture::Posture], tol: f6
 fn posture_is_invariant_to_moving_turning_and_scaling_the_whole_clip() {
     let mut cases = vec![(
         "walk_neutral".to_string(),
-        styledb::read_motion(data("walk_neutral.bvh")).unwrap(),
+        styledb::read_motion(sample("walk_neutral.bvh")).unwrap(),
     )];
     for path in
         shared_bvh_files("posture_is_invariant_to_moving_turning_and_scaling_the_whole_clip")
@@ -437,7 +431,7 @@ fn keytimes_of_the_sample_motions_are_where_the_generator_put_the_events() {
         ("run_neutral.bvh", [21.0, 31.5, 42.0]),
     ];
     for (file, expected) in cases {
-        let m = styledb::read_motion(data(file)).unwrap();
+        let m = styledb::read_motion(sample(file)).unwrap();
         let d = keytimes::detect(&m.skeleton, &roles_of(&m), &m.clip);
         assert!(d.cyclic, "{file}: cyclic");
         assert_eq!(d.keys.len(), 3, "{file}: {:?}", d.keys);
@@ -458,7 +452,7 @@ fn keytimes_of_the_sample_motions_are_where_the_generator_put_the_events() {
         ("punch_strong.bvh", 30),
         ("punch_uppercut.bvh", 27),
     ] {
-        let m = styledb::read_motion(data(file)).unwrap();
+        let m = styledb::read_motion(sample(file)).unwrap();
         let d = keytimes::detect(&m.skeleton, &roles_of(&m), &m.clip);
         assert!(!d.cyclic, "{file}");
         assert_eq!(d.primary_effector, Some(1), "{file}: the right hand");
@@ -549,7 +543,7 @@ fn every_shared_walk_run_walk_back_and_dash_gets_one_full_cycle() {
 fn sidecar_files_and_flags_take_precedence_in_that_order() {
     let dir = tempfile::tempdir().unwrap();
     let bvh = dir.path().join("walk.bvh");
-    std::fs::copy(data("walk_neutral.bvh"), &bvh).unwrap();
+    std::fs::copy(sample("walk_neutral.bvh"), &bvh).unwrap();
     let m = styledb::read_motion(&bvh).unwrap();
     let roles = roles_of(&m);
     let (keys, source, _) = keytimes::resolve(&bvh, None, &m.skeleton, &roles, &m.clip).unwrap();
@@ -585,7 +579,7 @@ fn posture_fields_cover_39_numbers_once() {
     let mut seen = [false; POSTURE_LEN];
     for f in &FIELDS {
         for k in f.range() {
-            assert!(!seen[k], "{} overlaps", f.name);
+            assert!(!seen[k], "{} overlaps", f.name());
             seen[k] = true;
         }
     }
@@ -594,7 +588,7 @@ fn posture_fields_cover_39_numbers_once() {
     assert_eq!(
         FIELDS
             .iter()
-            .filter(|f| f.kind == FieldKind::Rotation)
+            .filter(|f| f.kind() == FieldKind::Rotation)
             .count(),
         7
     );
@@ -602,15 +596,20 @@ fn posture_fields_cover_39_numbers_once() {
 
 #[test]
 fn the_lean_only_sample_differs_from_the_neutral_walk_in_the_back_rotation() {
-    let base = styledb::read_motion(data("walk_neutral.bvh")).unwrap();
-    let lean = styledb::read_motion(data("walk_lean15.bvh")).unwrap();
+    let base = styledb::read_motion(sample("walk_neutral.bvh")).unwrap();
+    let lean = styledb::read_motion(sample("walk_lean15.bvh")).unwrap();
     let pb = postures(&base.skeleton, &base.clip, &[]);
     let pl = postures(&lean.skeleton, &lean.clip, &[]);
     // The trunk leans 15° further forward, spread over the pelvis and two spine joints: the
     // line from the hips to the shoulders tips forward by less (it bends along the way), and
     // the back rotation's pitch grows by exactly as much as that line tips; nothing below the
     // waist changes.
-    let mean_pitch = |p: &[posture::Posture]| p.iter().map(|x| x[33]).sum::<f64>() / p.len() as f64;
+    let mean_pitch = |p: &[posture::Posture]| {
+        p.iter()
+            .map(|x| x.get(posture::Field::BackRotation).x)
+            .sum::<f64>()
+            / p.len() as f64
+    };
     let extra = (mean_pitch(&pl) - mean_pitch(&pb)).to_degrees();
     let trunk_tilt = |m: &styledb::Motion| {
         let roles = roles_of(m);

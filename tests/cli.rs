@@ -3,7 +3,7 @@
 mod common;
 
 use assert_cmd::Command;
-use common::{assert_rel, fixture};
+use common::{assert_rel, fixture, sample};
 
 fn styledb(dir: &std::path::Path) -> Command {
     let mut cmd = Command::cargo_bin("styledb").expect("binary builds");
@@ -174,12 +174,6 @@ fn positions_json_lists_the_chosen_frames() {
         1e-12,
         "arm y at frame 2",
     );
-}
-
-fn sample(name: &str) -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("data")
-        .join(name)
 }
 
 #[test]

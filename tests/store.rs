@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::sample;
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -12,15 +13,9 @@ use std::time::{Duration, Instant};
 
 use assert_cmd::Command;
 use rusqlite::{Connection, OpenFlags};
-use styledb::evaluate::Prepared;
+use styledb::body::analysis::AnalysedMotion;
 use styledb::features::{StyleFeatures, extract};
 use styledb::store::{self, MotionRecord, Store, StoreError, known_schema_version};
-
-fn sample(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("data")
-        .join(name)
-}
 
 /// The `styledb` binary, run in `dir` (with no `STYLEDB_DB` from the environment).
 fn styledb(dir: &Path) -> Command {
@@ -48,12 +43,12 @@ fn fails(cmd: &mut Command) -> (String, String) {
 }
 
 /// A motion as `styledb add` records it (automatic keytimes), with its analysis.
-fn record(path: &Path, action: Option<&str>) -> (MotionRecord, Prepared) {
+fn record(path: &Path, action: Option<&str>) -> (MotionRecord, AnalysedMotion) {
     let bytes = std::fs::read(path).unwrap();
     let m = styledb::read_motion(path).unwrap_or_else(|e| panic!("{e}"));
     let (frames, frame_rate) = (m.clip.frame_count(), 1.0 / m.clip.frame_time());
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
-    let p = Prepared::new(&name, m.skeleton, &m.clip).unwrap();
+    let p = AnalysedMotion::automatic(&name, m.skeleton, &m.clip).unwrap();
     let record = MotionRecord {
         content_hash: store::content_hash(&bytes),
         name,

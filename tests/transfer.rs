@@ -3,35 +3,30 @@
 
 mod common;
 
-use common::{assert_close, shared_data};
+use common::{assert_close, sample, shared_data};
 use glam::DVec3;
 use styledb::apply::{ApplyOptions, Parts, Styled};
+use styledb::body::analysis::AnalysedMotion;
 use styledb::codec::{self, CodecError};
-use styledb::evaluate::{Prepared, bone_length_change, foot_sliding};
+use styledb::evaluate::{bone_length_change, foot_sliding};
 use styledb::features::{StyleFeatures, analyse};
 use styledb::kinematics::forward_clip;
 
-fn data(name: &str) -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("data")
-        .join(name)
-}
-
-fn prepare(path: &std::path::Path) -> Prepared {
+fn prepare(path: &std::path::Path) -> AnalysedMotion {
     let m = styledb::read_motion(path).unwrap_or_else(|e| panic!("{e}"));
-    Prepared::new(&path.display().to_string(), m.skeleton, &m.clip).unwrap()
+    AnalysedMotion::automatic(&path.display().to_string(), m.skeleton, &m.clip).unwrap()
 }
 
-fn features(base: &Prepared, reference: &Prepared) -> StyleFeatures {
+fn features(base: &AnalysedMotion, reference: &AnalysedMotion) -> StyleFeatures {
     base.features_to(reference).unwrap()
 }
 
-fn styled(f: &StyleFeatures, input: &Prepared, options: ApplyOptions) -> Styled {
+fn styled(f: &StyleFeatures, input: &AnalysedMotion, options: ApplyOptions) -> Styled {
     input.styled(f, options).unwrap()
 }
 
 /// Mean forward tilt (degrees) of the line from the hips to the shoulders.
-fn trunk_tilt(p: &Prepared, clip: &styledb::Clip) -> f64 {
+fn trunk_tilt(p: &AnalysedMotion, clip: &styledb::Clip) -> f64 {
     let poses = forward_clip(&p.skeleton, clip);
     let r = &p.roles;
     let n = poses.frame_count();
@@ -47,7 +42,7 @@ fn trunk_tilt(p: &Prepared, clip: &styledb::Clip) -> f64 {
         / n as f64
 }
 
-fn output_analysis(input: &Prepared, s: &Styled) -> styledb::features::Analysis {
+fn output_analysis(input: &AnalysedMotion, s: &Styled) -> styledb::features::Analysis {
     let count = input.analysis.keys.len();
     let keys = s.keys[s.own_keys..s.own_keys + count].to_vec();
     analyse(
@@ -62,13 +57,13 @@ fn output_analysis(input: &Prepared, s: &Styled) -> styledb::features::Analysis 
 
 #[test]
 fn a_trunk_lean_style_leans_the_output_trunk_by_that_angle() {
-    let walk = prepare(&data("walk_neutral.bvh"));
-    let lean = prepare(&data("walk_lean15.bvh"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let lean = prepare(&sample("walk_lean15.bvh"));
     let f = features(&walk, &lean);
     let wanted = trunk_tilt(&lean, &lean.analysis.clip) - trunk_tilt(&walk, &walk.analysis.clip);
     assert!(wanted > 8.0, "the sample leans by {wanted:.2}°");
     for input_file in ["run_neutral.bvh", "walkback_neutral.bvh", "walk_happy.bvh"] {
-        let input = prepare(&data(input_file));
+        let input = prepare(&sample(input_file));
         let out = styled(&f, &input, ApplyOptions::default());
         let got = trunk_tilt(&input, &out.clip) - trunk_tilt(&input, &input.analysis.clip);
         assert!(
@@ -100,10 +95,10 @@ fn a_trunk_lean_style_leans_the_output_trunk_by_that_angle() {
 
 #[test]
 fn scale_zero_gives_back_the_input() {
-    let walk = prepare(&data("walk_neutral.bvh"));
-    let tired = prepare(&data("walk_tired.bvh"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let tired = prepare(&sample("walk_tired.bvh"));
     let f = features(&walk, &tired);
-    let input = prepare(&data("run_neutral.bvh"));
+    let input = prepare(&sample("run_neutral.bvh"));
     let out = styled(
         &f,
         &input,
@@ -129,10 +124,10 @@ fn scale_zero_gives_back_the_input() {
 
 #[test]
 fn outputs_are_finite_with_bones_unchanged_and_feet_planted_for_any_scale() {
-    let walk = prepare(&data("walk_neutral.bvh"));
-    let tired = prepare(&data("walk_tired.bvh"));
-    let happy = prepare(&data("walk_happy.bvh"));
-    let input = prepare(&data("run_neutral.bvh"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let tired = prepare(&sample("walk_tired.bvh"));
+    let happy = prepare(&sample("walk_happy.bvh"));
+    let input = prepare(&sample("run_neutral.bvh"));
     for reference in [&tired, &happy] {
         let f = features(&walk, reference);
         for scale in [-2.0, -1.0, 0.5, 1.0, 2.0, 3.0] {
@@ -176,14 +171,14 @@ fn outputs_are_finite_with_bones_unchanged_and_feet_planted_for_any_scale() {
 
 #[test]
 fn temporal_features_change_timing_and_only_timing() {
-    let walk = prepare(&data("walk_neutral.bvh"));
-    let tired = prepare(&data("walk_tired.bvh"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let tired = prepare(&sample("walk_tired.bvh"));
     let f = features(&walk, &tired);
     // The tired walk's cycle is 1.45 s against 1.1 s.
     for r in &f.duration_ratios {
         assert_close(*r, 1.45 / 1.1, 0.06, "duration ratio");
     }
-    let input = prepare(&data("run_neutral.bvh"));
+    let input = prepare(&sample("run_neutral.bvh"));
     let n = input.analysis.clip.frame_count() as f64;
     let temporal = styled(
         &f,
@@ -209,8 +204,8 @@ fn temporal_features_change_timing_and_only_timing() {
 
 #[test]
 fn features_survive_the_codec_and_corrupt_bytes_are_errors() {
-    let walk = prepare(&data("walk_neutral.bvh"));
-    let proud = prepare(&data("walk_proud.bvh"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let proud = prepare(&sample("walk_proud.bvh"));
     let f = features(&walk, &proud);
     let bytes = codec::encode(&f);
     assert_eq!(&bytes[..5], b"SFEAT");
@@ -238,11 +233,11 @@ fn features_survive_the_codec_and_corrupt_bytes_are_errors() {
 
 #[test]
 fn the_output_keeps_the_input_skeleton_and_channel_layout() {
-    let walk = prepare(&data("walk_neutral.bvh"));
-    let sad = prepare(&data("walk_sad.bvh"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let sad = prepare(&sample("walk_sad.bvh"));
     let f = features(&walk, &sad);
-    let m = styledb::read_motion(data("walkback_neutral.bvh")).unwrap();
-    let input = prepare(&data("walkback_neutral.bvh"));
+    let m = styledb::read_motion(sample("walkback_neutral.bvh")).unwrap();
+    let input = prepare(&sample("walkback_neutral.bvh"));
     let out = styled(&f, &input, ApplyOptions::default());
     let bvh = out.clip.to_bvh(&m.skeleton, None).unwrap();
     assert_eq!(bvh.joints, m.source.joints);
@@ -255,10 +250,10 @@ fn the_output_keeps_the_input_skeleton_and_channel_layout() {
 fn punch_features_move_an_uppercut_along_its_own_direction() {
     // Strong vs straight punch: the hand reaches further along its path. On the uppercut the
     // path is upward, so the style should raise the hand at the peak more than push it forward.
-    let straight = prepare(&data("punch_straight.bvh"));
-    let strong = prepare(&data("punch_strong.bvh"));
+    let straight = prepare(&sample("punch_straight.bvh"));
+    let strong = prepare(&sample("punch_strong.bvh"));
     let f = features(&straight, &strong);
-    let upper = prepare(&data("punch_uppercut.bvh"));
+    let upper = prepare(&sample("punch_uppercut.bvh"));
     let out = styled(&f, &upper, ApplyOptions::default());
     assert!(out.clip.all_local_rotations().iter().all(|q| q.is_finite()));
     let hand = upper.roles.arms[1].hand;
@@ -306,7 +301,7 @@ fn every_shared_style_applies_to_every_locomotion_and_across_skeletons() {
         "sad",
         "tired",
     ];
-    let check = |f: &StyleFeatures, input: &Prepared, what: &str| {
+    let check = |f: &StyleFeatures, input: &AnalysedMotion, what: &str| {
         let out = styled(f, input, ApplyOptions::default());
         assert!(out.clip.frame_count() > 1, "{what}");
         assert!(
@@ -340,10 +335,10 @@ fn every_shared_style_applies_to_every_locomotion_and_across_skeletons() {
 #[test]
 fn applied_poses_have_the_posture_the_features_ask_for() {
     use styledb::apply::{FrameApplier, InputFrame, SegmentTime};
-    let walk = prepare(&data("walk_neutral.bvh"));
-    let tired = prepare(&data("walk_tired.bvh"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let tired = prepare(&sample("walk_tired.bvh"));
     let f = features(&walk, &tired);
-    let input = prepare(&data("run_neutral.bvh"));
+    let input = prepare(&sample("run_neutral.bvh"));
     let keys = input.analysis.keys.clone();
     let applier = FrameApplier::new(
         &f,
@@ -395,13 +390,15 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
     for (k, field) in styledb::posture::FIELDS.iter().enumerate() {
         // Hands and feet can be asked for more reach than the limb has (the pelvis is then
         // lowered or the limb straightened); everything else is met to rounding.
-        let tol = if field.name.contains("hand_position") {
+        let tol = if field.name().contains("hand_position") {
             0.05
-        } else if field.name.contains("foot_position") || field.name == "pelvis_relative_position" {
+        } else if field.name().contains("foot_position")
+            || field.name() == "pelvis_relative_position"
+        {
             0.01
         } else {
             1e-5
         };
-        assert!(worst[k] <= tol, "{}: off by {:.2e}", field.name, worst[k]);
+        assert!(worst[k] <= tol, "{}: off by {:.2e}", field.name(), worst[k]);
     }
 }

@@ -35,18 +35,18 @@ use glam::DVec3;
 use serde::Serialize;
 
 use crate::body::contacts::{ContactParams, Contacts};
-use crate::body::posture::{self, effector_field};
+use crate::body::posture::{self, Mover};
 use crate::body::roles::Roles;
 use crate::motion::kinematics::{ClipPoses, forward_clip};
 use crate::motion::skeleton::{Clip, Skeleton};
 
 /// Names of the effectors [`Detection::primary_effector`] may name.
 pub const EFFECTOR_NAMES: [&str; 5] = [
-    "left hand",
-    "right hand",
-    "left foot",
-    "right foot",
-    "trunk",
+    Mover::LeftHand.name(),
+    Mover::RightHand.name(),
+    Mover::LeftFoot.name(),
+    Mover::RightFoot.name(),
+    Mover::Trunk.name(),
 ];
 
 /// A share of an approach's top speed below which the effector counts as resting.
@@ -259,6 +259,29 @@ pub fn unroll(
     times: usize,
     anchors: &[usize],
 ) -> Clip {
+    unroll_with_poses(
+        skeleton,
+        clip,
+        &forward_clip(skeleton, clip),
+        period,
+        times,
+        anchors,
+    )
+    .0
+}
+
+/// As [`unroll`], given the clip's poses; returns the looped clip and its poses.
+///
+/// # Panics
+/// If `period` is 0 or more than the clip's frame count.
+pub fn unroll_with_poses(
+    skeleton: &Skeleton,
+    clip: &Clip,
+    poses: &ClipPoses,
+    period: usize,
+    times: usize,
+    anchors: &[usize],
+) -> (Clip, ClipPoses) {
     let n = clip.frame_count();
     assert!(
         period > 0 && period <= n,
@@ -284,7 +307,6 @@ pub fn unroll(
         })
         .collect();
     if n >= 2 && !anchors.is_empty() && roots.len() == 1 {
-        let poses = forward_clip(skeleton, clip);
         let at = |f: usize, j: usize| poses.global_positions(f)[j];
         let last = period - 1;
         let lowest = anchors
@@ -314,7 +336,11 @@ pub fn unroll(
             q.extend_from_slice(clip.local_rotations(f));
         }
     }
-    Clip::new(clip.frame_time(), joints, t, q).expect("repeated whole frames")
+    let tiled = poses.tiled(skeleton, period, times, &travel);
+    (
+        Clip::new(clip.frame_time(), joints, t, q).expect("repeated whole frames"),
+        tiled,
+    )
 }
 
 /// The joints whose continuity [`unroll`] keeps: ankles and toes.
@@ -341,6 +367,24 @@ pub fn covering_clip(
             unroll(skeleton, clip, p, last / p + 1, &foot_anchors(roles))
         }
         _ => clip.clone(),
+    }
+}
+
+/// As [`covering_clip`], given the clip's poses; returns the covering clip and its poses.
+pub fn covering_clip_with_poses(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    clip: &Clip,
+    poses: &ClipPoses,
+    keys: &[usize],
+    period: Option<usize>,
+) -> (Clip, ClipPoses) {
+    let last = keys.last().copied().unwrap_or(0);
+    match period {
+        Some(p) if last >= clip.frame_count() => {
+            unroll_with_poses(skeleton, clip, poses, p, last / p + 1, &foot_anchors(roles))
+        }
+        _ => (clip.clone(), poses.clone()),
     }
 }
 
@@ -412,14 +456,22 @@ fn middle_cycle(
 
 /// Places keytimes automatically (see the module documentation).
 pub fn detect(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> Detection {
-    let poses = forward_clip(skeleton, clip);
+    detect_with_poses(skeleton, roles, clip, &forward_clip(skeleton, clip))
+}
+
+/// As [`detect`], given the clip's poses.
+pub fn detect_with_poses(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    clip: &Clip,
+    poses: &ClipPoses,
+) -> Detection {
     let n = poses.frame_count();
     let params = ContactParams::default();
-    let looping = loop_period(roles, &poses);
+    let looping = loop_period(roles, poses);
     if let Some(period) = looping {
         let n = period;
-        let unrolled = unroll(skeleton, clip, period, 3, &foot_anchors(roles));
-        let up = forward_clip(skeleton, &unrolled);
+        let (_, up) = unroll_with_poses(skeleton, clip, poses, period, 3, &foot_anchors(roles));
         let mut contacts =
             crate::body::contacts::detect(skeleton, roles, &up, clip.frame_time(), &params);
         // A loop whose root travel does not quite match its footprints makes the planted foot
@@ -462,8 +514,8 @@ pub fn detect(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> Detection {
         }
     }
     let contacts =
-        crate::body::contacts::detect(skeleton, roles, &poses, clip.frame_time(), &params);
-    let gait = GaitCheck::new(skeleton, roles, &poses, clip.frame_time());
+        crate::body::contacts::detect(skeleton, roles, poses, clip.frame_time(), &params);
+    let gait = GaitCheck::new(skeleton, roles, poses, clip.frame_time());
     if let Some(cycle) = middle_cycle(&contacts, 0..n, &gait, 0) {
         return Detection {
             keys: cycle.to_vec(),
@@ -486,19 +538,15 @@ pub fn detect(skeleton: &Skeleton, roles: &Roles, clip: &Clip) -> Detection {
         };
     }
     // Not locomotion: follow the effector that moves most.
-    let track = posture::track(skeleton, roles, &poses, &contacts, &[], clip.frame_time());
-    // Hands and feet by position; the trunk (index 4) by its rotation on the pelvis, whose
-    // radians are on the scale of a limb length's movement (a deep bow turns about one).
+    let track = posture::track(skeleton, roles, poses, &contacts, &[], clip.frame_time());
+    // Hands and feet by position; the trunk by its rotation on the pelvis (see
+    // [`Mover::field`]).
     let effector_positions = |e: usize| -> Vec<DVec3> {
-        let s = if e < 4 { effector_field(e) } else { 33 };
-        track
-            .postures
-            .iter()
-            .map(|p| DVec3::new(p[s], p[s + 1], p[s + 2]))
-            .collect()
+        let field = Mover::ALL[e].field();
+        track.postures.iter().map(|p| p.get(field)).collect()
     };
     let mut best: Option<(usize, Vec<f64>, f64)> = None;
-    for e in 0..5 {
+    for e in 0..Mover::ALL.len() {
         let pos = effector_positions(e);
         let Some(&start) = pos.first() else { continue };
         let d: Vec<f64> = pos.iter().map(|p| (*p - start).length()).collect();
@@ -598,7 +646,7 @@ pub enum KeySource {
 impl std::fmt::Display for KeySource {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            KeySource::Flag => write!(f, "from --keys"),
+            KeySource::Flag => write!(f, "given"),
             KeySource::Sidecar(p) => write!(f, "from {}", p.display()),
             KeySource::Automatic(how) => write!(f, "automatic ({how})"),
         }

@@ -66,9 +66,6 @@ use crate::motion::skeleton::Skeleton;
 /// Numbers per posture.
 pub const POSTURE_LEN: usize = 39;
 
-/// One posture: see the module documentation for the layout.
-pub type Posture = [f64; POSTURE_LEN];
-
 /// Whether a field is a position-like vector (differences subtract) or a rotation vector
 /// (differences are left quotients).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -77,52 +74,273 @@ pub enum FieldKind {
     Rotation,
 }
 
-/// A named range of three numbers in a [`Posture`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub struct Field {
-    pub name: &'static str,
-    pub start: usize,
-    pub kind: FieldKind,
+/// The thirteen three-number fields of a [`Posture`], in layout order (see the module
+/// documentation for their frames and units).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum Field {
+    LeftHandPosition,
+    LeftHandOrientation,
+    RightHandPosition,
+    RightHandOrientation,
+    LeftFootPosition,
+    LeftFootOrientation,
+    RightFootPosition,
+    RightFootOrientation,
+    PelvisAbsoluteVelocity,
+    PelvisRelativePosition,
+    PelvisRelativeOrientation,
+    BackRotation,
+    NeckRotation,
 }
 
 impl Field {
-    pub fn range(&self) -> std::ops::Range<usize> {
-        self.start..self.start + 3
+    /// Every field, in layout order.
+    pub const ALL: [Field; 13] = [
+        Field::LeftHandPosition,
+        Field::LeftHandOrientation,
+        Field::RightHandPosition,
+        Field::RightHandOrientation,
+        Field::LeftFootPosition,
+        Field::LeftFootOrientation,
+        Field::RightFootPosition,
+        Field::RightFootOrientation,
+        Field::PelvisAbsoluteVelocity,
+        Field::PelvisRelativePosition,
+        Field::PelvisRelativeOrientation,
+        Field::BackRotation,
+        Field::NeckRotation,
+    ];
+
+    /// The field's name in CSV headers and reports: `left_hand_position`, ….
+    pub const fn name(self) -> &'static str {
+        match self {
+            Field::LeftHandPosition => "left_hand_position",
+            Field::LeftHandOrientation => "left_hand_orientation",
+            Field::RightHandPosition => "right_hand_position",
+            Field::RightHandOrientation => "right_hand_orientation",
+            Field::LeftFootPosition => "left_foot_position",
+            Field::LeftFootOrientation => "left_foot_orientation",
+            Field::RightFootPosition => "right_foot_position",
+            Field::RightFootOrientation => "right_foot_orientation",
+            Field::PelvisAbsoluteVelocity => "pelvis_absolute_velocity",
+            Field::PelvisRelativePosition => "pelvis_relative_position",
+            Field::PelvisRelativeOrientation => "pelvis_relative_orientation",
+            Field::BackRotation => "back_rotation",
+            Field::NeckRotation => "neck_rotation",
+        }
+    }
+
+    /// Index of the field's first number in the posture.
+    pub const fn start(self) -> usize {
+        3 * self as usize
+    }
+
+    /// The field's three numbers in the posture.
+    pub fn range(self) -> std::ops::Range<usize> {
+        self.start()..self.start() + 3
+    }
+
+    pub const fn kind(self) -> FieldKind {
+        match self {
+            Field::LeftHandOrientation
+            | Field::RightHandOrientation
+            | Field::LeftFootOrientation
+            | Field::RightFootOrientation
+            | Field::PelvisRelativeOrientation
+            | Field::BackRotation
+            | Field::NeckRotation => FieldKind::Rotation,
+            _ => FieldKind::Vector,
+        }
+    }
+
+    /// Whether the field is travel rather than pose (the absolute pelvis velocity): style
+    /// application and pose distances leave it out.
+    pub const fn is_travel(self) -> bool {
+        matches!(self, Field::PelvisAbsoluteVelocity)
+    }
+
+    /// The field a posture number `index` (0..39) belongs to.
+    ///
+    /// # Panics
+    /// If `index` is 39 or more.
+    pub fn of_index(index: usize) -> Field {
+        Field::ALL[index / 3]
     }
 }
 
-const fn field(name: &'static str, start: usize, kind: FieldKind) -> Field {
-    Field { name, start, kind }
+/// The thirteen fields of a posture, in order.
+pub const FIELDS: [Field; 13] = Field::ALL;
+
+/// The four end effectors: hands in the shoulder frame, feet in the pelvis frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum Effector {
+    LeftHand,
+    RightHand,
+    LeftFoot,
+    RightFoot,
 }
 
-/// The thirteen fields of a posture, in order.
-pub const FIELDS: [Field; 13] = [
-    field("left_hand_position", 0, FieldKind::Vector),
-    field("left_hand_orientation", 3, FieldKind::Rotation),
-    field("right_hand_position", 6, FieldKind::Vector),
-    field("right_hand_orientation", 9, FieldKind::Rotation),
-    field("left_foot_position", 12, FieldKind::Vector),
-    field("left_foot_orientation", 15, FieldKind::Rotation),
-    field("right_foot_position", 18, FieldKind::Vector),
-    field("right_foot_orientation", 21, FieldKind::Rotation),
-    field("pelvis_absolute_velocity", 24, FieldKind::Vector),
-    field("pelvis_relative_position", 27, FieldKind::Vector),
-    field("pelvis_relative_orientation", 30, FieldKind::Rotation),
-    field("back_rotation", 33, FieldKind::Rotation),
-    field("neck_rotation", 36, FieldKind::Rotation),
-];
+impl Effector {
+    pub const ALL: [Effector; 4] = [
+        Effector::LeftHand,
+        Effector::RightHand,
+        Effector::LeftFoot,
+        Effector::RightFoot,
+    ];
 
-/// Start of the position field of end effector `e` (0 left hand, 1 right hand, 2 left foot,
-/// 3 right foot); its orientation follows at `+ 3`.
-pub fn effector_field(e: usize) -> usize {
-    6 * e
+    /// The hand of `side` (0 left, 1 right).
+    pub fn hand(side: usize) -> Effector {
+        Effector::ALL[side.min(1)]
+    }
+
+    /// The foot of `side` (0 left, 1 right).
+    pub fn foot(side: usize) -> Effector {
+        Effector::ALL[2 + side.min(1)]
+    }
+
+    pub const fn position(self) -> Field {
+        match self {
+            Effector::LeftHand => Field::LeftHandPosition,
+            Effector::RightHand => Field::RightHandPosition,
+            Effector::LeftFoot => Field::LeftFootPosition,
+            Effector::RightFoot => Field::RightFootPosition,
+        }
+    }
+
+    pub const fn orientation(self) -> Field {
+        match self {
+            Effector::LeftHand => Field::LeftHandOrientation,
+            Effector::RightHand => Field::RightHandOrientation,
+            Effector::LeftFoot => Field::LeftFootOrientation,
+            Effector::RightFoot => Field::RightFootOrientation,
+        }
+    }
+}
+
+/// What moves most in a non-cyclic action: one of the four end effectors or the trunk. Its
+/// index (0 left hand … 3 right foot, 4 trunk) is what keytimes and descriptors store.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum Mover {
+    LeftHand,
+    RightHand,
+    LeftFoot,
+    RightFoot,
+    Trunk,
+}
+
+impl Mover {
+    pub const ALL: [Mover; 5] = [
+        Mover::LeftHand,
+        Mover::RightHand,
+        Mover::LeftFoot,
+        Mover::RightFoot,
+        Mover::Trunk,
+    ];
+
+    /// The mover of a stored index, if it is one.
+    pub fn from_index(index: usize) -> Option<Mover> {
+        Mover::ALL.get(index).copied()
+    }
+
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Mover::LeftHand => "left hand",
+            Mover::RightHand => "right hand",
+            Mover::LeftFoot => "left foot",
+            Mover::RightFoot => "right foot",
+            Mover::Trunk => "trunk",
+        }
+    }
+
+    /// The posture field that follows it: an effector's position, or the back rotation
+    /// (whose radians are on the scale of a limb length's movement: a deep bow turns about
+    /// one).
+    pub const fn field(self) -> Field {
+        match self {
+            Mover::LeftHand => Field::LeftHandPosition,
+            Mover::RightHand => Field::RightHandPosition,
+            Mover::LeftFoot => Field::LeftFootPosition,
+            Mover::RightFoot => Field::RightFootPosition,
+            Mover::Trunk => Field::BackRotation,
+        }
+    }
+}
+
+/// One posture: 39 numbers in [`Field`] order. Read and write it by field
+/// ([`Posture::get`], [`Posture::set`]); the numbers themselves are open (`p[k]`, `iter`) for
+/// what treats them all alike (interpolation, scaling, distances).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Posture([f64; POSTURE_LEN]);
+
+impl Default for Posture {
+    fn default() -> Self {
+        Posture::ZERO
+    }
+}
+
+impl std::ops::Deref for Posture {
+    type Target = [f64; POSTURE_LEN];
+
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Posture {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.0
+    }
+}
+
+impl Posture {
+    /// All zeros: no difference.
+    pub const ZERO: Posture = Posture([0.0; POSTURE_LEN]);
+
+    pub const fn from_array(values: [f64; POSTURE_LEN]) -> Posture {
+        Posture(values)
+    }
+
+    /// The posture of 39 numbers, if `values` has that many.
+    pub fn from_slice(values: &[f64]) -> Option<Posture> {
+        values.try_into().ok().map(Posture)
+    }
+
+    pub fn as_array(&self) -> &[f64; POSTURE_LEN] {
+        &self.0
+    }
+
+    pub fn to_vec(&self) -> Vec<f64> {
+        self.0.to_vec()
+    }
+
+    /// The three numbers of `field`.
+    pub fn get(&self, field: Field) -> DVec3 {
+        let s = field.start();
+        DVec3::new(self.0[s], self.0[s + 1], self.0[s + 2])
+    }
+
+    pub fn set(&mut self, field: Field, value: DVec3) {
+        self.0[field.range()].copy_from_slice(&value.to_array());
+    }
+
+    /// Number by number `self · (1 − t) + other · t` (rotation vectors of nearby postures
+    /// are close, so they interpolate like vectors).
+    pub fn lerp(&self, other: &Posture, t: f64) -> Posture {
+        Posture(std::array::from_fn(|k| {
+            self.0[k] * (1.0 - t) + other.0[k] * t
+        }))
+    }
 }
 
 /// The 39 column names: `left_hand_position.x`, ….
 pub fn column_names() -> Vec<String> {
     FIELDS
         .iter()
-        .flat_map(|f| ["x", "y", "z"].map(|c| format!("{}.{c}", f.name)))
+        .flat_map(|f| ["x", "y", "z"].map(|c| format!("{}.{c}", f.name())))
         .collect()
 }
 
@@ -137,42 +355,34 @@ pub fn from_rotation_vector(v: DVec3) -> DQuat {
     DQuat::from_scaled_axis(v)
 }
 
-fn get3(p: &Posture, start: usize) -> DVec3 {
-    DVec3::new(p[start], p[start + 1], p[start + 2])
-}
-
-fn set3(p: &mut Posture, start: usize, v: DVec3) {
-    p[start..start + 3].copy_from_slice(&v.to_array());
-}
-
 /// `a − b`: vectors subtract, rotations give `log(q_a · q_b⁻¹)`.
 pub fn difference(a: &Posture, b: &Posture) -> Posture {
-    let mut out = [0.0; POSTURE_LEN];
-    for f in &FIELDS {
-        let (x, y) = (get3(a, f.start), get3(b, f.start));
-        let d = match f.kind {
+    let mut out = Posture::ZERO;
+    for f in FIELDS {
+        let (x, y) = (a.get(f), b.get(f));
+        let d = match f.kind() {
             FieldKind::Vector => x - y,
             FieldKind::Rotation => {
                 to_rotation_vector(from_rotation_vector(x) * from_rotation_vector(y).inverse())
             }
         };
-        set3(&mut out, f.start, d);
+        out.set(f, d);
     }
     out
 }
 
 /// `p + delta`: vectors add, rotations are left-multiplied by `exp(delta)`.
 pub fn add(p: &Posture, delta: &Posture) -> Posture {
-    let mut out = [0.0; POSTURE_LEN];
-    for f in &FIELDS {
-        let (x, d) = (get3(p, f.start), get3(delta, f.start));
-        let v = match f.kind {
+    let mut out = Posture::ZERO;
+    for f in FIELDS {
+        let (x, d) = (p.get(f), delta.get(f));
+        let v = match f.kind() {
             FieldKind::Vector => x + d,
             FieldKind::Rotation => {
                 to_rotation_vector(from_rotation_vector(d) * from_rotation_vector(x))
             }
         };
-        set3(&mut out, f.start, v);
+        out.set(f, v);
     }
     out
 }
@@ -411,49 +621,48 @@ pub fn posture_of(
     absolute_velocity: DVec3,
     body: &Body,
 ) -> Posture {
-    let mut p = [0.0; POSTURE_LEN];
+    let mut p = Posture::ZERO;
     let shoulder_q = DQuat::from_mat3(&frames.shoulders);
     let pelvis_q = DQuat::from_mat3(&frames.pelvis);
     for side in 0..2 {
         let arm = &roles.arms[side];
+        let hand = Effector::hand(side);
         let e = frames.shoulders.transpose() * (positions[arm.hand] - positions[arm.upper_arm])
             / body.arm_length;
-        set3(&mut p, effector_field(side), e);
-        set3(
-            &mut p,
-            effector_field(side) + 3,
+        p.set(hand.position(), e);
+        p.set(
+            hand.orientation(),
             to_rotation_vector(shoulder_q.inverse() * rotations[arm.hand]),
         );
         let leg = &roles.legs[side];
+        let foot = Effector::foot(side);
         let e = frames.pelvis.transpose() * (positions[leg.foot] - positions[leg.thigh])
             / body.leg_length;
-        set3(&mut p, effector_field(2 + side), e);
-        set3(
-            &mut p,
-            effector_field(2 + side) + 3,
+        p.set(foot.position(), e);
+        p.set(
+            foot.orientation(),
             to_rotation_vector(pelvis_q.inverse() * rotations[leg.foot]),
         );
     }
     let to_heading = heading.inverse();
-    set3(&mut p, 24, to_heading * absolute_velocity / body.leg_length);
-    set3(
-        &mut p,
-        27,
+    p.set(
+        Field::PelvisAbsoluteVelocity,
+        to_heading * absolute_velocity / body.leg_length,
+    );
+    p.set(
+        Field::PelvisRelativePosition,
         to_heading * (frames.pelvis_centre - absolute) / body.leg_length,
     );
-    set3(
-        &mut p,
-        30,
+    p.set(
+        Field::PelvisRelativeOrientation,
         to_rotation_vector(to_heading * rotations[roles.pelvis]),
     );
-    set3(
-        &mut p,
-        33,
+    p.set(
+        Field::BackRotation,
         to_rotation_vector(pelvis_q.inverse() * shoulder_q),
     );
-    set3(
-        &mut p,
-        36,
+    p.set(
+        Field::NeckRotation,
         to_rotation_vector(shoulder_q.inverse() * rotations[roles.head]),
     );
     p
@@ -510,20 +719,20 @@ mod tests {
 
     #[test]
     fn difference_then_add_is_identity() {
-        let mut a = [0.0; POSTURE_LEN];
-        let mut b = [0.0; POSTURE_LEN];
+        let mut a = Posture::ZERO;
+        let mut b = Posture::ZERO;
         for i in 0..POSTURE_LEN {
             a[i] = (i as f64 * 0.37).sin();
             b[i] = (i as f64 * 0.11).cos() * 0.8;
         }
         let d = difference(&a, &b);
         let back = add(&b, &d);
-        for f in &FIELDS {
-            let (x, y) = (get3(&a, f.start), get3(&back, f.start));
+        for f in FIELDS {
+            let (x, y) = (a.get(f), back.get(f));
             // Rotation vectors with angles below π are unique, so they compare as vectors
             // (angle_between's acos cannot resolve differences this small).
             let err = (x - y).length();
-            assert!(err < 1e-12, "{}: {x} vs {y}", f.name);
+            assert!(err < 1e-12, "{}: {x} vs {y}", f.name());
         }
     }
 

@@ -87,10 +87,7 @@ impl fmt::Display for RoleError {
         } else {
             write!(f, " (candidates: {})", self.candidates.join(", "))?;
         }
-        write!(
-            f,
-            "; name it in a rig file (styledb rig FILE.bvh --write rig.toml writes a template)"
-        )
+        write!(f, "; a rig file can name it")
     }
 }
 

@@ -20,7 +20,7 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::body::posture::effector_field;
+use crate::body::posture::Mover;
 use crate::style::features::Analysis;
 
 /// Travel slower than this (leg lengths per second) has no direction.
@@ -49,12 +49,8 @@ pub fn describe(a: &Analysis, action: Option<&str>) -> Descriptors {
     };
     let frames = end - start + 1;
     let mut activity = [0.0; 5];
-    for (e, slot) in activity.iter_mut().enumerate() {
-        let s = if e < 4 { effector_field(e) } else { 33 };
-        let at = |f: usize| {
-            let p = &a.track.postures[f];
-            DVec3::new(p[s], p[s + 1], p[s + 2])
-        };
+    for (mover, slot) in Mover::ALL.iter().zip(activity.iter_mut()) {
+        let at = |f: usize| a.track.postures[f].get(mover.field());
         let mean = (start..=end).map(at).sum::<DVec3>() / frames as f64;
         let var = (start..=end)
             .map(|f| (at(f) - mean).length_squared())
@@ -62,7 +58,7 @@ pub fn describe(a: &Analysis, action: Option<&str>) -> Descriptors {
             / frames as f64;
         *slot = var.sqrt();
     }
-    let primary_effector = (0..5)
+    let primary_effector = (0..Mover::ALL.len())
         .max_by(|&x, &y| activity[x].total_cmp(&activity[y]))
         .filter(|&e| activity[e] > 1e-6);
     let seconds = (end - start).max(1) as f64 * a.clip.frame_time();

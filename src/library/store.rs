@@ -48,7 +48,7 @@ pub enum StoreError {
     #[error("feature {id}: {cause}")]
     Codec { id: i64, cause: CodecError },
     #[error(
-        "{path} has schema version {found}, older than this styledb's {known}: upgrade it first with `styledb --db {path} check`"
+        "{path} has schema version {found}, older than this styledb's {known}: open it as a library first, which migrates it"
     )]
     OldBundle {
         path: String,
@@ -480,7 +480,7 @@ impl Store {
         if ranked.is_empty() {
             let available = self.styles()?;
             let available = if available.is_empty() {
-                "no styles yet (add some with `styledb add`)".to_string()
+                "no styles yet".to_string()
             } else {
                 available
                     .iter()

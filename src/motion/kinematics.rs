@@ -9,6 +9,17 @@ use glam::{DQuat, DVec3};
 
 use crate::motion::skeleton::{Clip, Skeleton};
 
+thread_local! {
+    /// How many times [`forward_clip`] ran on this thread: lets a test show that a command
+    /// analyses each motion once.
+    static FORWARD_CLIP_CALLS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// How many times [`forward_clip`] has run on the calling thread.
+pub fn forward_clip_calls() -> usize {
+    FORWARD_CLIP_CALLS.with(std::cell::Cell::get)
+}
+
 /// Global joint positions and rotations of every frame of a clip, frame-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipPoses {
@@ -51,6 +62,52 @@ impl ClipPoses {
     pub fn all_global_positions(&self) -> &[DVec3] {
         &self.global_positions
     }
+
+    /// The poses of frames `0..period` repeated `times` times, each repetition moved on by
+    /// `travel[k]` per repetition for the joints under the `k`-th root of `skeleton`: exactly
+    /// the forward kinematics of a clip looped that way (a root's translation moves its whole
+    /// subtree rigidly), without running it again.
+    ///
+    /// # Panics
+    /// If `period` exceeds the frame count or `travel` has fewer entries than roots.
+    pub fn tiled(
+        &self,
+        skeleton: &Skeleton,
+        period: usize,
+        times: usize,
+        travel: &[DVec3],
+    ) -> ClipPoses {
+        assert!(period <= self.frame_count(), "period past the poses");
+        let n = self.joint_count;
+        let parents = skeleton.parents();
+        // The index among the roots of each joint's root.
+        let mut root_of = vec![0usize; n];
+        let mut roots = 0usize;
+        for j in 0..n {
+            root_of[j] = match parents[j] {
+                None => {
+                    roots += 1;
+                    roots - 1
+                }
+                Some(p) => root_of[p],
+            };
+        }
+        assert!(travel.len() >= roots, "one travel per root");
+        let mut global_positions = Vec::with_capacity(period * times * n);
+        let mut global_rotations = Vec::with_capacity(period * times * n);
+        for rep in 0..times {
+            for f in 0..period {
+                let gp = self.global_positions(f);
+                global_positions.extend((0..n).map(|j| gp[j] + travel[root_of[j]] * rep as f64));
+                global_rotations.extend_from_slice(self.global_rotations(f));
+            }
+        }
+        ClipPoses {
+            joint_count: n,
+            global_positions,
+            global_rotations,
+        }
+    }
 }
 
 /// Forward kinematics of one frame into caller-provided buffers.
@@ -87,6 +144,7 @@ pub fn forward_frame(
 /// # Panics
 /// If `clip` was built for another joint count than `skeleton`'s.
 pub fn forward_clip(skeleton: &Skeleton, clip: &Clip) -> ClipPoses {
+    FORWARD_CLIP_CALLS.with(|c| c.set(c.get() + 1));
     let n = skeleton.joint_count();
     assert_eq!(
         clip.joint_count(),

@@ -13,7 +13,9 @@ use std::str::FromStr;
 
 use glam::{DMat3, DQuat, DVec3};
 
-use crate::body::posture::{self, Body, POSTURE_LEN, Posture, body_frames, from_rotation_vector};
+use crate::body::posture::{
+    self, Body, Effector, Field, Posture, body_frames, from_rotation_vector,
+};
 use crate::body::roles::Roles;
 use crate::motion::ik::{PoseEdit, canonical, two_bone};
 use crate::motion::skeleton::{Clip, Skeleton};
@@ -92,8 +94,8 @@ impl Default for ApplyOptions {
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ApplyError {
     #[error(
-        "the features have {features} keytimes and the input {input}: give the input keytimes \
-         that match (--keys), or use features of the same kind of action"
+        "the features have {features} keytimes and the input {input}: the input needs keytimes \
+         that match, or features of the same kind of action"
     )]
     KeyCount { features: usize, input: usize },
     #[error("scale {0} is not a finite number")]
@@ -161,10 +163,6 @@ fn translation_carrier(skeleton: &Skeleton, joint: usize) -> usize {
     }
 }
 
-fn get3(p: &[f64], start: usize) -> DVec3 {
-    DVec3::new(p[start], p[start + 1], p[start + 2])
-}
-
 impl<'a> FrameApplier<'a> {
     /// Prepares to apply `features` to the motion analysed in `input`, whose segments are
     /// those between `input_keys`.
@@ -191,7 +189,7 @@ impl<'a> FrameApplier<'a> {
     pub fn delta(&self, at: SegmentTime) -> Posture {
         let f = self.features;
         let parts = self.options.parts;
-        let mut d = [0.0; POSTURE_LEN];
+        let mut d = Posture::ZERO;
         let last_input = self.input_frames.len().saturating_sub(1);
         let (frames, feature_key) = match at {
             SegmentTime::Before => (0, Some((0, 0.0))),
@@ -225,7 +223,7 @@ impl<'a> FrameApplier<'a> {
             convert_effectors(&mut d, m, false);
         }
         // Absolute travel belongs to the input's footprints, not to the style.
-        d[24..27].fill(0.0);
+        d.set(Field::PelvisAbsoluteVelocity, DVec3::ZERO);
         let s = self.options.scale;
         d.iter_mut().for_each(|v| *v *= s);
         d
@@ -273,14 +271,15 @@ impl<'a> FrameApplier<'a> {
         );
         let input_feet = input.footprints;
         // Pelvis: orientation relative to the heading, then the hip centre's position.
-        let pelvis_rotation = input.heading * from_rotation_vector(get3(&p, 30));
+        let pelvis_rotation =
+            input.heading * from_rotation_vector(p.get(Field::PelvisRelativeOrientation));
         edit.set_global_rotation(roles.pelvis, pelvis_rotation.normalize());
-        let centre_target =
-            input.pelvis_absolute + input.heading * (get3(&p, 27) * body.leg_length);
+        let centre_target = input.pelvis_absolute
+            + input.heading * (p.get(Field::PelvisRelativePosition) * body.leg_length);
         let centre = body_frames(roles, &edit.global_positions).pelvis_centre;
         edit.translate(self.carrier, centre_target - centre);
         // Back: turn the chain until the shoulder frame sits on the pelvis frame as wanted.
-        let back_target = from_rotation_vector(get3(&p, 33));
+        let back_target = from_rotation_vector(p.get(Field::BackRotation));
         // Turning the chain about its own joints, not the hip centre the shoulder frame is
         // measured from, achieves only part of each correction; dividing by the part last
         // achieved (a secant step) converges in a few rounds.
@@ -306,7 +305,8 @@ impl<'a> FrameApplier<'a> {
         }
         // Neck: the head's orientation in the shoulder frame.
         let f = body_frames(roles, &edit.global_positions);
-        let head_target = DQuat::from_mat3(&f.shoulders) * from_rotation_vector(get3(&p, 36));
+        let head_target =
+            DQuat::from_mat3(&f.shoulders) * from_rotation_vector(p.get(Field::NeckRotation));
         let mut neck: Vec<usize> = roles.neck.clone();
         neck.push(roles.head);
         let correction = canonical(head_target * edit.global_rotations[roles.head].inverse());
@@ -316,10 +316,10 @@ impl<'a> FrameApplier<'a> {
         let pelvis_q = DQuat::from_mat3(&f.pelvis);
         let foot_targets: [(DVec3, DQuat); 2] = std::array::from_fn(|s| {
             let leg = &roles.legs[s];
-            let e = posture::effector_field(2 + s);
-            let styled =
-                edit.global_positions[leg.thigh] + f.pelvis * (get3(&p, e) * body.leg_length);
-            let styled_q = pelvis_q * from_rotation_vector(get3(&p, e + 3));
+            let foot = Effector::foot(s);
+            let styled = edit.global_positions[leg.thigh]
+                + f.pelvis * (p.get(foot.position()) * body.leg_length);
+            let styled_q = pelvis_q * from_rotation_vector(p.get(foot.orientation()));
             let w = input.planted[s].clamp(0.0, 1.0);
             (
                 styled.lerp(input_feet[s].0, w),
@@ -354,9 +354,9 @@ impl<'a> FrameApplier<'a> {
         let shoulder_q = DQuat::from_mat3(&f.shoulders);
         for s in 0..2 {
             let arm = &roles.arms[s];
-            let e = posture::effector_field(s);
+            let hand = Effector::hand(s);
             let target = edit.global_positions[arm.upper_arm]
-                + f.shoulders * (get3(&p, e) * body.arm_length);
+                + f.shoulders * (p.get(hand.position()) * body.arm_length);
             two_bone(
                 &mut edit,
                 arm.upper_arm,
@@ -365,7 +365,7 @@ impl<'a> FrameApplier<'a> {
                 target,
                 elbow_axis,
             );
-            let rotation = shoulder_q * from_rotation_vector(get3(&p, e + 3));
+            let rotation = shoulder_q * from_rotation_vector(p.get(hand.orientation()));
             edit.set_global_rotation(arm.hand, rotation.normalize());
         }
         (edit.local_translations, edit.local_rotations)

@@ -21,31 +21,26 @@
 //! timing a style is made of, while the middle cycle is already clear of the take's start and
 //! stop.
 
-use glam::{DMat3, DVec3};
+use glam::DMat3;
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
-use crate::body::contacts::{self, ContactParams, Contacts};
-use crate::body::keytimes;
 use crate::body::posture::{
-    self, POSTURE_LEN, Posture, PostureTrack, effector_field, motion_frame,
+    self, Effector, Field, POSTURE_LEN, Posture, PostureTrack, motion_frame,
 };
-use crate::body::roles::Roles;
-use crate::motion::kinematics::{ClipPoses, forward_clip};
-use crate::motion::skeleton::{Clip, Skeleton};
 
 /// Samples per segment of the time warps and trajectory deltas.
 pub const RESOLUTION: usize = 32;
 
-/// The four end effectors, in [`effector_field`] order.
-pub const EFFECTORS: usize = 4;
+/// The number of end effectors ([`Effector::ALL`]).
+pub const EFFECTORS: usize = Effector::ALL.len();
 
 /// Why features could not be extracted.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum FeatureError {
     #[error(
         "the base motion has {base} keytimes and the reference {reference}: both need the same \
-         segments (give matching keytimes with --base-keys/--reference-keys)"
+         segments"
     )]
     KeyCount { base: usize, reference: usize },
     #[error("{which} motion: {reason}")]
@@ -94,46 +89,7 @@ impl StyleFeatures {
     }
 }
 
-/// A motion with everything the method computes from it: the clip covering its keytimes (a
-/// loop repeated as needed), forward kinematics, contacts, postures.
-#[derive(Clone, Debug)]
-pub struct Analysis {
-    pub clip: Clip,
-    pub poses: ClipPoses,
-    pub contacts: Contacts,
-    pub track: PostureTrack,
-    pub keys: Vec<usize>,
-    pub cyclic: bool,
-}
-
-/// Analyses `clip` with `keys` (see [`keytimes`]); `period` is its loop period, if it loops.
-pub fn analyse(
-    skeleton: &Skeleton,
-    roles: &Roles,
-    clip: &Clip,
-    keys: &[usize],
-    period: Option<usize>,
-    cyclic: bool,
-) -> Analysis {
-    let clip = keytimes::covering_clip(skeleton, roles, clip, keys, period);
-    let poses = forward_clip(skeleton, &clip);
-    let contacts = contacts::detect(
-        skeleton,
-        roles,
-        &poses,
-        clip.frame_time(),
-        &ContactParams::default(),
-    );
-    let track = posture::track(skeleton, roles, &poses, &contacts, keys, clip.frame_time());
-    Analysis {
-        clip,
-        poses,
-        contacts,
-        track,
-        keys: keys.to_vec(),
-        cyclic,
-    }
-}
+pub use crate::body::analysis::{Analysis, analyse};
 
 /// The posture at a fractional frame, interpolated linearly between frames (rotation
 /// vectors of neighbouring frames are close, so they interpolate like vectors).
@@ -142,30 +98,28 @@ pub fn posture_at(track: &PostureTrack, frame: f64) -> Posture {
     let f = frame.clamp(0.0, (n - 1) as f64);
     let i = (f.floor() as usize).min(n - 1);
     let j = (i + 1).min(n - 1);
-    let a = f - i as f64;
-    let mut p = [0.0; POSTURE_LEN];
-    for (k, v) in p.iter_mut().enumerate() {
-        *v = track.postures[i][k] * (1.0 - a) + track.postures[j][k] * a;
-    }
-    p
+    track.postures[i].lerp(&track.postures[j], f - i as f64)
 }
 
 /// Indices of the posture's position fields that measure postural progress: hands, feet and
 /// the relative pelvis.
-const PROGRESS_FIELDS: [usize; 5] = [0, 6, 12, 18, 27];
+const PROGRESS_FIELDS: [Field; 5] = [
+    Field::LeftHandPosition,
+    Field::RightHandPosition,
+    Field::LeftFootPosition,
+    Field::RightFootPosition,
+    Field::PelvisRelativePosition,
+];
 
 /// Postural progress S (eq. 3) at every frame of `start..=end`: 0 at `start`, 1 at `end`.
 /// A segment without movement progresses evenly.
 pub fn progress(track: &PostureTrack, start: usize, end: usize) -> Vec<f64> {
-    let point = |f: usize, k: usize| {
-        let s = PROGRESS_FIELDS[k];
-        let p = &track.postures[f];
-        DVec3::new(p[s], p[s + 1], p[s + 2])
-    };
     let mut s = vec![0.0; end - start + 1];
     for f in start + 1..=end {
-        let step: f64 = (0..PROGRESS_FIELDS.len())
-            .map(|k| (point(f, k) - point(f - 1, k)).length())
+        let (now, before) = (&track.postures[f], &track.postures[f - 1]);
+        let step: f64 = PROGRESS_FIELDS
+            .iter()
+            .map(|&field| (now.get(field) - before.get(field)).length())
             .sum();
         s[f - start] = s[f - start - 1] + step;
     }
@@ -240,12 +194,8 @@ fn time_warp(base: &[f64], reference: &[f64]) -> Vec<f64> {
 pub fn motion_frames(track: &PostureTrack, keys: &[usize]) -> Vec<[DMat3; EFFECTORS]> {
     keys.windows(2)
         .map(|w| {
-            std::array::from_fn(|e| {
-                let s = effector_field(e);
-                let at = |f: usize| {
-                    let p = &track.postures[f];
-                    DVec3::new(p[s], p[s + 1], p[s + 2])
-                };
+            Effector::ALL.map(|e| {
+                let at = |f: usize| track.postures[f].get(e.position());
                 motion_frame(at(w[1]) - at(w[0]))
             })
         })
@@ -254,13 +204,11 @@ pub fn motion_frames(track: &PostureTrack, keys: &[usize]) -> Vec<[DMat3; EFFECT
 
 /// Re-expresses the hand and foot fields of `delta` from world-of-the-body-frame coordinates
 /// into the motion frames `frames` (`into = true`, eq. 11) or back out of them (eq. 12).
-pub fn convert_effectors(delta: &mut [f64], frames: &[DMat3; EFFECTORS], into: bool) {
-    for (e, m) in frames.iter().enumerate() {
+pub fn convert_effectors(delta: &mut Posture, frames: &[DMat3; EFFECTORS], into: bool) {
+    for (e, m) in Effector::ALL.iter().zip(frames) {
         let m = if into { m.transpose() } else { *m };
-        for start in [effector_field(e), effector_field(e) + 3] {
-            let v = DVec3::new(delta[start], delta[start + 1], delta[start + 2]);
-            let w = m * v;
-            delta[start..start + 3].copy_from_slice(&w.to_array());
+        for field in [e.position(), e.orientation()] {
+            delta.set(field, m * delta.get(field));
         }
     }
 }
@@ -370,4 +318,113 @@ pub fn extract(
         base: motion_info(base_name, base),
         reference: motion_info(reference_name, reference),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::posture::Body;
+
+    /// A track whose left hand moves along X by `steps[f]` each frame; the other fields rest.
+    fn track_of(steps: &[f64]) -> PostureTrack {
+        let mut x = 0.0;
+        let mut postures = vec![Posture::ZERO];
+        for s in steps {
+            x += s;
+            let mut p = Posture::ZERO;
+            p.set(Field::LeftHandPosition, glam::DVec3::new(x, 0.0, 0.0));
+            postures.push(p);
+        }
+        PostureTrack {
+            postures,
+            frames: Vec::new(),
+            pelvis_absolute: Vec::new(),
+            headings: Vec::new(),
+            body: Body {
+                leg_length: 1.0,
+                arm_length: 1.0,
+                ankle_floor: 0.0,
+            },
+        }
+    }
+
+    #[test]
+    fn postural_progress_runs_from_0_to_1_and_never_decreases() {
+        let track = track_of(&[0.0, 0.3, 0.0, 1.2, -0.5, 0.1, 0.0, 0.7]);
+        let s = progress(&track, 1, 8);
+        assert_eq!(s.len(), 8);
+        assert_eq!(s[0], 0.0);
+        assert!((s[7] - 1.0).abs() < 1e-12, "{s:?}");
+        assert!(s.windows(2).all(|w| w[1] >= w[0]), "{s:?}");
+        // Backwards movement is progress too: progress measures how far, not where.
+        assert!(s[4] > s[3], "{s:?}");
+    }
+
+    #[test]
+    fn progress_of_a_still_segment_is_even() {
+        let track = track_of(&[0.0; 4]);
+        let s = progress(&track, 0, 4);
+        assert_eq!(s, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+    }
+
+    #[test]
+    fn time_warps_start_at_0_end_at_1_and_never_decrease() {
+        let base = progress(&track_of(&[1.0; 10]), 0, 10);
+        let reference = progress(&track_of(&[0.1, 0.1, 0.1, 2.0, 2.0, 2.0, 0.1, 0.1]), 0, 8);
+        let w = time_warp(&base, &reference);
+        assert_eq!(w.len(), RESOLUTION);
+        assert_eq!((w[0], w[RESOLUTION - 1]), (0.0, 1.0));
+        assert!(w.windows(2).all(|p| p[1] >= p[0]), "{w:?}");
+        // The reference covers most of its movement in its middle: at base half-way (half the
+        // movement done) the reference is in its middle third.
+        let mid = sample_curve(&w, 0.5);
+        assert!((0.375..0.75).contains(&mid), "{mid}");
+        // Equal progress gives the identity warp.
+        let same = time_warp(&base, &base);
+        for (k, v) in same.iter().enumerate() {
+            let t = k as f64 / (RESOLUTION - 1) as f64;
+            assert!((v - t).abs() < 1e-9, "{k}: {v} vs {t}");
+        }
+    }
+
+    #[test]
+    fn inverting_a_warp_undoes_it() {
+        let base = progress(&track_of(&[1.0; 12]), 0, 12);
+        let reference = progress(
+            &track_of(&[0.2, 0.5, 1.0, 3.0, 1.0, 0.5, 0.2, 0.1, 0.1]),
+            0,
+            9,
+        );
+        let w = time_warp(&base, &reference);
+        let mut worst: f64 = 0.0;
+        for k in 0..=100 {
+            let t = k as f64 / 100.0;
+            worst = worst.max((invert_curve(&w, sample_curve(&w, t)) - t).abs());
+        }
+        println!("warp⁻¹ ∘ warp: worst error {worst:.2e}");
+        assert!(worst < 1e-9, "{worst}");
+    }
+
+    #[test]
+    fn effector_deltas_survive_a_round_trip_through_motion_frames() {
+        let frames = [
+            motion_frame(glam::DVec3::new(0.0, 0.0, 1.0)),
+            motion_frame(glam::DVec3::new(1.0, 0.5, 0.0)),
+            motion_frame(glam::DVec3::new(0.0, 1.0, 0.0)),
+            motion_frame(glam::DVec3::new(-0.3, -0.2, 0.8)),
+        ];
+        let mut d = Posture::ZERO;
+        for k in 0..POSTURE_LEN {
+            d[k] = (k as f64 * 0.7).sin();
+        }
+        let before = d;
+        convert_effectors(&mut d, &frames, true);
+        assert_ne!(d, before);
+        // The pelvis and trunk fields are not effector fields: untouched.
+        assert_eq!(d.get(Field::BackRotation), before.get(Field::BackRotation));
+        convert_effectors(&mut d, &frames, false);
+        for k in 0..POSTURE_LEN {
+            assert!((d[k] - before[k]).abs() < 1e-12, "{k}");
+        }
+    }
 }

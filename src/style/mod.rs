@@ -4,3 +4,42 @@
 pub mod apply;
 pub mod codec;
 pub mod features;
+
+use crate::body::analysis::AnalysedMotion;
+
+impl AnalysedMotion {
+    /// The style features that turn this (base) motion into `reference`.
+    ///
+    /// # Errors
+    /// As [`features::extract`].
+    pub fn features_to(
+        &self,
+        reference: &AnalysedMotion,
+    ) -> Result<features::StyleFeatures, features::FeatureError> {
+        features::extract(
+            &self.analysis,
+            &self.name,
+            &reference.analysis,
+            &reference.name,
+        )
+    }
+
+    /// This motion styled by `features`.
+    ///
+    /// # Errors
+    /// As [`apply::apply_clip`].
+    pub fn styled(
+        &self,
+        features: &features::StyleFeatures,
+        options: apply::ApplyOptions,
+    ) -> Result<apply::Styled, apply::ApplyError> {
+        apply::apply_clip(
+            features,
+            &self.skeleton,
+            &self.roles,
+            &self.analysis,
+            self.period,
+            options,
+        )
+    }
+}

@@ -94,3 +94,10 @@ pub fn assert_quat_close(a: DQuat, b: DQuat, tol: f64, what: &str) {
         "{what}: {a} vs {b} differ by {angle:e} rad (tolerance {tol:e})"
     );
 }
+
+/// A sample motion (or sidecar) under `data/`.
+pub fn sample(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(name)
+}

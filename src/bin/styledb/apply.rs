@@ -1,7 +1,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use styledb::apply::{ApplyOptions, Parts, apply_clip};
+use styledb::apply::{ApplyOptions, Parts};
 
 use crate::common::{KeyList, prepare};
 
@@ -39,28 +39,20 @@ pub fn run(args: Args) -> Result<()> {
         scale: args.scale,
         parts: args.only.unwrap_or_default(),
     };
-    let styled = apply_clip(
-        &features,
-        &input.motion.skeleton,
-        &input.roles,
-        &input.analysis,
-        input.period,
-        options,
-    )
-    .with_context(|| {
+    let styled = input.styled(&features, options).with_context(|| {
         format!(
             "applying {} to {}",
             args.feature.display(),
             args.input.display()
         )
     })?;
-    let bvh = styled.clip.to_bvh(&input.motion.skeleton, None)?;
+    let bvh = styled.clip.to_bvh(&input.skeleton, None)?;
     styledb::bvh::write_file(&bvh, &args.output)?;
     eprintln!(
         "wrote {}: {} frames ({} in), scale {}",
         args.output.display(),
         bvh.frame_count,
-        input.motion.clip.frame_count(),
+        input.source_clip.frame_count(),
         args.scale
     );
     Ok(())

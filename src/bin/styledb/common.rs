@@ -3,25 +3,35 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use styledb::kinematics::forward_clip;
+use styledb::body::analysis::{AnalysedMotion, AnalysisError, GivenKeys};
+use styledb::keytimes::KeySource;
+use styledb::kinematics::{ClipPoses, forward_clip};
 use styledb::roles::{RigFile, Roles};
 
-/// The joint roles of `motion`, with `rig`'s overrides.
-pub fn find_roles(motion: &styledb::Motion, rig: Option<&PathBuf>) -> Result<Roles> {
-    let rig = match rig {
+/// The rig file at `rig`, or none.
+pub fn rig_file(rig: Option<&PathBuf>) -> Result<RigFile> {
+    Ok(match rig {
         Some(p) => RigFile::read(p)?,
         None => RigFile::default(),
-    };
-    let poses = forward_clip(&motion.skeleton, &motion.clip);
-    Ok(Roles::find_with(&motion.skeleton, Some(&poses), &rig)?)
+    })
 }
 
-/// Reads a motion and its roles, naming the file in any error.
-pub fn load(path: &Path, rig: Option<&PathBuf>) -> Result<(styledb::Motion, Roles)> {
+/// Reads a motion, runs forward kinematics once and finds its roles, naming the file in any
+/// error. For commands that need no keytimes.
+pub fn load(path: &Path, rig: Option<&PathBuf>) -> Result<(styledb::Motion, Roles, ClipPoses)> {
     let motion = styledb::read_motion(path)?;
-    let roles =
-        find_roles(&motion, rig).with_context(|| format!("{}: joint roles", path.display()))?;
-    Ok((motion, roles))
+    let poses = forward_clip(&motion.skeleton, &motion.clip);
+    let roles = Roles::find_with(&motion.skeleton, Some(&poses), &rig_file(rig)?)
+        .with_context(|| format!("{}: joint roles", path.display()))?;
+    Ok((motion, roles, poses))
+}
+
+/// Where keytimes came from, in the command line's words.
+pub fn key_source(source: &KeySource) -> String {
+    match source {
+        KeySource::Flag => "from --keys".to_string(),
+        other => other.to_string(),
+    }
 }
 
 /// A `--keys 0,14,29` list (commas or spaces).
@@ -36,16 +46,13 @@ impl std::str::FromStr for KeyList {
     }
 }
 
-/// A motion read, mapped and analysed with its keytimes (flag, else sidecar, else
+/// Reads a motion and analyses it once with its keytimes (flag, else sidecar, else
 /// automatic), reporting on stderr which keytimes it used.
-pub struct Prepared {
-    pub motion: styledb::Motion,
-    pub roles: Roles,
-    pub analysis: styledb::features::Analysis,
-    pub period: Option<usize>,
-}
-
-pub fn prepare(path: &Path, keys: Option<&KeyList>, rig: Option<&PathBuf>) -> Result<Prepared> {
+pub fn prepare(
+    path: &Path,
+    keys: Option<&KeyList>,
+    rig: Option<&PathBuf>,
+) -> Result<AnalysedMotion> {
     prepare_quietly(path, keys, rig, false)
 }
 
@@ -55,39 +62,52 @@ pub fn prepare_quietly(
     keys: Option<&KeyList>,
     rig: Option<&PathBuf>,
     quiet: bool,
-) -> Result<Prepared> {
-    let (motion, roles) = load(path, rig)?;
-    let (keys, source, period) = styledb::keytimes::resolve(
-        path,
-        keys.map(|k| k.0.as_slice()),
-        &motion.skeleton,
-        &roles,
-        &motion.clip,
+) -> Result<AnalysedMotion> {
+    let motion = styledb::read_motion(path)?;
+    let given = match keys {
+        Some(k) => Some(GivenKeys {
+            keys: k.0.clone(),
+            source: KeySource::Flag,
+        }),
+        None => styledb::keytimes::read_sidecar(path)?.map(|(keys, file)| GivenKeys {
+            keys,
+            source: KeySource::Sidecar(file),
+        }),
+    };
+    let from_flag = given.as_ref().is_some_and(|g| g.source == KeySource::Flag);
+    let analysed = AnalysedMotion::new(
+        &path.display().to_string(),
+        motion.skeleton,
+        motion.clip,
+        &rig_file(rig)?,
+        given,
     )
-    .with_context(|| format!("{}: keytimes", path.display()))?;
-    let cyclic = styledb::keytimes::detect(&motion.skeleton, &roles, &motion.clip).cyclic;
+    .map_err(|e| {
+        let hint = match &e {
+            AnalysisError::Keys { .. } if from_flag => {
+                " (--keys takes increasing frame numbers inside the clip, e.g. 0,14,29)"
+            }
+            AnalysisError::Keys { .. } => " (fix or delete the sidecar, or pass --keys)",
+            AnalysisError::Roles { .. } => {
+                " (name the joints in a rig file: styledb rig FILE --write rig.toml, then --rig)"
+            }
+        };
+        anyhow::Error::new(e).context(format!("analysing {}{hint}", path.display()))
+    })?;
     if !quiet {
-        eprintln!("{}: keytimes {keys:?} ({source})", path.display());
+        eprintln!(
+            "{}: keytimes {:?} ({})",
+            path.display(),
+            analysed.keys(),
+            key_source(&analysed.key_source)
+        );
     }
-    let analysis = styledb::features::analyse(
-        &motion.skeleton,
-        &roles,
-        &motion.clip,
-        &keys,
-        period,
-        cyclic,
-    );
-    Ok(Prepared {
-        motion,
-        roles,
-        analysis,
-        period,
-    })
+    Ok(analysed)
 }
 
 /// A motion file prepared for the library: its record (hash, descriptors, …) and analysis.
 pub struct Recorded {
-    pub prepared: Prepared,
+    pub prepared: AnalysedMotion,
     pub record: styledb::store::MotionRecord,
 }
 
@@ -109,9 +129,9 @@ pub fn record(
             |n| n.to_string_lossy().into_owned(),
         ),
         source_path: Some(path.display().to_string()),
-        skeleton_signature: styledb::store::skeleton_signature(&prepared.motion.skeleton),
-        frames: prepared.motion.clip.frame_count(),
-        frame_rate: 1.0 / prepared.motion.clip.frame_time(),
+        skeleton_signature: styledb::store::skeleton_signature(&prepared.skeleton),
+        frames: prepared.source_clip.frame_count(),
+        frame_rate: 1.0 / prepared.source_clip.frame_time(),
         keytimes: prepared.analysis.keys.clone(),
         descriptors,
     };

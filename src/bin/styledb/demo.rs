@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use styledb::apply::ApplyOptions;
-use styledb::evaluate::Prepared;
+use styledb::body::analysis::AnalysedMotion;
+use styledb::library::choice::{ChoiceRequest, choose};
 use styledb::picture::{StripRow, View, filmstrip};
 use styledb::store::{MotionRecord, Store, content_hash, skeleton_signature};
 
@@ -34,11 +35,11 @@ const SAMPLES: [(&str, &str); 8] = [
     ),
 ];
 
-fn sample(name: &str) -> Result<(styledb::Motion, Prepared)> {
+fn sample(name: &str) -> Result<(styledb::Motion, AnalysedMotion)> {
     let text = sample_text(name)?;
     let file = format!("data/{name}.bvh");
     let motion = styledb::Motion::from_bvh(styledb::bvh::from_str(text, &file)?, &file)?;
-    let prepared = Prepared::new(&file, motion.skeleton.clone(), &motion.clip)?;
+    let prepared = AnalysedMotion::automatic(&file, motion.skeleton.clone(), &motion.clip)?;
     Ok((motion, prepared))
 }
 
@@ -51,7 +52,7 @@ fn sample_text(name: &str) -> Result<&'static str> {
 }
 
 /// The library's record of a sample motion.
-fn record(name: &str, motion: &styledb::Motion, p: &Prepared) -> Result<MotionRecord> {
+fn record(name: &str, motion: &styledb::Motion, p: &AnalysedMotion) -> Result<MotionRecord> {
     Ok(MotionRecord {
         content_hash: content_hash(sample_text(name)?.as_bytes()),
         name: format!("{name}.bvh"),
@@ -65,7 +66,7 @@ fn record(name: &str, motion: &styledb::Motion, p: &Prepared) -> Result<MotionRe
 }
 
 /// Mean forward lean of the trunk, degrees.
-fn trunk_tilt(p: &Prepared, clip: &styledb::Clip) -> f64 {
+fn trunk_tilt(p: &AnalysedMotion, clip: &styledb::Clip) -> f64 {
     styledb::evaluate::mean_trunk_lean(&p.skeleton, &p.roles, clip)
 }
 
@@ -109,9 +110,23 @@ pub fn run(args: Args) -> Result<()> {
     for style in styles {
         for (motion, input) in &inputs {
             let descriptors = styledb::descriptors::describe(&input.analysis, None);
-            let best = &store.rank(style, &descriptors, 1)?[0];
-            let features = store.features(best.id)?;
-            let styled = input.styled(&features, ApplyOptions::default())?;
+            let choice = choose(
+                &store,
+                &ChoiceRequest {
+                    style,
+                    input: &descriptors,
+                    pinned: None,
+                    only: None,
+                    top: 1,
+                },
+            )?;
+            let styled = input.styled(
+                &choice.features,
+                ApplyOptions {
+                    parts: choice.parts,
+                    ..ApplyOptions::default()
+                },
+            )?;
             let stem = input
                 .name
                 .trim_start_matches("data/")
@@ -124,7 +139,7 @@ pub fn run(args: Args) -> Result<()> {
                 report,
                 "{:<26} {:>8} {:>7} {:>7} {:>8.1}° {:>8.1}°",
                 path.file_name().unwrap_or_default().to_string_lossy(),
-                best.id,
+                choice.id,
                 bvh.frame_count,
                 input.analysis.clip.frame_count(),
                 trunk_tilt(input, &input.analysis.clip),
@@ -144,8 +159,9 @@ pub fn run(args: Args) -> Result<()> {
     );
     // A picture: the neutral run above its tired and happy versions.
     let run = &inputs[0].1;
-    let poses =
-        |p: &Prepared, clip: &styledb::Clip| styledb::kinematics::forward_clip(&p.skeleton, clip);
+    let poses = |p: &AnalysedMotion, clip: &styledb::Clip| {
+        styledb::kinematics::forward_clip(&p.skeleton, clip)
+    };
     let mut clips = vec![(
         "neutral run".to_string(),
         run,

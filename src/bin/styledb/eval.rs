@@ -2,7 +2,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use styledb::apply::ApplyOptions;
-use styledb::evaluate::{CaseResult, Prepared, run_case};
+use styledb::body::analysis::AnalysedMotion;
+use styledb::evaluate::{CaseResult, run_case};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -82,13 +83,12 @@ fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
     Ok(cases)
 }
 
-fn prepared(cache: &mut Vec<(PathBuf, Prepared)>, path: &Path) -> Result<usize> {
+fn prepared(cache: &mut Vec<(PathBuf, AnalysedMotion)>, path: &Path) -> Result<usize> {
     if let Some(i) = cache.iter().position(|(p, _)| p == path) {
         return Ok(i);
     }
     let motion = styledb::read_motion(path)?;
-    let p = Prepared::new(&path.display().to_string(), motion.skeleton, &motion.clip)
-        .with_context(|| format!("{}: joint roles", path.display()))?;
+    let p = AnalysedMotion::automatic(&path.display().to_string(), motion.skeleton, &motion.clip)?;
     cache.push((path.to_path_buf(), p));
     Ok(cache.len() - 1)
 }
@@ -155,7 +155,7 @@ pub fn run(args: Args) -> Result<()> {
         scale: args.scale,
         parts: args.only.unwrap_or_default(),
     };
-    let mut cache: Vec<(PathBuf, Prepared)> = Vec::new();
+    let mut cache: Vec<(PathBuf, AnalysedMotion)> = Vec::new();
     let mut results = Vec::new();
     let mut failed = 0;
     for case in &cases {

@@ -4,7 +4,6 @@ use anyhow::{Result, bail};
 use serde::Serialize;
 use styledb::contacts::{ContactParams, detect as detect_contacts};
 use styledb::keytimes::{self, Detection};
-use styledb::kinematics::forward_clip;
 
 use crate::common::load;
 
@@ -39,7 +38,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut reports = Vec::new();
     let mut failed = 0;
     for path in &args.files {
-        let (motion, roles) = match load(path, args.rig.as_ref()) {
+        let (motion, roles, poses) = match load(path, args.rig.as_ref()) {
             Ok(x) => x,
             Err(e) => {
                 eprintln!("error: {e:#}");
@@ -47,8 +46,7 @@ pub fn run(args: Args) -> Result<()> {
                 continue;
             }
         };
-        let detection = keytimes::detect(&motion.skeleton, &roles, &motion.clip);
-        let poses = forward_clip(&motion.skeleton, &motion.clip);
+        let detection = keytimes::detect_with_poses(&motion.skeleton, &roles, &motion.clip, &poses);
         let contacts = detect_contacts(
             &motion.skeleton,
             &roles,

@@ -10,6 +10,7 @@ mod demo;
 mod eval;
 mod export;
 mod extract;
+mod hints;
 mod import;
 mod info;
 mod init;
@@ -134,6 +135,9 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
+            if let Some(hint) = hints::hint(&e) {
+                eprintln!("hint: {hint}");
+            }
             ExitCode::from(2)
         }
     }

@@ -47,8 +47,7 @@ pub fn run(args: Args) -> Result<()> {
         let motion = styledb::read_motion(path)?;
         if motion.clip.frame_count() < 2 {
             // One pose has no time to plot over; show where it stands.
-            let (motion, roles) = crate::common::load(path, None)?;
-            let gp = styledb::kinematics::forward_clip(&motion.skeleton, &motion.clip);
+            let (_, roles, gp) = crate::common::load(path, None)?;
             let value = match args.channel {
                 Channel::Lean => styledb::evaluate::trunk_lean(&roles, gp.global_positions(0)),
                 _ => f64::NAN,

@@ -2,12 +2,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Result;
-use styledb::contacts::{ContactParams, detect as detect_contacts};
-use styledb::keytimes;
-use styledb::kinematics::forward_clip;
-use styledb::posture::{FIELDS, column_names, track};
+use styledb::posture::{FIELDS, column_names};
 
-use crate::common::{KeyList, load};
+use crate::common::{KeyList, prepare};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -26,32 +23,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let (motion, roles) = load(&args.file, args.rig.as_ref())?;
-    let (keys, source, period) = keytimes::resolve(
-        &args.file,
-        args.keys.as_ref().map(|k| k.0.as_slice()),
-        &motion.skeleton,
-        &roles,
-        &motion.clip,
-    )?;
-    eprintln!("keytimes {keys:?} ({source})");
-    let clip = keytimes::covering_clip(&motion.skeleton, &roles, &motion.clip, &keys, period);
-    let poses = forward_clip(&motion.skeleton, &clip);
-    let contacts = detect_contacts(
-        &motion.skeleton,
-        &roles,
-        &poses,
-        clip.frame_time(),
-        &ContactParams::default(),
-    );
-    let t = track(
-        &motion.skeleton,
-        &roles,
-        &poses,
-        &contacts,
-        &keys,
-        clip.frame_time(),
-    );
+    let analysed = prepare(&args.file, args.keys.as_ref(), args.rig.as_ref())?;
+    let keys = analysed.keys();
+    let contacts = &analysed.analysis.contacts;
+    let t = &analysed.analysis.track;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let flag = |b: bool| if b { 1 } else { 0 };
@@ -71,11 +46,12 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         writeln!(
             out,
-            "{}: {} frames, leg length {:.3}, arm length {:.3}, keytimes {keys:?} ({source})",
+            "{}: {} frames, leg length {:.3}, arm length {:.3}, keytimes {keys:?} ({})",
             args.file.display(),
             t.postures.len(),
             t.body.leg_length,
-            t.body.arm_length
+            t.body.arm_length,
+            crate::common::key_source(&analysed.key_source)
         )?;
         writeln!(
             out,
@@ -85,9 +61,9 @@ pub fn run(args: Args) -> Result<()> {
             writeln!(
                 out,
                 "  f{k:<2} {} [{}..{}]",
-                field.name,
-                field.start,
-                field.start + 3
+                field.name(),
+                field.start(),
+                field.start() + 3
             )?;
         }
         for (f, p) in t.postures.iter().enumerate() {
@@ -99,14 +75,9 @@ pub fn run(args: Args) -> Result<()> {
             );
             let fields: Vec<String> = FIELDS
                 .iter()
-                .map(|fd| {
-                    let r = fd.range();
-                    format!(
-                        "{:+.3} {:+.3} {:+.3}",
-                        p[r.start],
-                        p[r.start + 1],
-                        p[r.start + 2]
-                    )
+                .map(|&fd| {
+                    let v = p.get(fd);
+                    format!("{:+.3} {:+.3} {:+.3}", v.x, v.y, v.z)
                 })
                 .collect();
             writeln!(out, "{f:>5} {mark} {contact} | {}", fields.join(" | "))?;

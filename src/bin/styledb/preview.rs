@@ -1,8 +1,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use styledb::apply::{ApplyOptions, apply_clip};
+use styledb::apply::{ApplyOptions, Parts};
 use styledb::kinematics::forward_clip;
+use styledb::library::choice::{ChoiceRequest, choose};
 use styledb::preview::{Track, html, scale_steps};
 use styledb::store::Store;
 
@@ -68,15 +69,32 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         return Ok(());
     }
     let input = record(&args.input, args.keys.as_ref(), None, None, false)?;
+    let mut parts = Parts::ALL;
     let (features, label) = match (&args.feature, &args.style) {
         (Some(path), _) => (styledb::codec::read_file(path)?, path.display().to_string()),
         (None, Some(style)) => {
             let store = Store::open(db)?;
-            let best = store.rank(style, &input.record.descriptors, 1)?.remove(0);
-            (
-                store.features(best.id)?,
-                format!("style '{style}' (feature set {})", best.id),
-            )
+            let choice = choose(
+                &store,
+                &ChoiceRequest {
+                    style,
+                    input: &input.record.descriptors,
+                    pinned: None,
+                    only: None,
+                    top: 1,
+                },
+            )?;
+            let label = format!(
+                "style '{style}' (feature set {}{})",
+                choice.id,
+                if choice.far {
+                    ", without trajectories: far from the examples"
+                } else {
+                    ""
+                }
+            );
+            parts = choice.parts;
+            (choice.features, label)
         }
         (None, None) => bail!("give --feature FILE or --style NAME"),
     };
@@ -84,24 +102,11 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     let mut styled = Vec::new();
     let mut is_loop = false;
     for scale in scale_steps() {
-        let out = apply_clip(
-            &features,
-            &p.motion.skeleton,
-            &p.roles,
-            &p.analysis,
-            p.period,
-            ApplyOptions {
-                scale,
-                ..ApplyOptions::default()
-            },
-        )
-        .with_context(|| format!("applying at scale {scale}"))?;
+        let out = p
+            .styled(&features, ApplyOptions { scale, parts })
+            .with_context(|| format!("applying at scale {scale}"))?;
         is_loop = out.is_loop;
-        styled.push(track(
-            &p.motion.skeleton,
-            &out.clip,
-            0..out.clip.frame_count(),
-        ));
+        styled.push(track(&p.skeleton, &out.clip, 0..out.clip.frame_count()));
     }
     // A styled loop is one cycle: show the input's same cycle beside it.
     let keys = &p.analysis.keys;
@@ -110,11 +115,11 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     } else {
         0..p.analysis.clip.frame_count()
     };
-    let input_track = track(&p.motion.skeleton, &p.analysis.clip, range);
+    let input_track = track(&p.skeleton, &p.analysis.clip, range);
     let title = format!("{} styled by {label}", args.input.display());
     let page = html(
         &title,
-        &p.motion.skeleton,
+        &p.skeleton,
         p.analysis.clip.frame_time(),
         &input_track,
         &styled,

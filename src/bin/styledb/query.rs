@@ -1,7 +1,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use styledb::apply::{ApplyOptions, Parts, apply_clip};
+use styledb::apply::{ApplyOptions, Parts};
+use styledb::library::choice::{ChoiceError, ChoiceRequest, choose};
 use styledb::store::Store;
 
 use crate::common::{KeyList, record};
@@ -38,10 +39,6 @@ pub struct Args {
     only: Option<Parts>,
 }
 
-/// Beyond this descriptor distance the input is "far" from the examples: the paper suggests
-/// dropping the trajectory deltas then.
-const FAR: f64 = 2.0;
-
 pub fn run(args: Args, db: &Path) -> Result<()> {
     let store = Store::open(db)?;
     let input = record(
@@ -51,11 +48,24 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         None,
         false,
     )?;
-    let ranked = store.rank(&args.style, &input.record.descriptors, args.top)?;
-    let (id, distance) = match args.feature {
-        Some(id) => (id, None),
-        None => (ranked[0].id, Some(ranked[0].distance)),
-    };
+    let choice = choose(
+        &store,
+        &ChoiceRequest {
+            style: &args.style,
+            input: &input.record.descriptors,
+            pinned: args.feature,
+            only: args.only,
+            top: args.top,
+        },
+    )
+    .map_err(|e| match e {
+        ChoiceError::WrongStyle { ref found, .. } => {
+            anyhow::anyhow!("{e}: drop --feature or ask for --style {found}")
+        }
+        e => e.into(),
+    })?;
+    let (id, distance, parts) = (choice.id, choice.distance, choice.parts);
+    let ranked = &choice.ranked;
     if args.explain {
         let d = &input.record.descriptors;
         println!(
@@ -70,7 +80,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         println!(
             "distance = 100·cyclic differs + 3·effector differs + (1 − cos direction) + |ln speed ratio| + 0.5·action differs"
         );
-        for r in &ranked {
+        for r in ranked {
             let c = &r.descriptors;
             println!(
                 "  {:>5}  d {:>7.3}  {:<10} effector {:<10} direction ({:+.2}, {:+.2}) speed {:.2}  from {}",
@@ -86,38 +96,17 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             );
         }
     }
-    if args.feature.is_some() {
-        let row = store.row(id)?;
-        if row.style != args.style {
-            anyhow::bail!(
-                "feature set {id} is style '{}', not '{}': drop --feature or ask for --style {}",
-                row.style,
-                args.style,
-                row.style
-            );
-        }
-    }
-    let features = store.features(id)?;
-    let parts = args.only.unwrap_or(match distance {
-        Some(d) if d > FAR => Parts {
-            trajectories: false,
-            ..Parts::ALL
-        },
-        _ => Parts::ALL,
-    });
-    let styled = apply_clip(
-        &features,
-        &input.prepared.motion.skeleton,
-        &input.prepared.roles,
-        &input.prepared.analysis,
-        input.prepared.period,
-        ApplyOptions {
-            scale: args.scale,
-            parts,
-        },
-    )
-    .with_context(|| format!("applying feature set {id}"))?;
-    let bvh = styled.clip.to_bvh(&input.prepared.motion.skeleton, None)?;
+    let styled = input
+        .prepared
+        .styled(
+            &choice.features,
+            ApplyOptions {
+                scale: args.scale,
+                parts,
+            },
+        )
+        .with_context(|| format!("applying feature set {id}"))?;
+    let bvh = styled.clip.to_bvh(&input.prepared.skeleton, None)?;
     styledb::bvh::write_file(&bvh, &args.output)?;
     println!(
         "applied feature set {id} (style '{}'{}{}) to {}: wrote {} ({} frames)",
@@ -125,10 +114,10 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         distance
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
-        if parts.trajectories {
-            ""
-        } else {
+        if choice.far {
             ", without trajectories: far from the examples"
+        } else {
+            ""
         },
         args.input.display(),
         args.output.display(),

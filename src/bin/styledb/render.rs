@@ -2,7 +2,6 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use styledb::contacts::{ContactParams, detect};
-use styledb::kinematics::forward_clip;
 use styledb::picture::{StripRow, View, filmstrip};
 
 use crate::common::load;
@@ -38,8 +37,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let mut loaded = Vec::new();
     for path in &args.files {
-        let (motion, roles) = load(path, None)?;
-        let poses = forward_clip(&motion.skeleton, &motion.clip);
+        let (motion, roles, poses) = load(path, None)?;
         let contacts = detect(
             &motion.skeleton,
             &roles,

@@ -3,7 +3,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use styledb::roles::RigFile;
 
-use crate::common::find_roles;
+use crate::common::load;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -21,9 +21,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let motion = styledb::read_motion(&args.file)?;
-    let roles = find_roles(&motion, args.rig.as_ref())
-        .with_context(|| format!("{}: joint roles", args.file.display()))?;
+    let (motion, roles, _) = load(&args.file, args.rig.as_ref())?;
     let named = roles.named(&motion.skeleton);
     if args.json {
         let map: serde_json::Map<String, serde_json::Value> = named
