@@ -13,6 +13,11 @@ use serde::Serialize;
 
 use crate::body::roles::Roles;
 use crate::motion::kinematics::ClipPoses;
+
+// Body measurements have their own module; these keep their old paths
+// (`contacts::mean_leg_length`, …) working.
+pub(crate) use crate::body::measure::percentile;
+pub use crate::body::measure::{arm_length, leg_length, mean_leg_length};
 use crate::motion::skeleton::Skeleton;
 
 /// Thresholds of [`detect`], relative to leg length (`L`) and in seconds.
@@ -102,45 +107,6 @@ pub fn runs_of(flags: &[bool], value: bool) -> Vec<std::ops::Range<usize>> {
         out.push(s..flags.len());
     }
     out
-}
-
-/// Length of the leg chain from hip to ankle in the rest offsets.
-pub fn leg_length(skeleton: &Skeleton, roles: &Roles, side: usize) -> f64 {
-    chain_length(skeleton, roles.legs[side].thigh, roles.legs[side].foot)
-}
-
-/// Length of the arm chain from shoulder to wrist in the rest offsets.
-pub fn arm_length(skeleton: &Skeleton, roles: &Roles, side: usize) -> f64 {
-    chain_length(skeleton, roles.arms[side].upper_arm, roles.arms[side].hand)
-}
-
-/// Sum of the offsets from `top` (exclusive) down to `bottom` (inclusive).
-fn chain_length(skeleton: &Skeleton, top: usize, bottom: usize) -> f64 {
-    let mut total = 0.0;
-    let mut at = bottom;
-    while at != top {
-        total += skeleton.offsets()[at].length();
-        match skeleton.parents()[at] {
-            Some(p) => at = p,
-            None => break,
-        }
-    }
-    total
-}
-
-/// Mean of both legs' [`leg_length`]: the length the body model normalises by.
-pub fn mean_leg_length(skeleton: &Skeleton, roles: &Roles) -> f64 {
-    0.5 * (leg_length(skeleton, roles, 0) + leg_length(skeleton, roles, 1))
-}
-
-/// The `q` quantile of `values` (sorting them), the nearest rank; 0 for none.
-pub(crate) fn percentile(values: &mut [f64], q: f64) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    let k = ((values.len() - 1) as f64 * q).round() as usize;
-    values[k]
 }
 
 /// Removes runs of `value` shorter than `min` frames (flipping them). A contact touching an

@@ -1,12 +1,8 @@
 //! Keytimes: the frames that divide a motion into the segments the method compares.
 //!
-//! # Sidecar files
-//!
-//! Keytimes for `walk.bvh` live beside it in `walk.keys`: frame numbers (0-based) separated by
-//! white space or commas, `#` starting a comment. `walk.keys.json` is read too:
-//! `{"keytimes": [0, 14, 29]}` (other fields are ignored). A keytime may reach past the last
-//! frame of a clip that loops (a one-cycle neutral walk): frame `N + k` is frame `k` of the
-//! next repetition.
+//! Keytimes come from the command line, else from a sidecar file beside the motion
+//! ([`crate::body::sidecar`]), else from [`detect`]; [`resolve`] applies that order and
+//! [`validate`] checks the result against the clip, which may loop ([`crate::body::loops`]).
 //!
 //! # Automatic keytimes
 //!
@@ -35,10 +31,18 @@ use glam::DVec3;
 use serde::Serialize;
 
 use crate::body::contacts::{ContactParams, Contacts};
+use crate::body::measure::mean_leg_length;
 use crate::body::posture::{self, Mover};
 use crate::body::roles::Roles;
 use crate::motion::kinematics::{ClipPoses, forward_clip};
 use crate::motion::skeleton::{Clip, Skeleton};
+
+// Sidecar files and looping clips have their own modules; these keep their old paths
+// (`keytimes::read_sidecar`, `keytimes::unroll`, …) working.
+pub use crate::body::loops::{
+    covering_clip, covering_clip_with_poses, foot_anchors, loop_period, unroll, unroll_with_poses,
+};
+pub use crate::body::sidecar::{parse_list, read_sidecar, sidecar_paths, write_sidecar};
 
 /// Names of the effectors [`Detection::primary_effector`] may name.
 pub const EFFECTOR_NAMES: [&str; 5] = [
@@ -55,11 +59,11 @@ const REST_SPEED: f64 = 0.2;
 /// An approach or retreat counts once its speed reaches this share of the clip's top speed.
 const SIGNIFICANT_SPEED: f64 = 0.25;
 
-/// Bounds on a gait cycle: its duration, how unequal its two steps may be, and how far (in
-/// leg lengths) it must carry the pelvis.
 /// Frames at least this share of the furthest distance from the start may be the peak.
 const PEAK_SHARE: f64 = 0.8;
 
+/// Bounds on a gait cycle: its duration, how unequal its two steps may be, and how far (in
+/// leg lengths) it must carry the pelvis.
 const MIN_CYCLE_SECONDS: f64 = 0.35;
 const MAX_CYCLE_SECONDS: f64 = 2.5;
 const MAX_STEP_RATIO: f64 = 1.8;
@@ -78,28 +82,6 @@ pub enum KeyError {
         frames: usize,
         reason: String,
     },
-}
-
-/// Parses a keytime list: numbers separated by commas or white space, `#` comments.
-///
-/// # Errors
-/// A message naming the first token that is not a whole frame number.
-pub fn parse_list(text: &str) -> Result<Vec<usize>, String> {
-    let mut keys = Vec::new();
-    for line in text.lines() {
-        let line = line.split('#').next().unwrap_or("");
-        for token in line.split(|c: char| c == ',' || c.is_whitespace()) {
-            if token.is_empty() {
-                continue;
-            }
-            keys.push(
-                token
-                    .parse::<usize>()
-                    .map_err(|_| format!("expected a frame number, found '{token}'"))?,
-            );
-        }
-    }
-    Ok(keys)
 }
 
 /// Checks that keytimes ascend strictly and lie within `frames` (or, for a looping clip,
@@ -130,61 +112,6 @@ pub fn validate(keys: &[usize], frames: usize, period: Option<usize>) -> Result<
     Ok(())
 }
 
-/// The sidecar paths looked for beside `bvh`: `X.keys`, then `X.keys.json`.
-pub fn sidecar_paths(bvh: &Path) -> [PathBuf; 2] {
-    [bvh.with_extension("keys"), bvh.with_extension("keys.json")]
-}
-
-#[derive(serde::Deserialize)]
-struct JsonKeys {
-    keytimes: Vec<usize>,
-}
-
-/// Reads the keytimes sidecar of `bvh`, if it has one, with the path it came from.
-///
-/// # Errors
-/// [`KeyError`] if a sidecar exists but cannot be read or parsed.
-pub fn read_sidecar(bvh: &Path) -> Result<Option<(Vec<usize>, PathBuf)>, KeyError> {
-    for path in sidecar_paths(bvh) {
-        if !path.is_file() {
-            continue;
-        }
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|source| KeyError::Io {
-            path: name.clone(),
-            cause: source,
-        })?;
-        let keys = if name.ends_with(".json") {
-            serde_json::from_str::<JsonKeys>(&text)
-                .map(|j| j.keytimes)
-                .map_err(|e| e.to_string())
-        } else {
-            parse_list(&text)
-        }
-        .map_err(|message| KeyError::Parse {
-            path: name.clone(),
-            message,
-        })?;
-        return Ok(Some((keys, path)));
-    }
-    Ok(None)
-}
-
-/// Writes `keys` to the `X.keys` sidecar of `bvh`, with a comment saying how they were found.
-///
-/// # Errors
-/// [`KeyError::Io`] if the file cannot be written.
-pub fn write_sidecar(bvh: &Path, keys: &[usize], comment: &str) -> Result<PathBuf, KeyError> {
-    let path = bvh.with_extension("keys");
-    let list: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
-    let text = format!("# {comment}\n{}\n", list.join(" "));
-    std::fs::write(&path, text).map_err(|source| KeyError::Io {
-        path: path.display().to_string(),
-        cause: source,
-    })?;
-    Ok(path)
-}
-
 /// What [`detect`] found.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Detection {
@@ -199,193 +126,6 @@ pub struct Detection {
     pub primary_effector: Option<usize>,
     /// How the keytimes were placed, for a person.
     pub method: String,
-}
-
-/// The loop period of a clip that is one repetition of a loop, `None` for any other clip.
-///
-/// A loop's last frame leads back into its first as smoothly as its frames follow each other
-/// (period: all `N` frames), or repeats its first pose (period `N − 1`: the last frame *is*
-/// the next repetition's first, as in the Bandai neutral loops). Poses are compared relative
-/// to the pelvis, so root travel does not matter.
-pub fn loop_period(roles: &Roles, poses: &ClipPoses) -> Option<usize> {
-    let n = poses.frame_count();
-    if n < 8 {
-        return None;
-    }
-    let relative = |f: usize| -> Vec<DVec3> {
-        let gp = poses.global_positions(f);
-        let c = gp[roles.pelvis];
-        gp.iter().map(|p| *p - c).collect()
-    };
-    let distance = |a: &[DVec3], b: &[DVec3]| -> f64 {
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (*x - *y).length())
-            .sum::<f64>()
-            / a.len() as f64
-    };
-    let mut steps: Vec<f64> = (0..n - 1)
-        .map(|f| distance(&relative(f), &relative(f + 1)))
-        .collect();
-    steps.sort_by(f64::total_cmp);
-    let typical = steps[steps.len() / 2];
-    if typical.is_nan() || typical <= 0.0 {
-        return None;
-    }
-    let wrap = distance(&relative(n - 1), &relative(0));
-    if wrap < 0.2 * typical {
-        Some(n - 1)
-    } else if wrap < 2.5 * typical {
-        Some(n)
-    } else {
-        None
-    }
-}
-
-/// `clip` looped `times` times with period `period` (frames `0..period` repeated), each
-/// repetition's root translations moved on by the travel of one period.
-///
-/// The travel is the roots' own (one period's worth), corrected horizontally so that the
-/// lowest of `anchors` (pass the feet) carries on across the seam where it would have gone:
-/// mocap loops are seldom closed exactly, and a planted foot that jumps at every seam would
-/// read as a step.
-///
-/// # Panics
-/// If `period` is 0 or more than the clip's frame count.
-pub fn unroll(
-    skeleton: &Skeleton,
-    clip: &Clip,
-    period: usize,
-    times: usize,
-    anchors: &[usize],
-) -> Clip {
-    unroll_with_poses(
-        skeleton,
-        clip,
-        &forward_clip(skeleton, clip),
-        period,
-        times,
-        anchors,
-    )
-    .0
-}
-
-/// As [`unroll`], given the clip's poses; returns the looped clip and its poses.
-///
-/// # Panics
-/// If `period` is 0 or more than the clip's frame count.
-pub fn unroll_with_poses(
-    skeleton: &Skeleton,
-    clip: &Clip,
-    poses: &ClipPoses,
-    period: usize,
-    times: usize,
-    anchors: &[usize],
-) -> (Clip, ClipPoses) {
-    let n = clip.frame_count();
-    assert!(
-        period > 0 && period <= n,
-        "loop period {period} of a {n}-frame clip"
-    );
-    let joints = clip.joint_count();
-    let roots: Vec<usize> = (0..joints)
-        .filter(|&j| skeleton.parents()[j].is_none())
-        .collect();
-    let mut travel: Vec<DVec3> = roots
-        .iter()
-        .map(|&r| {
-            let first = clip.local_translations(0)[r];
-            if period < n {
-                // The frame after the period is the next repetition's first.
-                clip.local_translations(period)[r] - first
-            } else if n >= 2 {
-                let last = clip.local_translations(n - 1)[r];
-                last - first + (last - clip.local_translations(n - 2)[r])
-            } else {
-                DVec3::ZERO
-            }
-        })
-        .collect();
-    if n >= 2 && !anchors.is_empty() && roots.len() == 1 {
-        let at = |f: usize, j: usize| poses.global_positions(f)[j];
-        let last = period - 1;
-        let lowest = anchors
-            .iter()
-            .copied()
-            .min_by(|&a, &b| at(last, a).y.total_cmp(&at(last, b).y))
-            .expect("anchors is not empty");
-        let expected = if period < n {
-            at(period, lowest)
-        } else {
-            at(last, lowest) + (at(last, lowest) - at(last.saturating_sub(1), lowest))
-        };
-        // The root's turn is not corrected, so its travel moves the whole pose rigidly.
-        let landed = at(0, lowest) + travel[0];
-        let miss = expected - landed;
-        travel[0] += DVec3::new(miss.x, 0.0, miss.z);
-    }
-    let mut t = Vec::with_capacity(period * joints * times);
-    let mut q = Vec::with_capacity(period * joints * times);
-    for rep in 0..times {
-        for f in 0..period {
-            let mut frame = clip.local_translations(f).to_vec();
-            for (k, &r) in roots.iter().enumerate() {
-                frame[r] += travel[k] * rep as f64;
-            }
-            t.extend(frame);
-            q.extend_from_slice(clip.local_rotations(f));
-        }
-    }
-    let tiled = poses.tiled(skeleton, period, times, &travel);
-    (
-        Clip::new(clip.frame_time(), joints, t, q).expect("repeated whole frames"),
-        tiled,
-    )
-}
-
-/// The joints whose continuity [`unroll`] keeps: ankles and toes.
-pub fn foot_anchors(roles: &Roles) -> Vec<usize> {
-    roles
-        .legs
-        .iter()
-        .flat_map(|l| std::iter::once(l.foot).chain(l.toe))
-        .collect()
-}
-
-/// The clip that `keys` index into: `clip` itself, or looped with `period` when the keys run
-/// past its end.
-pub fn covering_clip(
-    skeleton: &Skeleton,
-    roles: &Roles,
-    clip: &Clip,
-    keys: &[usize],
-    period: Option<usize>,
-) -> Clip {
-    let last = keys.last().copied().unwrap_or(0);
-    match period {
-        Some(p) if last >= clip.frame_count() => {
-            unroll(skeleton, clip, p, last / p + 1, &foot_anchors(roles))
-        }
-        _ => clip.clone(),
-    }
-}
-
-/// As [`covering_clip`], given the clip's poses; returns the covering clip and its poses.
-pub fn covering_clip_with_poses(
-    skeleton: &Skeleton,
-    roles: &Roles,
-    clip: &Clip,
-    poses: &ClipPoses,
-    keys: &[usize],
-    period: Option<usize>,
-) -> (Clip, ClipPoses) {
-    let last = keys.last().copied().unwrap_or(0);
-    match period {
-        Some(p) if last >= clip.frame_count() => {
-            unroll_with_poses(skeleton, clip, poses, p, last / p + 1, &foot_anchors(roles))
-        }
-        _ => (clip.clone(), poses.clone()),
-    }
 }
 
 /// Whether a candidate cycle is gait-like: a plausible duration, two steps of similar length,
@@ -412,7 +152,7 @@ impl GaitCheck {
     fn new(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses, frame_time: f64) -> GaitCheck {
         GaitCheck {
             frame_time,
-            leg_length: crate::body::contacts::mean_leg_length(skeleton, roles),
+            leg_length: mean_leg_length(skeleton, roles),
             pelvis: (0..poses.frame_count())
                 .map(|f| poses.global_positions(f)[roles.pelvis])
                 .collect(),

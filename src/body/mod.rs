@@ -1,8 +1,24 @@
 //! The body model: which joint plays which role, body measurements, foot contacts, keytimes
 //! and the abstract posture. Depends on [`crate::motion`].
+//!
+//! In the order the pipeline uses them:
+//!
+//! - [`roles`]: which joint is the pelvis, a hand, a knee…; [`rig`]: the rig files that
+//!   override them.
+//! - [`measure`]: limb lengths, by which the body model normalises.
+//! - [`contacts`]: when each foot is planted.
+//! - [`keytimes`]: the frames that divide a motion into segments (gait cycles and actions,
+//!   and which source wins); [`sidecar`]: keytime files beside a BVH file; [`loops`]: clips
+//!   that are one repetition of a loop.
+//! - [`posture`]: the abstract posture per frame, in body frames.
+//! - [`analysis`]: a motion with all of the above computed once.
 
 pub mod analysis;
 pub mod contacts;
 pub mod keytimes;
+pub mod loops;
+pub mod measure;
 pub mod posture;
+pub mod rig;
 pub mod roles;
+pub mod sidecar;

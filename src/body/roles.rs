@@ -8,16 +8,19 @@
 //! of zero length are skipped), and where names say nothing the roles come from topology:
 //! five chains out of the pelvis, the legs the two that reach lowest, each limb's two longest
 //! consecutive bones its upper and lower segments (the most distal pair of long bones). A rig
-//! file overrides any role.
+//! file ([`crate::body::rig`]) overrides any role.
 
 use std::collections::BTreeMap;
 use std::fmt;
 
 use glam::DVec3;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::motion::kinematics::{ClipPoses, rest_positions};
 use crate::motion::skeleton::Skeleton;
+
+// Rig files have their own module; this keeps their old path (`roles::RigFile`, …) working.
+pub use crate::body::rig::{RigFile, RigFileError, SideFile};
 
 /// Left is index 0 and right index 1 in every per-side array.
 pub const LEFT: usize = 0;
@@ -208,122 +211,6 @@ fn classify(part: &str, has_side: bool) -> Part {
         return Part::Head;
     }
     Part::Other
-}
-
-/// A joint-name → role mapping that overrides what is found; every field optional.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RigFile {
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pelvis: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub back: Option<Vec<String>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub neck: Option<Vec<String>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub head: Option<String>,
-    #[serde(default, skip_serializing_if = "SideFile::is_empty")]
-    pub left: SideFile,
-    #[serde(default, skip_serializing_if = "SideFile::is_empty")]
-    pub right: SideFile,
-}
-
-/// One side's roles in a [`RigFile`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SideFile {
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub clavicle: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub upper_arm: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub elbow: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub hand: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub thigh: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub knee: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub foot: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub toe: Option<String>,
-}
-
-impl SideFile {
-    fn is_empty(&self) -> bool {
-        self == &SideFile::default()
-    }
-}
-
-/// Why a rig file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum RigFileError {
-    #[error("{path}: {cause}")]
-    Io { path: String, cause: std::io::Error },
-    #[error("{path}: {message}")]
-    Parse { path: String, message: String },
-}
-
-impl RigFile {
-    /// Parses a rig file: TOML, or JSON when `path` ends in `.json`.
-    ///
-    /// # Errors
-    /// [`RigFileError::Parse`] naming the path and what is wrong (an unknown key included).
-    pub fn from_text(text: &str, path: &str) -> Result<RigFile, RigFileError> {
-        let parse = |message: String| RigFileError::Parse {
-            path: path.to_string(),
-            message,
-        };
-        if path.to_ascii_lowercase().ends_with(".json") {
-            serde_json::from_str(text).map_err(|e| parse(e.to_string()))
-        } else {
-            toml::from_str(text).map_err(|e| parse(e.to_string()))
-        }
-    }
-
-    /// Reads and parses a rig file.
-    ///
-    /// # Errors
-    /// [`RigFileError::Io`] if it cannot be read, else as [`RigFile::from_text`].
-    pub fn read(path: impl AsRef<std::path::Path>) -> Result<RigFile, RigFileError> {
-        let path = path.as_ref();
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| RigFileError::Io {
-            path: name.clone(),
-            cause: source,
-        })?;
-        RigFile::from_text(&text, &name)
-    }
-
-    /// The rig file that names exactly `roles` on `skeleton`: the template `styledb rig`
-    /// writes.
-    pub fn from_roles(roles: &Roles, skeleton: &Skeleton) -> RigFile {
-        let name = |j: usize| skeleton.names()[j].clone();
-        let side = |s: usize| SideFile {
-            clavicle: roles.arms[s].clavicle.map(name),
-            upper_arm: Some(name(roles.arms[s].upper_arm)),
-            elbow: Some(name(roles.arms[s].elbow)),
-            hand: Some(name(roles.arms[s].hand)),
-            thigh: Some(name(roles.legs[s].thigh)),
-            knee: Some(name(roles.legs[s].knee)),
-            foot: Some(name(roles.legs[s].foot)),
-            toe: roles.legs[s].toe.map(name),
-        };
-        RigFile {
-            pelvis: Some(name(roles.pelvis)),
-            back: Some(roles.back.iter().map(|&j| name(j)).collect()),
-            neck: Some(roles.neck.iter().map(|&j| name(j)).collect()),
-            head: Some(name(roles.head)),
-            left: side(LEFT),
-            right: side(RIGHT),
-        }
-    }
-
-    /// This rig file as TOML text.
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("a rig file serialises")
-    }
 }
 
 /// Helpers over one skeleton for finding roles.

@@ -1,0 +1,88 @@
+//! Keytime sidecar files: the keytimes a person gives a motion, stored beside its BVH file.
+//!
+//! Keytimes for `walk.bvh` live beside it in `walk.keys`: frame numbers (0-based) separated by
+//! white space or commas, `#` starting a comment. `walk.keys.json` is read too:
+//! `{"keytimes": [0, 14, 29]}` (other fields are ignored). A keytime may reach past the last
+//! frame of a clip that loops (a one-cycle neutral walk): frame `N + k` is frame `k` of the
+//! next repetition (see [`crate::body::loops`]).
+
+use std::path::{Path, PathBuf};
+
+use crate::body::keytimes::KeyError;
+
+/// Parses a keytime list: numbers separated by commas or white space, `#` comments.
+///
+/// # Errors
+/// A message naming the first token that is not a whole frame number.
+pub fn parse_list(text: &str) -> Result<Vec<usize>, String> {
+    let mut keys = Vec::new();
+    for line in text.lines() {
+        let line = line.split('#').next().unwrap_or("");
+        for token in line.split(|c: char| c == ',' || c.is_whitespace()) {
+            if token.is_empty() {
+                continue;
+            }
+            keys.push(
+                token
+                    .parse::<usize>()
+                    .map_err(|_| format!("expected a frame number, found '{token}'"))?,
+            );
+        }
+    }
+    Ok(keys)
+}
+
+/// The sidecar paths looked for beside `bvh`: `X.keys`, then `X.keys.json`.
+pub fn sidecar_paths(bvh: &Path) -> [PathBuf; 2] {
+    [bvh.with_extension("keys"), bvh.with_extension("keys.json")]
+}
+
+#[derive(serde::Deserialize)]
+struct JsonKeys {
+    keytimes: Vec<usize>,
+}
+
+/// Reads the keytimes sidecar of `bvh`, if it has one, with the path it came from.
+///
+/// # Errors
+/// [`KeyError`] if a sidecar exists but cannot be read or parsed.
+pub fn read_sidecar(bvh: &Path) -> Result<Option<(Vec<usize>, PathBuf)>, KeyError> {
+    for path in sidecar_paths(bvh) {
+        if !path.is_file() {
+            continue;
+        }
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|source| KeyError::Io {
+            path: name.clone(),
+            cause: source,
+        })?;
+        let keys = if name.ends_with(".json") {
+            serde_json::from_str::<JsonKeys>(&text)
+                .map(|j| j.keytimes)
+                .map_err(|e| e.to_string())
+        } else {
+            parse_list(&text)
+        }
+        .map_err(|message| KeyError::Parse {
+            path: name.clone(),
+            message,
+        })?;
+        return Ok(Some((keys, path)));
+    }
+    Ok(None)
+}
+
+/// Writes `keys` to the `X.keys` sidecar of `bvh`, with a comment saying how they were found.
+///
+/// # Errors
+/// [`KeyError::Io`] if the file cannot be written.
+pub fn write_sidecar(bvh: &Path, keys: &[usize], comment: &str) -> Result<PathBuf, KeyError> {
+    let path = bvh.with_extension("keys");
+    let list: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
+    let text = format!("# {comment}\n{}\n", list.join(" "));
+    std::fs::write(&path, text).map_err(|source| KeyError::Io {
+        path: path.display().to_string(),
+        cause: source,
+    })?;
+    Ok(path)
+}
