@@ -18,12 +18,13 @@
 //!   may end past its last frame.
 //! - **Other actions**: rest → onset → peak → release → rest (five keytimes) of the primary
 //!   effector, the hand, foot or trunk that moves furthest from where it starts (in its body
-//!   frame, in limb lengths; the trunk by its rotation on the pelvis): the first frame; the onset, where the effector last rested before
-//!   its approach to the peak (its speed under a fifth of the approach's top speed, so that a
-//!   guard or wind-up counts as preparation); the peak, where it turns back (the slowest frame
-//!   among those at least 80% as far from the start as it ever gets); the
-//!   release, the last frame before it has left the peak by a tenth of its reach; and the rest
-//!   after its retreat has slowed down the same way (or the last frame).
+//!   frame, in limb lengths; the trunk by its rotation on the pelvis): the first frame; the
+//!   onset, where the effector last rested before its approach to the peak (its speed under a
+//!   fifth of the approach's top speed, so that a guard or wind-up counts as preparation); the
+//!   peak, where it turns back (the slowest frame among those at least 80% as far from the
+//!   start as it ever gets); the release, the last frame before it has left the peak by a
+//!   tenth of its reach; and the rest after its retreat has slowed down the same way (or the
+//!   last frame).
 
 use std::path::{Path, PathBuf};
 
@@ -209,93 +210,102 @@ pub fn detect_with_poses(
     let n = poses.frame_count();
     let params = ContactParams::default();
     let looping = loop_period(roles, poses);
-    if let Some(period) = looping {
-        let n = period;
-        let (_, up) = unroll_with_poses(skeleton, clip, poses, period, 3, &foot_anchors(roles));
-        let mut contacts =
-            crate::body::contacts::detect(skeleton, roles, &up, clip.frame_time(), &params);
-        // A loop whose root travel does not quite match its footprints makes the planted foot
-        // jump at the seam; a break in contact across a seam shorter than any swing (a foot is
-        // in the air for well over a third of a cycle) is that, not a step.
-        let bridge = (3 * n / 10).max(2);
-        for flags in &mut contacts.feet {
-            for gap in crate::body::contacts::runs_of(flags, false) {
-                let crosses = (1..3).any(|k| gap.start <= k * n && k * n <= gap.end);
-                if crosses && gap.len() <= bridge && gap.start > 0 && gap.end < flags.len() {
-                    flags[gap].fill(true);
-                }
-            }
-        }
-        let gait = GaitCheck::new(skeleton, roles, &up, clip.frame_time());
-        // In the middle repetition each foot lands once; where a badly closed loop breaks a
-        // contact at the seam, the landing is the strike that starts the longest contact.
-        let landing = |side: usize| {
-            let runs = contacts.runs(side);
-            runs.iter()
-                .filter(|r| r.start >= n && r.start < 2 * n && r.start > 0)
-                .filter(|r| r.start == 0 || !contacts.feet[side][r.start - 1])
-                .max_by_key(|r| r.len())
-                .map(|r| r.start - n)
-        };
-        if let (Some(l), Some(r)) = (landing(0), landing(1)) {
-            let r = if r < l { r + n } else { r };
-            let cycle = [l, r, l + n];
-            if is_gait_cycle(&cycle, &gait) {
-                return Detection {
-                    keys: cycle.to_vec(),
-                    cyclic: true,
-                    loop_period: looping,
-                    primary_effector: None,
-                    method: "one gait cycle of a looping clip: left strike, right strike, left \
-                             strike"
-                        .into(),
-                };
-            }
-        }
+    let cyclic = |cycle: [usize; 3], method: &str| Detection {
+        keys: cycle.to_vec(),
+        cyclic: true,
+        loop_period: looping,
+        primary_effector: None,
+        method: method.into(),
+    };
+    if let Some(period) = looping
+        && let Some(cycle) = loop_cycle(skeleton, roles, clip, poses, period, &params)
+    {
+        return cyclic(
+            cycle,
+            "one gait cycle of a looping clip: left strike, right strike, left strike",
+        );
     }
     let contacts =
         crate::body::contacts::detect(skeleton, roles, poses, clip.frame_time(), &params);
     let gait = GaitCheck::new(skeleton, roles, poses, clip.frame_time());
     if let Some(cycle) = middle_cycle(&contacts, 0..n, &gait, 0) {
-        return Detection {
-            keys: cycle.to_vec(),
-            cyclic: true,
-            loop_period: looping,
-            primary_effector: None,
-            method: "the gait cycle nearest the middle: left strike, right strike, left strike"
-                .into(),
-        };
+        return cyclic(
+            cycle,
+            "the gait cycle nearest the middle: left strike, right strike, left strike",
+        );
     }
     if let Some(cycle) = middle_cycle(&contacts, 0..n, &gait, 1) {
-        return Detection {
-            keys: cycle.to_vec(),
-            cyclic: true,
-            loop_period: looping,
-            primary_effector: None,
-            method: "the gait cycle nearest the middle, starting with the right foot (the clip \
-                     has no whole left-first cycle): right strike, left strike, right strike"
-                .into(),
-        };
+        return cyclic(
+            cycle,
+            "the gait cycle nearest the middle, starting with the right foot (the clip has no \
+             whole left-first cycle): right strike, left strike, right strike",
+        );
     }
-    // Not locomotion: follow the effector that moves most.
-    let track = posture::track(skeleton, roles, poses, &contacts, &[], clip.frame_time());
+    action_keys(skeleton, roles, poses, &contacts, clip.frame_time())
+}
+
+/// The gait cycle of a clip that is one repetition of a loop of `period` frames: the left
+/// and right landings of its middle repetition, once repeated three times, if they make a
+/// gait cycle.
+fn loop_cycle(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    clip: &Clip,
+    poses: &ClipPoses,
+    period: usize,
+    params: &ContactParams,
+) -> Option<[usize; 3]> {
+    let n = period;
+    let (_, up) = unroll_with_poses(skeleton, clip, poses, period, 3, &foot_anchors(roles));
+    let mut contacts =
+        crate::body::contacts::detect(skeleton, roles, &up, clip.frame_time(), params);
+    // A loop whose root travel does not quite match its footprints makes the planted foot
+    // jump at the seam; a break in contact across a seam shorter than any swing (a foot is
+    // in the air for well over a third of a cycle) is that, not a step.
+    let bridge = (3 * n / 10).max(2);
+    for flags in &mut contacts.feet {
+        for gap in crate::body::contacts::runs_of(flags, false) {
+            let crosses = (1..3).any(|k| gap.start <= k * n && k * n <= gap.end);
+            if crosses && gap.len() <= bridge && gap.start > 0 && gap.end < flags.len() {
+                flags[gap].fill(true);
+            }
+        }
+    }
+    let gait = GaitCheck::new(skeleton, roles, &up, clip.frame_time());
+    // In the middle repetition each foot lands once; where a badly closed loop breaks a
+    // contact at the seam, the landing is the strike that starts the longest contact.
+    let landing = |side: usize| {
+        let runs = contacts.runs(side);
+        runs.iter()
+            .filter(|r| r.start >= n && r.start < 2 * n && r.start > 0)
+            .filter(|r| r.start == 0 || !contacts.feet[side][r.start - 1])
+            .max_by_key(|r| r.len())
+            .map(|r| r.start - n)
+    };
+    let (l, r) = (landing(0)?, landing(1)?);
+    let r = if r < l { r + n } else { r };
+    let cycle = [l, r, l + n];
+    is_gait_cycle(&cycle, &gait).then_some(cycle)
+}
+
+/// Keytimes of a motion that is not locomotion: rest, onset, peak, release and rest of the
+/// effector that moves most (see the module documentation).
+fn action_keys(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    poses: &ClipPoses,
+    contacts: &Contacts,
+    frame_time: f64,
+) -> Detection {
+    let n = poses.frame_count();
+    let track = posture::track(skeleton, roles, poses, contacts, &[], frame_time);
     // Hands and feet by position; the trunk by its rotation on the pelvis (see
     // [`Mover::field`]).
     let effector_positions = |e: usize| -> Vec<DVec3> {
         let field = Mover::ALL[e].field();
         track.postures.iter().map(|p| p.get(field)).collect()
     };
-    let mut best: Option<(usize, Vec<f64>, f64)> = None;
-    for e in 0..Mover::ALL.len() {
-        let pos = effector_positions(e);
-        let Some(&start) = pos.first() else { continue };
-        let d: Vec<f64> = pos.iter().map(|p| (*p - start).length()).collect();
-        let max = d.iter().copied().fold(0.0, f64::max);
-        if best.as_ref().is_none_or(|b| max > b.2) {
-            best = Some((e, d, max));
-        }
-    }
-    let (effector, d, _) = match best {
+    let (effector, d, _) = match primary_effector(&effector_positions) {
         Some(b) if n >= 5 && b.2 > 1e-6 => b,
         _ => {
             let keys = if n >= 2 { vec![0, n - 1] } else { vec![0] };
@@ -308,15 +318,51 @@ pub fn detect_with_poses(
             };
         }
     };
+    let pos = effector_positions(effector);
+    let keys = distinct_keys(action_phases(&pos, &d, frame_time), n - 1);
+    Detection {
+        keys,
+        cyclic: false,
+        loop_period: None,
+        primary_effector: Some(effector),
+        method: format!(
+            "rest, onset, peak, release, rest of the {}",
+            EFFECTOR_NAMES[effector]
+        ),
+    }
+}
+
+/// The effector (an index into [`Mover::ALL`]) that gets furthest from where it starts, with
+/// its distance from the start per frame and the furthest distance; `None` for a clip
+/// without frames.
+fn primary_effector(
+    effector_positions: &dyn Fn(usize) -> Vec<DVec3>,
+) -> Option<(usize, Vec<f64>, f64)> {
+    let mut best: Option<(usize, Vec<f64>, f64)> = None;
+    for e in 0..Mover::ALL.len() {
+        let pos = effector_positions(e);
+        let Some(&start) = pos.first() else { continue };
+        let d: Vec<f64> = pos.iter().map(|p| (*p - start).length()).collect();
+        let max = d.iter().copied().fold(0.0, f64::max);
+        if best.as_ref().is_none_or(|b| max > b.2) {
+            best = Some((e, d, max));
+        }
+    }
+    best
+}
+
+/// The first frame, onset, peak, release and final rest of an effector at `pos` per frame,
+/// `d` from where it starts; they may coincide (see [`distinct_keys`]).
+fn action_phases(pos: &[DVec3], d: &[f64], frame_time: f64) -> Vec<usize> {
+    let n = pos.len();
     // The approach to the peak starts where the effector last rested before it (walking back
     // from the peak until the speed drops to a fifth of the approach's top speed), so that a
     // guard or wind-up before a strike counts as preparation. The release is where it leaves
     // the peak, and the final rest where its retreat has slowed down the same way.
-    let pos = effector_positions(effector);
     let speed: Vec<f64> = (0..n)
         .map(|f| {
             let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
-            (pos[b] - pos[a]).length() / ((b - a).max(1) as f64 * clip.frame_time())
+            (pos[b] - pos[a]).length() / ((b - a).max(1) as f64 * frame_time)
         })
         .collect();
     // The peak is where the effector turns back: the slowest frame among those far from the
@@ -345,13 +391,16 @@ pub fn detect_with_poses(
         .max(peak + 1)
         .min(n - 1);
     let rest = settle(&mut (release + 1..n)).unwrap_or(n - 1);
+    vec![0, onset, peak, release, rest]
+}
+
+/// `keys` pulled apart so that they ascend strictly and end by `last`.
+fn distinct_keys(mut keys: Vec<usize>, last: usize) -> Vec<usize> {
     // Five distinct keytimes whatever the movement, so that every action's segments line up
     // with another's: a coinciding pair is pulled a frame apart.
-    let mut keys = vec![0, onset, peak, release, rest];
     for i in 1..keys.len() {
         keys[i] = keys[i].max(keys[i - 1] + 1);
     }
-    let last = n - 1;
     for i in (0..keys.len()).rev() {
         let limit = if i + 1 < keys.len() {
             keys[i + 1] - 1
@@ -360,16 +409,7 @@ pub fn detect_with_poses(
         };
         keys[i] = keys[i].min(limit);
     }
-    Detection {
-        keys,
-        cyclic: false,
-        loop_period: None,
-        primary_effector: Some(effector),
-        method: format!(
-            "rest, onset, peak, release, rest of the {}",
-            EFFECTOR_NAMES[effector]
-        ),
-    }
+    keys
 }
 
 /// Where keytimes came from.

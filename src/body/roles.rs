@@ -213,6 +213,14 @@ fn classify(part: &str, has_side: bool) -> Part {
     Part::Other
 }
 
+/// Both arms and legs as first found, before a rig file has its say.
+struct Limbs {
+    arms: [Arm; 2],
+    legs: [Leg; 2],
+    /// The pelvis, when topology found the limbs (and with them the pelvis).
+    topology_pelvis: Option<usize>,
+}
+
 /// Helpers over one skeleton for finding roles.
 struct Finder<'a> {
     skeleton: &'a Skeleton,
@@ -468,25 +476,64 @@ impl<'a> Finder<'a> {
 
     /// Roles from the hierarchy and the reference pose alone.
     fn by_topology(&mut self) -> Result<(usize, [Arm; 2], [Leg; 2]), RoleError> {
-        let n = self.skeleton.joint_count();
-        // Where two limbs (chains of three or more joints) and something else branch off: the
-        // pelvis (legs and spine), the chest (arms and neck, which may be the head alone).
-        let branchy = |j: usize| {
-            let children: Vec<usize> = self.skeleton.children(j).collect();
-            children.len() >= 3
-                && children
-                    .iter()
-                    .filter(|&&c| self.subtree(c).len() >= 3)
-                    .count()
-                    >= 2
-        };
-        let pelvis = (0..n).find(|&j| branchy(j)).ok_or_else(|| {
-            self.error(
-                "pelvis",
-                "no joint has three chains (two legs and a spine) below it",
-                Some(Part::Pelvis),
-            )
-        })?;
+        let pelvis = self.topology_pelvis()?;
+        let (legs_roots, spine_root) = self.leg_and_spine_roots(pelvis)?;
+        let chest = self.topology_chest(spine_root)?;
+        let arm_roots = self.arm_roots(chest)?;
+        let mut legs = Vec::new();
+        for root in legs_roots {
+            legs.push(self.leg_from_chain(root)?);
+        }
+        let mut arms = Vec::new();
+        for root in arm_roots {
+            arms.push(self.arm_from_chain(root, chest)?);
+        }
+        let left = self.left_direction(&legs);
+        let centre = self.pose[pelvis];
+        let is_left = |j: usize| (self.pose[j] - centre).dot(left) > 0.0;
+        if !is_left(legs[0].thigh) {
+            legs.swap(0, 1);
+        }
+        if !is_left(arms[0].upper_arm) {
+            arms.swap(0, 1);
+        }
+        for role in ["pelvis", "legs", "arms"] {
+            self.found_by.insert(role.into(), "topology".into());
+        }
+        let [l, r] = <[Leg; 2]>::try_from(legs).expect("two legs");
+        let [la, ra] = <[Arm; 2]>::try_from(arms).expect("two arms");
+        Ok((pelvis, [la, ra], [l, r]))
+    }
+
+    /// Whether two limbs (chains of three or more joints) and something else branch off `j`:
+    /// true of the pelvis (legs and spine) and the chest (arms and neck, which may be the head
+    /// alone).
+    fn is_branchy(&self, j: usize) -> bool {
+        let children: Vec<usize> = self.skeleton.children(j).collect();
+        children.len() >= 3
+            && children
+                .iter()
+                .filter(|&&c| self.subtree(c).len() >= 3)
+                .count()
+                >= 2
+    }
+
+    /// The pelvis by topology: the first joint that branches into limbs.
+    fn topology_pelvis(&self) -> Result<usize, RoleError> {
+        (0..self.skeleton.joint_count())
+            .find(|&j| self.is_branchy(j))
+            .ok_or_else(|| {
+                self.error(
+                    "pelvis",
+                    "no joint has three chains (two legs and a spine) below it",
+                    Some(Part::Pelvis),
+                )
+            })
+    }
+
+    /// The first joints of the two legs (the two chains below `pelvis` that reach lowest) and
+    /// of the spine (the largest of the others).
+    fn leg_and_spine_roots(&self, pelvis: usize) -> Result<([usize; 2], usize), RoleError> {
         let mut subtrees: Vec<(usize, f64, usize)> = self
             .skeleton
             .children(pelvis)
@@ -509,18 +556,25 @@ impl<'a> Finder<'a> {
             .max_by_key(|s| s.2)
             .map(|s| s.0)
             .expect("checked length");
-        let legs_roots = [subtrees[0].0, subtrees[1].0];
-        let chest = self
-            .subtree(spine_root)
+        Ok(([subtrees[0].0, subtrees[1].0], spine_root))
+    }
+
+    /// The chest by topology: the first joint up the spine that branches into limbs.
+    fn topology_chest(&self, spine_root: usize) -> Result<usize, RoleError> {
+        self.subtree(spine_root)
             .into_iter()
-            .find(|&j| branchy(j))
+            .find(|&j| self.is_branchy(j))
             .ok_or_else(|| {
                 self.error(
                     "chest",
                     "no joint above the pelvis branches into two arms and a neck",
                     Some(Part::Spine),
                 )
-            })?;
+            })
+    }
+
+    /// The first joints of the two arm chains at `chest`.
+    fn arm_roots(&self, chest: usize) -> Result<[usize; 2], RoleError> {
         let mut upper: Vec<(usize, f64)> = self
             .skeleton
             .children(chest)
@@ -544,38 +598,44 @@ impl<'a> Finder<'a> {
                 Some(Part::Hand),
             ));
         }
-        let arm_roots = [rest[0], rest[1]];
-        let mut legs = Vec::new();
-        for root in legs_roots {
-            let chain = self.longest_chain(root);
-            let (thigh, knee, foot, after) = self.two_longest(&chain).ok_or_else(|| {
-                self.error("leg", "a leg chain has fewer than three joints", None)
-            })?;
-            legs.push(Leg {
-                thigh,
-                knee,
-                foot,
-                toe: (after != foot).then_some(after),
-            });
-        }
-        let mut arms = Vec::new();
-        for root in arm_roots {
-            let chain = self.longest_chain(root);
-            let (upper_arm, elbow, hand, _) = self.two_longest(&chain).ok_or_else(|| {
-                self.error("arm", "an arm chain has fewer than three joints", None)
-            })?;
-            let clavicle = self
-                .proper_parent(upper_arm)
-                .filter(|&c| c != chest && self.is_ancestor(chest, c));
-            arms.push(Arm {
-                clavicle,
-                upper_arm,
-                elbow,
-                hand,
-            });
-        }
-        // Left is where up × forward points; forward is where the toes of the lower foot point
-        // over the sampled frames (else +Z).
+        Ok([rest[0], rest[1]])
+    }
+
+    /// The leg whose chain starts at `root`, from its two long bones.
+    fn leg_from_chain(&self, root: usize) -> Result<Leg, RoleError> {
+        let chain = self.longest_chain(root);
+        let (thigh, knee, foot, after) = self
+            .two_longest(&chain)
+            .ok_or_else(|| self.error("leg", "a leg chain has fewer than three joints", None))?;
+        Ok(Leg {
+            thigh,
+            knee,
+            foot,
+            toe: (after != foot).then_some(after),
+        })
+    }
+
+    /// The arm whose chain starts at `root`, from its two long bones; its clavicle is the joint
+    /// between the upper arm and `chest`, if any.
+    fn arm_from_chain(&self, root: usize, chest: usize) -> Result<Arm, RoleError> {
+        let chain = self.longest_chain(root);
+        let (upper_arm, elbow, hand, _) = self
+            .two_longest(&chain)
+            .ok_or_else(|| self.error("arm", "an arm chain has fewer than three joints", None))?;
+        let clavicle = self
+            .proper_parent(upper_arm)
+            .filter(|&c| c != chest && self.is_ancestor(chest, c));
+        Ok(Arm {
+            clavicle,
+            upper_arm,
+            elbow,
+            hand,
+        })
+    }
+
+    /// The body's left: where up × forward points, forward being where the toes of the lower
+    /// foot point over the sampled frames (else +Z).
+    fn left_direction(&self, legs: &[Leg]) -> DVec3 {
         let up = DVec3::Y;
         let mut forward = DVec3::ZERO;
         let frames: Vec<&Vec<DVec3>> = if self.samples.is_empty() {
@@ -597,21 +657,279 @@ impl<'a> Finder<'a> {
         if forward.length() < 1e-9 {
             forward = DVec3::Z;
         }
-        let left = up.cross(forward.normalize());
-        let centre = self.pose[pelvis];
-        let is_left = |j: usize| (self.pose[j] - centre).dot(left) > 0.0;
-        if !is_left(legs[0].thigh) {
-            legs.swap(0, 1);
+        up.cross(forward.normalize())
+    }
+
+    // The steps of `Roles::find_with`, in its order: limbs, the rig file's limb roles, their
+    // chains checked, then pelvis, chest, head, back and neck, each from the rig file when it
+    // names one.
+
+    /// The rig file's joint `name` for `role`, if it names one.
+    fn rig_joint(&self, role: &str, name: &Option<String>) -> Result<Option<usize>, RoleError> {
+        match name {
+            None => Ok(None),
+            Some(n) => self.skeleton.find(n).map(Some).ok_or_else(|| RoleError {
+                role: role.into(),
+                reason: format!("the rig file names joint '{n}', which the skeleton does not have"),
+                candidates: self.skeleton.names().to_vec(),
+            }),
         }
-        if !is_left(arms[0].upper_arm) {
-            arms.swap(0, 1);
+    }
+
+    /// Sets `slot` to the rig file's joint `name` for `role`, if it names one.
+    fn set_from_rig(
+        &mut self,
+        role: &str,
+        name: &Option<String>,
+        slot: &mut usize,
+    ) -> Result<(), RoleError> {
+        if let Some(j) = self.rig_joint(role, name)? {
+            *slot = j;
+            self.found_by.insert(role.into(), "rig file".into());
         }
-        for role in ["pelvis", "legs", "arms"] {
-            self.found_by.insert(role.into(), "topology".into());
+        Ok(())
+    }
+
+    /// Both arms and legs by name when names give all four, else all by topology (with the
+    /// pelvis topology found).
+    fn limbs(&mut self) -> Result<Limbs, RoleError> {
+        let by_name = [self.arm_by_name(LEFT), self.arm_by_name(RIGHT)];
+        let legs_by_name = [self.leg_by_name(LEFT), self.leg_by_name(RIGHT)];
+        Ok(match (by_name, legs_by_name) {
+            ([Some(la), Some(ra)], [Some(ll), Some(rl)]) => Limbs {
+                arms: [la, ra],
+                legs: [ll, rl],
+                topology_pelvis: None,
+            },
+            _ => {
+                let (pelvis, arms, legs) = self.by_topology()?;
+                Limbs {
+                    arms,
+                    legs,
+                    topology_pelvis: Some(pelvis),
+                }
+            }
+        })
+    }
+
+    /// The limb roles `rig` names put in place of those found.
+    fn limbs_from_rig(
+        &mut self,
+        rig: &RigFile,
+        arms: &mut [Arm; 2],
+        legs: &mut [Leg; 2],
+    ) -> Result<(), RoleError> {
+        for (s, side) in [&rig.left, &rig.right].into_iter().enumerate() {
+            let label = SIDES[s];
+            let role = |r: &str| format!("{label} {r}");
+            self.set_from_rig(&role("upper arm"), &side.upper_arm, &mut arms[s].upper_arm)?;
+            self.set_from_rig(&role("elbow"), &side.elbow, &mut arms[s].elbow)?;
+            self.set_from_rig(&role("hand"), &side.hand, &mut arms[s].hand)?;
+            self.set_from_rig(&role("thigh"), &side.thigh, &mut legs[s].thigh)?;
+            self.set_from_rig(&role("knee"), &side.knee, &mut legs[s].knee)?;
+            self.set_from_rig(&role("foot"), &side.foot, &mut legs[s].foot)?;
+            if let Some(j) = self.rig_joint(&role("clavicle"), &side.clavicle)? {
+                arms[s].clavicle = Some(j);
+            }
+            if let Some(j) = self.rig_joint(&role("toe"), &side.toe)? {
+                legs[s].toe = Some(j);
+            }
         }
-        let [l, r] = <[Leg; 2]>::try_from(legs).expect("two legs");
-        let [la, ra] = <[Arm; 2]>::try_from(arms).expect("two arms");
-        Ok((pelvis, [la, ra], [l, r]))
+        Ok(())
+    }
+
+    /// Checks that each arm and leg is a chain down the hierarchy, since a rig file may name
+    /// joints that are not.
+    fn check_limb_chains(&self, arms: &[Arm; 2], legs: &[Leg; 2]) -> Result<(), RoleError> {
+        for s in 0..2 {
+            let label = SIDES[s];
+            let chain_ok = |a: usize, b: usize| self.is_ancestor(a, b);
+            let arm = &arms[s];
+            if !chain_ok(arm.elbow, arm.hand) || !chain_ok(arm.upper_arm, arm.elbow) {
+                return Err(self.error(
+                    &format!("{label} arm"),
+                    &format!(
+                        "'{}', '{}', '{}' are not a chain from shoulder to hand",
+                        self.name(arm.upper_arm),
+                        self.name(arm.elbow),
+                        self.name(arm.hand)
+                    ),
+                    Some(Part::Hand),
+                ));
+            }
+            let leg = &legs[s];
+            if !chain_ok(leg.knee, leg.foot) || !chain_ok(leg.thigh, leg.knee) {
+                return Err(self.error(
+                    &format!("{label} leg"),
+                    &format!(
+                        "'{}', '{}', '{}' are not a chain from hip to ankle",
+                        self.name(leg.thigh),
+                        self.name(leg.knee),
+                        self.name(leg.foot)
+                    ),
+                    Some(Part::Foot),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The pelvis: from `rig`, else the one topology found, else where the legs meet.
+    fn pelvis(
+        &mut self,
+        rig: &RigFile,
+        legs: &[Leg; 2],
+        topology_pelvis: Option<usize>,
+    ) -> Result<usize, RoleError> {
+        match self.rig_joint("pelvis", &rig.pelvis)? {
+            Some(p) => {
+                self.found_by.insert("pelvis".into(), "rig file".into());
+                Ok(p)
+            }
+            None => {
+                let lca = self.lca(legs[0].thigh, legs[1].thigh).ok_or_else(|| {
+                    self.error(
+                        "pelvis",
+                        "the two legs are in separate trees",
+                        Some(Part::Pelvis),
+                    )
+                })?;
+                self.found_by
+                    .entry("pelvis".into())
+                    .or_insert_with(|| "hierarchy".into());
+                Ok(topology_pelvis.unwrap_or(lca))
+            }
+        }
+    }
+
+    /// The chest, where the arms meet; it must be above `pelvis`.
+    fn chest(&self, arms: &[Arm; 2], pelvis: usize) -> Result<usize, RoleError> {
+        let chest = self
+            .lca(arms[0].upper_arm, arms[1].upper_arm)
+            .ok_or_else(|| {
+                self.error(
+                    "chest",
+                    "the two arms are in separate trees",
+                    Some(Part::Spine),
+                )
+            })?;
+        if !self.is_ancestor(pelvis, chest) {
+            return Err(self.error(
+                "back",
+                &format!(
+                    "the arms branch at '{}', which is not above the pelvis '{}'",
+                    self.name(chest),
+                    self.name(pelvis)
+                ),
+                Some(Part::Spine),
+            ));
+        }
+        Ok(chest)
+    }
+
+    /// The head: from `rig`, else a joint named like one above `chest` outside the arms, else
+    /// the highest such joint; it must be above `chest`.
+    fn head(&mut self, rig: &RigFile, arms: &[Arm; 2], chest: usize) -> Result<usize, RoleError> {
+        let head = match self.rig_joint("head", &rig.head)? {
+            Some(h) => h,
+            None => {
+                let in_arms = |j: usize| {
+                    arms.iter().any(|a| {
+                        j == a.upper_arm
+                            || self.is_ancestor(a.upper_arm, j)
+                            || a.clavicle.is_some_and(|c| j == c || self.is_ancestor(c, j))
+                    })
+                };
+                let named = self
+                    .named(None, Part::Head)
+                    .into_iter()
+                    .find(|&h| self.is_ancestor(chest, h) && !in_arms(h));
+                let how = if named.is_some() { "name" } else { "topology" };
+                let head = match named {
+                    Some(h) => h,
+                    None => {
+                        let top = self
+                            .subtree(chest)
+                            .into_iter()
+                            .filter(|&j| j != chest && !in_arms(j))
+                            .max_by(|&a, &b| self.pose[a].y.total_cmp(&self.pose[b].y));
+                        let top = top.ok_or_else(|| {
+                            self.error(
+                                "head",
+                                "nothing above the chest but the arms",
+                                Some(Part::Head),
+                            )
+                        })?;
+                        // The head is the last joint with length on the way up to the top.
+                        if self.is_zero_length(top) {
+                            self.proper_parent(top).unwrap_or(top)
+                        } else {
+                            top
+                        }
+                    }
+                };
+                self.found_by.insert("head".into(), how.into());
+                head
+            }
+        };
+        if !self.is_ancestor(chest, head) {
+            return Err(self.error(
+                "head",
+                &format!(
+                    "'{}' is not above the chest '{}'",
+                    self.name(head),
+                    self.name(chest)
+                ),
+                Some(Part::Head),
+            ));
+        }
+        Ok(head)
+    }
+
+    /// The back (pelvis to chest) and neck (chest to below the head) chains: from `rig`, else
+    /// the hierarchy's paths.
+    fn back_and_neck(
+        &mut self,
+        rig: &RigFile,
+        pelvis: usize,
+        chest: usize,
+        head: usize,
+    ) -> Result<(Vec<usize>, Vec<usize>), RoleError> {
+        let named_chain = |role: &str, names: &[String]| {
+            names
+                .iter()
+                .map(|n| {
+                    self.rig_joint(role, &Some(n.clone()))
+                        .map(|j| j.expect("named"))
+                })
+                .collect::<Result<Vec<_>, _>>()
+        };
+        let back = match &rig.back {
+            Some(names) => named_chain("back", names)?,
+            None => self.path(pelvis, chest),
+        };
+        let neck = match &rig.neck {
+            Some(names) => named_chain("neck", names)?,
+            None => {
+                let mut p = self.path(chest, head);
+                p.pop();
+                p
+            }
+        };
+        if back.is_empty() {
+            return Err(self.error(
+                "back",
+                "no joints between the pelvis and the chest",
+                Some(Part::Spine),
+            ));
+        }
+        self.found_by
+            .entry("back".into())
+            .or_insert_with(|| "hierarchy".into());
+        self.found_by
+            .entry("neck".into())
+            .or_insert_with(|| "hierarchy".into());
+        Ok((back, neck))
     }
 }
 
@@ -638,202 +956,17 @@ impl Roles {
         rig: &RigFile,
     ) -> Result<Roles, RoleError> {
         let mut f = Finder::new(skeleton, poses);
-        let lookup =
-            |f: &Finder, role: &str, name: &Option<String>| -> Result<Option<usize>, RoleError> {
-                match name {
-                    None => Ok(None),
-                    Some(n) => skeleton.find(n).map(Some).ok_or_else(|| RoleError {
-                        role: role.into(),
-                        reason: format!(
-                            "the rig file names joint '{n}', which the skeleton does not have"
-                        ),
-                        candidates: f.skeleton.names().to_vec(),
-                    }),
-                }
-            };
-        let by_name = [f.arm_by_name(LEFT), f.arm_by_name(RIGHT)];
-        let legs_by_name = [f.leg_by_name(LEFT), f.leg_by_name(RIGHT)];
-        let (mut arms, mut legs, topo_pelvis) = match (by_name, legs_by_name) {
-            ([Some(la), Some(ra)], [Some(ll), Some(rl)]) => ([la, ra], [ll, rl], None),
-            _ => {
-                let (pelvis, arms, legs) = f.by_topology()?;
-                (arms, legs, Some(pelvis))
-            }
-        };
-        for (s, side) in [&rig.left, &rig.right].into_iter().enumerate() {
-            let label = SIDES[s];
-            let set = |f: &mut Finder, role: &str, name: &Option<String>, slot: &mut usize| {
-                if let Some(j) = lookup(f, &format!("{label} {role}"), name)? {
-                    *slot = j;
-                    f.found_by
-                        .insert(format!("{label} {role}"), "rig file".into());
-                }
-                Ok::<(), RoleError>(())
-            };
-            set(&mut f, "upper arm", &side.upper_arm, &mut arms[s].upper_arm)?;
-            set(&mut f, "elbow", &side.elbow, &mut arms[s].elbow)?;
-            set(&mut f, "hand", &side.hand, &mut arms[s].hand)?;
-            set(&mut f, "thigh", &side.thigh, &mut legs[s].thigh)?;
-            set(&mut f, "knee", &side.knee, &mut legs[s].knee)?;
-            set(&mut f, "foot", &side.foot, &mut legs[s].foot)?;
-            if let Some(j) = lookup(&f, &format!("{label} clavicle"), &side.clavicle)? {
-                arms[s].clavicle = Some(j);
-            }
-            if let Some(j) = lookup(&f, &format!("{label} toe"), &side.toe)? {
-                legs[s].toe = Some(j);
-            }
-        }
-        for s in 0..2 {
-            let label = SIDES[s];
-            let chain_ok = |a: usize, b: usize| f.is_ancestor(a, b);
-            let arm = &arms[s];
-            if !chain_ok(arm.elbow, arm.hand) || !chain_ok(arm.upper_arm, arm.elbow) {
-                return Err(f.error(
-                    &format!("{label} arm"),
-                    &format!(
-                        "'{}', '{}', '{}' are not a chain from shoulder to hand",
-                        f.name(arm.upper_arm),
-                        f.name(arm.elbow),
-                        f.name(arm.hand)
-                    ),
-                    Some(Part::Hand),
-                ));
-            }
-            let leg = &legs[s];
-            if !chain_ok(leg.knee, leg.foot) || !chain_ok(leg.thigh, leg.knee) {
-                return Err(f.error(
-                    &format!("{label} leg"),
-                    &format!(
-                        "'{}', '{}', '{}' are not a chain from hip to ankle",
-                        f.name(leg.thigh),
-                        f.name(leg.knee),
-                        f.name(leg.foot)
-                    ),
-                    Some(Part::Foot),
-                ));
-            }
-        }
-        let pelvis = match lookup(&f, "pelvis", &rig.pelvis)? {
-            Some(p) => {
-                f.found_by.insert("pelvis".into(), "rig file".into());
-                p
-            }
-            None => {
-                let lca = f.lca(legs[0].thigh, legs[1].thigh).ok_or_else(|| {
-                    f.error(
-                        "pelvis",
-                        "the two legs are in separate trees",
-                        Some(Part::Pelvis),
-                    )
-                })?;
-                f.found_by
-                    .entry("pelvis".into())
-                    .or_insert_with(|| "hierarchy".into());
-                topo_pelvis.unwrap_or(lca)
-            }
-        };
-        let chest = f.lca(arms[0].upper_arm, arms[1].upper_arm).ok_or_else(|| {
-            f.error(
-                "chest",
-                "the two arms are in separate trees",
-                Some(Part::Spine),
-            )
-        })?;
-        if !f.is_ancestor(pelvis, chest) {
-            return Err(f.error(
-                "back",
-                &format!(
-                    "the arms branch at '{}', which is not above the pelvis '{}'",
-                    f.name(chest),
-                    f.name(pelvis)
-                ),
-                Some(Part::Spine),
-            ));
-        }
-        let head = match lookup(&f, "head", &rig.head)? {
-            Some(h) => h,
-            None => {
-                let in_arms = |j: usize| {
-                    arms.iter().any(|a| {
-                        j == a.upper_arm
-                            || f.is_ancestor(a.upper_arm, j)
-                            || a.clavicle.is_some_and(|c| j == c || f.is_ancestor(c, j))
-                    })
-                };
-                let named = f
-                    .named(None, Part::Head)
-                    .into_iter()
-                    .find(|&h| f.is_ancestor(chest, h) && !in_arms(h));
-                let how = if named.is_some() { "name" } else { "topology" };
-                let head = match named {
-                    Some(h) => h,
-                    None => {
-                        let top = f
-                            .subtree(chest)
-                            .into_iter()
-                            .filter(|&j| j != chest && !in_arms(j))
-                            .max_by(|&a, &b| f.pose[a].y.total_cmp(&f.pose[b].y));
-                        let top = top.ok_or_else(|| {
-                            f.error(
-                                "head",
-                                "nothing above the chest but the arms",
-                                Some(Part::Head),
-                            )
-                        })?;
-                        // The head is the last joint with length on the way up to the top.
-                        if f.is_zero_length(top) {
-                            f.proper_parent(top).unwrap_or(top)
-                        } else {
-                            top
-                        }
-                    }
-                };
-                f.found_by.insert("head".into(), how.into());
-                head
-            }
-        };
-        if !f.is_ancestor(chest, head) {
-            return Err(f.error(
-                "head",
-                &format!(
-                    "'{}' is not above the chest '{}'",
-                    f.name(head),
-                    f.name(chest)
-                ),
-                Some(Part::Head),
-            ));
-        }
-        let back = match &rig.back {
-            Some(names) => names
-                .iter()
-                .map(|n| lookup(&f, "back", &Some(n.clone())).map(|j| j.expect("named")))
-                .collect::<Result<Vec<_>, _>>()?,
-            None => f.path(pelvis, chest),
-        };
-        let neck = match &rig.neck {
-            Some(names) => names
-                .iter()
-                .map(|n| lookup(&f, "neck", &Some(n.clone())).map(|j| j.expect("named")))
-                .collect::<Result<Vec<_>, _>>()?,
-            None => {
-                let mut p = f.path(chest, head);
-                p.pop();
-                p
-            }
-        };
-        if back.is_empty() {
-            return Err(f.error(
-                "back",
-                "no joints between the pelvis and the chest",
-                Some(Part::Spine),
-            ));
-        }
-        f.found_by
-            .entry("back".into())
-            .or_insert_with(|| "hierarchy".into());
-        f.found_by
-            .entry("neck".into())
-            .or_insert_with(|| "hierarchy".into());
+        let Limbs {
+            mut arms,
+            mut legs,
+            topology_pelvis,
+        } = f.limbs()?;
+        f.limbs_from_rig(rig, &mut arms, &mut legs)?;
+        f.check_limb_chains(&arms, &legs)?;
+        let pelvis = f.pelvis(rig, &legs, topology_pelvis)?;
+        let chest = f.chest(&arms, pelvis)?;
+        let head = f.head(rig, &arms, chest)?;
+        let (back, neck) = f.back_and_neck(rig, pelvis, chest, head)?;
         Ok(Roles {
             pelvis,
             back,
