@@ -21,9 +21,10 @@
 //! - **Time**: a clip has a fixed `frame_time` in seconds; frame `i` is at `i * frame_time`.
 //! - **Precision**: `f64` throughout (`DVec3`, `DQuat`), so that read → write → read of a BVH
 //!   file keeps its values to far better than 1e-6 relative.
-//! - **Names**: frames are `_ms` (model space, the file's world) or `_ls` (a joint's local space)
-//!   when the space is not obvious from the type; arrays of per-joint values are plural nouns
-//!   (`local_rotations`, `global_positions`).
+//! - **Names**: arrays of per-joint values are plural nouns (`local_rotations`,
+//!   `global_positions`).
+//! - **Words**: a "frame" is an animation frame; a body basis is a "body frame" or "basis"
+//!   (its type is `BodyFrames`); the span between two keytimes is a "segment".
 //!
 //! # Example
 //!
@@ -42,15 +43,27 @@
 //!
 //! # Pipeline
 //!
-//! Modules in data-flow order: [`bvh`] (text ↔ the file-format type) → [`skeleton`] (flat
-//! skeleton and clip, the working types) → [`kinematics`] (forward kinematics) → [`roles`]
-//! (which joint is the pelvis, a hand, a knee…) → [`contacts`] (foot contacts) →
-//! [`keytimes`] (segment boundaries) → [`posture`] (the 39-number abstract posture) →
-//! [`features`] (time warps and style features) → [`codec`] (their bytes) → [`apply`]
-//! (features onto a new motion) → [`ik`] (joint rotations back from positions) → [`bvh`].
-//! Beside the pipeline: [`edit`] (trimming, resampling, rotation-order changes), [`summary`]
-//! (descriptive numbers), [`euler`] (BVH angles ↔ quaternions) and [`synth`] (the sample
-//! motions in `data/`).
+//! One folder per stage, in data-flow order; each stage depends only on those before it.
+//!
+//! - [`bvh`]: BVH text ↔ [`Bvh`], the file-format type (a reader and a writer).
+//! - [`motion`]: the working types, with no humanoid knowledge: [`skeleton`] (flat skeleton
+//!   and clip), [`kinematics`] (forward kinematics), [`euler`] (BVH angles ↔ quaternions),
+//!   [`edit`] (trimming, resampling, rotation-order changes) and [`ik`] (joint rotations back
+//!   from positions).
+//! - [`body`]: the body model: [`roles`] (which joint is the pelvis, a hand, a knee…) with
+//!   [`body::rig`] (rig files that override them), [`body::measure`] (limb lengths),
+//!   [`contacts`] (foot contacts), [`keytimes`] (segment boundaries) with [`body::sidecar`]
+//!   (keytime files) and [`body::loops`] (looping clips), [`posture`] (the 39-number abstract
+//!   posture) and [`body::analysis`] (all of it computed once for a motion).
+//! - [`style`]: [`features`] (time warps and style features), [`apply`] (features onto a new
+//!   motion, back through [`ik`] to a BVH file) and [`codec`] (their bytes).
+//! - [`library`]: [`store`] (the SQLite style library), [`descriptors`] (what a query
+//!   compares) and [`library::choice`] (the nearest match).
+//!
+//! Beside the stages: [`evaluate`] (a style transfer measured against ground truth),
+//! [`view`] ([`summary`]: descriptive numbers, [`picture`]: pictures, [`preview`]: the HTML
+//! preview) and [`synth`] (the sample motions in `data/`). The `styledb` binary
+//! (`src/bin/styledb/`, one file per subcommand) sits on top of them all.
 
 pub mod body;
 pub mod bvh;

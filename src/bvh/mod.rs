@@ -4,8 +4,9 @@
 //! lists and End Sites, and the motion as rows of channel values in degrees and file units.
 //! It does no kinematics; [`crate::motion::skeleton`] turns it into the working types.
 //!
-//! Only this module (and the store, later) does I/O: [`read_file`], [`BvhReader`] for streaming
-//! frame by frame, [`write_file`] and [`write`].
+//! I/O happens in few places: here ([`read_file`], [`BvhReader`] for streaming frame by frame,
+//! [`write_file`] and [`write`]), the keytime sidecar files ([`crate::body::sidecar`]), rig files
+//! ([`crate::body::rig`]), the style library ([`crate::library::store`]) and the binary.
 
 mod reader;
 mod writer;

@@ -1,6 +1,10 @@
-//! Skeletons and clips with no humanoid knowledge: the flat working types, forward
-//! kinematics, Euler angles, editing (trim, resample, reorder) and inverse kinematics.
-//! Depends only on [`crate::bvh`].
+//! Skeletons and clips with no humanoid knowledge. Depends only on [`crate::bvh`].
+//!
+//! - [`skeleton`]: the flat working types, a skeleton and a clip.
+//! - [`kinematics`]: forward kinematics.
+//! - [`euler`]: BVH rotation channels ↔ quaternions.
+//! - [`edit`]: trimming, resampling, rotation-order changes.
+//! - [`ik`]: inverse kinematics, joint rotations back from positions.
 
 pub mod edit;
 pub mod euler;

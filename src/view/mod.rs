@@ -1,4 +1,8 @@
-//! What a person looks at: descriptive numbers, pictures and the HTML preview.
+//! What a person looks at.
+//!
+//! - [`summary`]: descriptive numbers about a motion.
+//! - [`picture`]: filmstrips and bar charts as PNG.
+//! - [`preview`]: the HTML preview of an input and its styled output.
 
 pub mod picture;
 pub mod preview;
