@@ -5,7 +5,7 @@
 //! It does no kinematics; [`crate::motion::skeleton`] turns it into the working types.
 //!
 //! I/O happens in few places: here ([`read_file`], [`BvhReader`] for streaming frame by frame,
-//! [`write_file`] and [`write`]), the keytime sidecar files ([`crate::body::sidecar`]), rig files
+//! [`write_file`] and [`write()`]), the keytime sidecar files ([`crate::body::sidecar`]), rig files
 //! ([`crate::body::rig`]), the style library ([`crate::library::store`]) and the binary.
 
 mod reader;
