@@ -140,7 +140,7 @@ fn bench_transfer(c: &mut Criterion) {
                 &input.skeleton,
                 &input.roles,
                 &input.analysis,
-                input.period,
+                input.looping(),
                 options,
             )
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()))

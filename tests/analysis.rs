@@ -81,7 +81,7 @@ fn features_applied_to_their_own_base_give_back_the_reference() {
             &base.roles,
             &styled.clip,
             &keys,
-            styled.is_loop.then(|| styled.clip.frame_count()),
+            styled.period,
             base.is_cyclic(),
         );
         let truth = signature(&reference.analysis, reference.keys());

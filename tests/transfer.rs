@@ -154,9 +154,11 @@ fn outputs_are_finite_with_bones_unchanged_and_feet_planted_for_any_scale() {
             let change = bone_length_change(&input.skeleton, &input.analysis, &a);
             assert!(change < 1e-9, "{what}: bone lengths changed by {change:e}");
             // Planted feet stay where the input put them. At extreme scales a styled swing foot
-            // can be pushed down to skim the ground, which reads as a sliding contact.
+            // can be pushed down to skim the ground (it keeps half its clearance), which reads
+            // as a sliding contact, and a doubled time stretch plays the input's own settling
+            // of a landing foot twice as fast.
             let sliding = foot_sliding(&input.skeleton, &input.roles, &a);
-            let allowed = if (-1.0..=2.0).contains(&scale) {
+            let allowed = if (-1.0..2.0).contains(&scale) {
                 0.05
             } else {
                 0.15
@@ -392,9 +394,10 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
         // lowered or the limb straightened); everything else is met to rounding.
         let tol = if field.name().contains("hand_position") {
             0.05
-        } else if field.name().contains("foot_position")
-            || field.name() == "pelvis_relative_position"
-        {
+        } else if field.name().contains("foot_position") {
+            // Feet are also kept above the input's ground, with half their clearance.
+            0.02
+        } else if field.name() == "pelvis_relative_position" {
             0.01
         } else {
             1e-5

@@ -20,7 +20,7 @@ use crate::body::roles::Roles;
 use crate::motion::ik::{PoseEdit, canonical, two_bone};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
-    Analysis, EFFECTORS, StyleFeatures, convert_effectors, invert_curve, motion_frames,
+    Analysis, EFFECTORS, StyleFeatures, convert_effectors, effector_frames, invert_curve,
 };
 
 /// Which parts of the features to apply (`--only temporal,keyposes,trajectories`).
@@ -142,11 +142,22 @@ pub struct FrameApplier<'a> {
     skeleton: &'a Skeleton,
     roles: &'a Roles,
     body: Body,
-    /// The input's motion-direction frames per input segment.
+    /// The input's effector frames per input segment ([`effector_frames`]); a key uses the
+    /// frame of the segment it starts, the last key that of the segment it ends.
     input_frames: Vec<[DMat3; EFFECTORS]>,
     options: ApplyOptions,
     /// The joint whose translation moves the pelvis.
     carrier: usize,
+    /// Per foot, the lowest the input puts its ankle and its toe: the ground a styled foot
+    /// may not go through.
+    ground: [(f64, Option<f64>); 2],
+}
+
+/// The lowest height joint `j` reaches in `poses`.
+fn lowest(poses: &crate::motion::kinematics::ClipPoses, j: usize) -> f64 {
+    (0..poses.frame_count())
+        .map(|f| poses.global_positions(f)[j].y)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The nearest joint at or above `joint` that has position channels (else the root).
@@ -179,48 +190,89 @@ impl<'a> FrameApplier<'a> {
             skeleton,
             roles,
             body: input.track.body.clone(),
-            input_frames: motion_frames(&input.track, input_keys),
+            input_frames: effector_frames(&input.track, input_keys, features.base.cyclic),
             options,
             carrier: translation_carrier(skeleton, roles.pelvis),
+            ground: std::array::from_fn(|s| {
+                let leg = &roles.legs[s];
+                (
+                    lowest(&input.poses, leg.foot),
+                    leg.toe.map(|t| lowest(&input.poses, t)),
+                )
+            }),
         }
     }
 
-    /// The scaled posture delta at `at`, in the input's body frames.
+    /// `target` for the ankle of foot `side`, raised as far as needed for the ankle and the
+    /// toe (with the foot turned to `rotation`) to stay above the input's ground by at least
+    /// [`CLEARANCE_KEPT`] of the clearance the input's own foot (`input_foot`: position and
+    /// rotation) has at this time: never through the floor, and a foot the input swings
+    /// clear of the floor does not scuff along it.
+    fn above_ground(
+        &self,
+        side: usize,
+        target: DVec3,
+        rotation: DQuat,
+        input_foot: (DVec3, DQuat),
+        edit: &PoseEdit,
+    ) -> DVec3 {
+        let (ankle_floor, toe_floor) = self.ground[side];
+        let keep = |floor: f64, input_height: f64| {
+            floor + CLEARANCE_KEPT * (input_height - floor).max(0.0)
+        };
+        let mut lift = (keep(ankle_floor, input_foot.0.y) - target.y).max(0.0);
+        if let (Some(toe), Some(floor)) = (self.roles.legs[side].toe, toe_floor) {
+            let offset = edit.local_translations[toe];
+            let toe_y = target.y + (rotation * offset).y;
+            let input_toe_y = input_foot.0.y + (input_foot.1 * offset).y;
+            lift = lift.max(keep(floor, input_toe_y) - toe_y);
+        }
+        target + DVec3::new(0.0, lift, 0.0)
+    }
+
+    /// The scaled posture delta at `at`, in the input's body frames: each key delta turned
+    /// out of its key's effector frame, the trajectory delta out of its segment's (see
+    /// [`effector_frames`]), so that the delta is continuous across keytimes.
     pub fn delta(&self, at: SegmentTime) -> Posture {
         let f = self.features;
         let parts = self.options.parts;
-        let mut d = Posture::ZERO;
         let last_input = self.input_frames.len().saturating_sub(1);
-        let (frames, feature_key) = match at {
-            SegmentTime::Before => (0, Some((0, 0.0))),
-            SegmentTime::After => (last_input, Some((f.keytime_count() - 1, 0.0))),
+        let key_delta = |key: usize, input_key: usize| -> Posture {
+            let mut d = Posture::from_slice(&f.key_deltas[key]).unwrap_or_default();
+            if let Some(m) = self.input_frames.get(input_key.min(last_input)) {
+                convert_effectors(&mut d, m, false);
+            }
+            d
+        };
+        let mut d = Posture::ZERO;
+        match at {
+            SegmentTime::Before if parts.keyposes => d = key_delta(0, 0),
+            SegmentTime::After if parts.keyposes => {
+                d = key_delta(f.keytime_count() - 1, last_input + 1);
+            }
             SegmentTime::In { input, feature, t } => {
                 let t = t.clamp(0.0, 1.0);
                 if parts.keyposes {
-                    for (k, v) in d.iter_mut().enumerate() {
-                        *v +=
-                            (1.0 - t) * f.key_deltas[feature][k] + t * f.key_deltas[feature + 1][k];
-                    }
+                    d = key_delta(feature, input).lerp(&key_delta(feature + 1, input + 1), t);
                 }
                 if parts.trajectories {
                     let q = &f.trajectory_deltas[feature];
                     let x = t * (f.resolution - 1) as f64;
                     let i = (x.floor() as usize).min(f.resolution - 2);
                     let a = x - i as f64;
-                    for (k, v) in d.iter_mut().enumerate() {
-                        *v += q[[i, k]] * (1.0 - a) + q[[i + 1, k]] * a;
+                    let mut traj = Posture::ZERO;
+                    for (k, v) in traj.iter_mut().enumerate() {
+                        *v = q[[i, k]] * (1.0 - a) + q[[i + 1, k]] * a;
+                    }
+                    if let Some(m) = self.input_frames.get(input.min(last_input)) {
+                        convert_effectors(&mut traj, m, false);
+                    }
+                    for (v, w) in d.iter_mut().zip(traj.iter()) {
+                        *v += w;
                     }
                 }
-                (input.min(last_input), None)
             }
-        };
-        if let Some((key, _)) = feature_key
-            && parts.keyposes
-        {
-            d.copy_from_slice(&f.key_deltas[key]);
-        }
-        if let Some(m) = self.input_frames.get(frames) {
-            convert_effectors(&mut d, m, false);
+            _ => {}
         }
         // Absolute travel belongs to the input's footprints, not to the style.
         d.set(Field::PelvisAbsoluteVelocity, DVec3::ZERO);
@@ -320,6 +372,7 @@ impl<'a> FrameApplier<'a> {
             let styled = edit.global_positions[leg.thigh]
                 + f.pelvis * (p.get(foot.position()) * body.leg_length);
             let styled_q = pelvis_q * from_rotation_vector(p.get(foot.orientation()));
+            let styled = self.above_ground(s, styled, styled_q, input_feet[s], &edit);
             let w = input.planted[s].clamp(0.0, 1.0);
             (
                 styled.lerp(input_feet[s].0, w),
@@ -440,19 +493,410 @@ fn tiled_keys(
 #[derive(Clone, Debug)]
 pub struct Styled {
     pub clip: Clip,
-    /// The output frames of the input's (tiled) keytimes. For a styled one-cycle loop the
-    /// last is one past the end: the first frame of the loop's next repetition.
+    /// The output frames of the input's (tiled) keytimes. For a styled loop they are those of
+    /// the cycle as unrolled from the output's first frame, so some may lie past its end.
     pub keys: Vec<usize>,
-    /// Whether the output is a one-cycle loop (its period is its frame count).
+    /// Whether the output is a one-cycle loop.
     pub is_loop: bool,
+    /// A loop's period in frames: its frame count, or one less when, like its input, its
+    /// last frame repeats the first one cycle on.
+    pub period: Option<usize>,
     /// Where in `keys` the input's own keytimes start (the rest came from tiling).
     pub own_keys: usize,
+    /// Per output frame, the (fractional) frame of the input's analysed clip it was made
+    /// from (for a loop, at the same moment of the cycle).
+    pub source_times: Vec<f64>,
 }
 
-/// Applies `features` to the analysed input clip. For a one-cycle loop (`period` given) the
-/// output is the styled cycle, itself a loop; otherwise the whole clip, every cycle styled,
-/// the frames before the first and after the last keytime carried by the nearest key delta.
-/// The output has the input's frame time.
+/// How an input loops, when it is one repetition of a loop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Looping {
+    /// Frames per repetition.
+    pub period: usize,
+    /// Frames of the clip as read: `period + 1` when its last frame repeats its first.
+    pub source_frames: usize,
+}
+
+/// Half-width (one standard deviation) of the smoothing of the output's time map, seconds.
+/// Each segment has its own stretch, so the raw map from output to input time has a corner
+/// at every keytime, which every joint would feel as a jolt of velocity; smoothing over a
+/// few hundredths of a second rounds the corners off, well below the length of a step.
+pub const TIME_SMOOTHING: f64 = 0.04;
+
+/// A planted foot holds its footprint fully within this many seconds of the input's contact
+/// (one frame at 30 fps), and eases off over [`PLANT_EASE`] beyond it.
+pub const PLANT_HOLD: f64 = 1.0 / 30.0;
+
+/// Seconds over which a foot eases between its footprint and its styled swing.
+pub const PLANT_EASE: f64 = 0.1;
+
+/// The share of its input's clearance above the ground a styled foot keeps at least.
+pub const CLEARANCE_KEPT: f64 = 0.5;
+
+/// Duration ratios a segment may take at scale 1: a styled segment may be up to this many
+/// times slower or faster than its input.
+pub const MAX_DURATION_RATIO: f64 = 3.0;
+
+/// Where each output frame comes from: its time in the input's analysed clip.
+struct TimePlan {
+    /// Input time per output frame.
+    times: Vec<f64>,
+    /// The input's (tiled) keytimes the plan follows, and their output times.
+    keys: Vec<usize>,
+    out_keys: Vec<f64>,
+    /// For a loop: the output frames of one cycle (the plan has one more, which repeats the
+    /// first one cycle on).
+    cycle: Option<usize>,
+}
+
+/// The scaled time warp of one feature segment: blended with the identity, kept monotone.
+fn scaled_warp(features: &StyleFeatures, feature: usize, options: ApplyOptions) -> Vec<f64> {
+    let w = &features.time_warps[feature];
+    let r = w.len();
+    let mut out: Vec<f64> = (0..r)
+        .map(|k| {
+            let t = k as f64 / (r - 1) as f64;
+            if options.parts.temporal {
+                (t + options.scale * (w[k] - t)).clamp(0.0, 1.0)
+            } else {
+                t
+            }
+        })
+        .collect();
+    for k in 1..r {
+        out[k] = out[k].max(out[k - 1]);
+    }
+    out[r - 1] = 1.0;
+    out
+}
+
+/// Gaussian smoothing of `values` (one per output frame) with a standard deviation of
+/// `sigma` frames. A loop's values continue past its ends by one `wrap` per cycle; other
+/// values are reflected about their end points, which keeps the end values and slopes.
+fn smooth(values: &[f64], sigma: f64, wrap: Option<f64>) -> Vec<f64> {
+    let n = values.len() as i64;
+    if n < 3 || sigma < 0.25 {
+        return values.to_vec();
+    }
+    let radius = (3.0 * sigma).ceil() as i64;
+    let weights: Vec<f64> = (-radius..=radius)
+        .map(|d| (-0.5 * (d as f64 / sigma).powi(2)).exp())
+        .collect();
+    let total: f64 = weights.iter().sum();
+    let at = |g: i64| -> f64 {
+        match wrap {
+            Some(w) => {
+                let cycles = g.div_euclid(n);
+                values[g.rem_euclid(n) as usize] + cycles as f64 * w
+            }
+            None if g < 0 => 2.0 * values[0] - values[(-g).min(n - 1) as usize],
+            None if g >= n => {
+                2.0 * values[(n - 1) as usize] - values[(2 * (n - 1) - g).max(0) as usize]
+            }
+            None => values[g as usize],
+        }
+    };
+    (0..n)
+        .map(|f| {
+            (-radius..=radius)
+                .zip(&weights)
+                .map(|(d, w)| w * at(f + d))
+                .sum::<f64>()
+                / total
+        })
+        .collect()
+}
+
+impl TimePlan {
+    /// Plans the output: each input segment between `keys` stretched by its duration ratio
+    /// (bounded by [`MAX_DURATION_RATIO`]) and paced inside by its time warp; the frames
+    /// before the first and after the last keytime of a take as they are. The resulting
+    /// map from output to input time is smoothed over [`TIME_SMOOTHING`] seconds.
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        features: &StyleFeatures,
+        keys: &[usize],
+        offset: usize,
+        is_loop: bool,
+        input_frames: usize,
+        frame_time: f64,
+        options: ApplyOptions,
+    ) -> TimePlan {
+        let segments = features.segment_count();
+        let warps: Vec<Vec<f64>> = (0..segments)
+            .map(|i| scaled_warp(features, i, options))
+            .collect();
+        let lengths: Vec<f64> = keys
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| {
+                let ratio = if options.parts.temporal {
+                    features.duration_ratios[(offset + i) % segments]
+                        .clamp(1.0 / MAX_DURATION_RATIO, MAX_DURATION_RATIO)
+                        .powf(options.scale)
+                } else {
+                    1.0
+                };
+                (w[1] - w[0]) as f64 * ratio.clamp(0.05, 20.0)
+            })
+            .collect();
+        let first = keys[0] as f64;
+        let last = *keys.last().expect("keys") as f64;
+        let styled: f64 = lengths.iter().sum();
+        let lead = if is_loop { 0.0 } else { first };
+        let tail = if is_loop {
+            0.0
+        } else {
+            (input_frames - 1) as f64 - last
+        };
+        let (count, cycle) = if is_loop {
+            let cycle = (styled.round() as usize).max(1);
+            (cycle + 1, Some(cycle))
+        } else {
+            ((lead + styled + tail).floor() as usize + 1, None)
+        };
+        // A loop's cycle is `cycle` whole frames long: its segments are stretched to fit.
+        let fit = cycle.map_or(1.0, |c| c as f64 / styled.max(1e-9));
+        let lengths: Vec<f64> = lengths.iter().map(|l| l * fit).collect();
+        let styled = styled * fit;
+        let time_in = |x: f64| -> f64 {
+            let mut x = x;
+            for (i, &len) in lengths.iter().enumerate() {
+                if x < len || i == lengths.len() - 1 {
+                    let u = if len > 0.0 {
+                        (x / len).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    let t = invert_curve(&warps[(offset + i) % segments], u);
+                    return keys[i] as f64 + t * (keys[i + 1] - keys[i]) as f64;
+                }
+                x -= len;
+            }
+            last
+        };
+        let raw: Vec<f64> = (0..count)
+            .map(|f| {
+                let tau = f as f64;
+                if !is_loop && tau < lead {
+                    tau
+                } else if !is_loop && tau - lead >= styled {
+                    last + (tau - lead - styled)
+                } else {
+                    time_in(tau - lead)
+                }
+            })
+            .collect();
+        let sigma = TIME_SMOOTHING / frame_time;
+        let times = match cycle {
+            Some(c) => {
+                let mut t = smooth(&raw[..c], sigma, Some(last - first));
+                t.push(t[0] + (last - first));
+                t
+            }
+            None => smooth(&raw, sigma, None),
+        };
+        let max_time = (input_frames - 1) as f64;
+        let mut out_keys = vec![lead];
+        for len in &lengths {
+            out_keys.push(out_keys.last().expect("one") + len);
+        }
+        TimePlan {
+            times: times.into_iter().map(|t| t.clamp(0.0, max_time)).collect(),
+            keys: keys.to_vec(),
+            out_keys,
+            cycle,
+        }
+    }
+
+    /// Where input time `time` is in the segment structure.
+    fn segment_time(&self, time: f64, offset: usize, segments: usize) -> SegmentTime {
+        let (first, last) = (self.keys[0] as f64, *self.keys.last().expect("keys") as f64);
+        if time < first {
+            return SegmentTime::Before;
+        }
+        if time > last {
+            return SegmentTime::After;
+        }
+        let i = self
+            .keys
+            .partition_point(|&k| (k as f64) <= time)
+            .clamp(1, self.keys.len() - 1)
+            - 1;
+        let (a, b) = (self.keys[i] as f64, self.keys[i + 1] as f64);
+        SegmentTime::In {
+            input: i,
+            feature: (offset + i) % segments,
+            t: if b > a { (time - a) / (b - a) } else { 0.0 },
+        }
+    }
+}
+
+/// The smoothstep of `x` over [0, 1]: eases in and out with no jolt at either end.
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// How planted each foot is at each output frame: fully within [`PLANT_HOLD`] seconds of an
+/// output frame whose input time is in contact, easing off over [`PLANT_EASE`], so that a
+/// styled swing foot meets and leaves its footprint without a jump.
+fn planted_weights(input: &Analysis, times: &[f64], frame_time: f64) -> Vec<[f64; 2]> {
+    let n_in = input.contacts.frame_count();
+    let contact = |side: usize, time: f64| {
+        input.contacts.feet[side][(time.round().max(0.0) as usize).min(n_in - 1)]
+    };
+    let reach = ((PLANT_HOLD + PLANT_EASE) / frame_time).ceil() as i64;
+    let n = times.len() as i64;
+    (0..n)
+        .map(|f| {
+            std::array::from_fn(|side| {
+                let nearest = (0..=reach).find(|&d| {
+                    [f - d, f + d]
+                        .iter()
+                        .any(|&g| (0..n).contains(&g) && contact(side, times[g as usize]))
+                });
+                match nearest {
+                    Some(d) => {
+                        let seconds = d as f64 * frame_time;
+                        1.0 - smoothstep((seconds - PLANT_HOLD) / PLANT_EASE)
+                    }
+                    None => 0.0,
+                }
+            })
+        })
+        .collect()
+}
+
+/// The input side of the output frame at input time `time`: joint transforms, heading and
+/// absolute pelvis interpolated between the neighbouring input frames, footprints too.
+fn input_frame_at<'b>(
+    input: &Analysis,
+    roles: &Roles,
+    time: f64,
+    planted: [f64; 2],
+    local_t: &'b mut [DVec3],
+    local_r: &'b mut [DQuat],
+) -> InputFrame<'b> {
+    let n_in = input.clip.frame_count();
+    let i = (time.floor().max(0.0) as usize).min(n_in - 1);
+    let j = (i + 1).min(n_in - 1);
+    let a = (time - i as f64).clamp(0.0, 1.0);
+    let (ti, tj) = (
+        input.clip.local_translations(i),
+        input.clip.local_translations(j),
+    );
+    let (qi, qj) = (input.clip.local_rotations(i), input.clip.local_rotations(j));
+    for k in 0..local_t.len() {
+        local_t[k] = ti[k].lerp(tj[k], a);
+        local_r[k] = qi[k].slerp(qj[k], a).normalize();
+    }
+    let track = &input.track;
+    let (va, vb) = (i.saturating_sub(1), (i + 1).min(n_in - 1));
+    let velocity = if vb > va {
+        (track.pelvis_absolute[vb] - track.pelvis_absolute[va])
+            / ((vb - va) as f64 * input.clip.frame_time())
+    } else {
+        DVec3::ZERO
+    };
+    let footprints = std::array::from_fn(|side| {
+        let foot = roles.legs[side].foot;
+        let (pi, pj) = (
+            input.poses.global_positions(i)[foot],
+            input.poses.global_positions(j)[foot],
+        );
+        let (ri, rj) = (
+            input.poses.global_rotations(i)[foot],
+            input.poses.global_rotations(j)[foot],
+        );
+        (pi.lerp(pj, a), ri.slerp(rj, a).normalize())
+    });
+    InputFrame {
+        local_translations: local_t,
+        local_rotations: local_r,
+        heading: track.headings[i].slerp(track.headings[j], a),
+        pelvis_absolute: track.pelvis_absolute[i].lerp(track.pelvis_absolute[j], a),
+        pelvis_absolute_velocity: velocity,
+        planted,
+        footprints,
+    }
+}
+
+/// One output pose: local translations and rotations.
+type Pose = (Vec<DVec3>, Vec<DQuat>);
+
+/// The joints with no parent.
+fn roots(skeleton: &Skeleton) -> Vec<usize> {
+    (0..skeleton.joint_count())
+        .filter(|&j| skeleton.parents()[j].is_none())
+        .collect()
+}
+
+/// A styled loop re-phased to start where its input starts: the styled cycle runs from the
+/// input's first keytime; the frames from the one made from the input's first frame (one
+/// period on) come first, the rest follow as the next repetition, and the whole is moved
+/// back to where the input's first frame stands. `frames` holds one cycle plus the frame
+/// that repeats the first one cycle on.
+fn rephase_loop(
+    skeleton: &Skeleton,
+    frames: Vec<Pose>,
+    times: &[f64],
+    keys: &[usize],
+    looping: Looping,
+    input: &Analysis,
+) -> (Vec<Pose>, usize) {
+    let cycle = frames.len() - 1;
+    let roots = roots(skeleton);
+    let period = looping.period as f64;
+    // The input's first frame, a whole number of periods on, is within the cycle.
+    let first = keys[0] as f64;
+    let phase_zero = (first / period).ceil() * period;
+    let start = times[..cycle]
+        .iter()
+        .position(|&t| t >= phase_zero - 1e-9)
+        .unwrap_or(0);
+    let travel: Vec<DVec3> = roots
+        .iter()
+        .map(|&r| frames[cycle].0[r] - frames[0].0[r])
+        .collect();
+    // Back to the input's first frame: by the input's own travel over those periods.
+    let reps = (phase_zero / period).round() as usize;
+    let back: Vec<DVec3> = roots
+        .iter()
+        .map(|&r| {
+            let at = |f: usize| {
+                input
+                    .clip
+                    .local_translations(f.min(input.clip.frame_count() - 1))[r]
+            };
+            at(0) - at(reps * looping.period)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(cycle + 1);
+    for k in 0..=cycle {
+        let (from, wrapped) = if start + k < cycle {
+            (start + k, false)
+        } else {
+            (start + k - cycle, true)
+        };
+        let (mut t, q) = frames[from].clone();
+        for (i, &r) in roots.iter().enumerate() {
+            if wrapped {
+                t[r] += travel[i];
+            }
+            t[r] += back[i];
+        }
+        out.push((t, q));
+    }
+    (out, start)
+}
+
+/// Applies `features` to the analysed input clip. For a one-cycle loop (`looping` given and
+/// the keytimes running past its end) the output is the styled cycle, itself a loop that
+/// starts at the input's first frame and place and, like the input, repeats its first frame
+/// at the end when the input does; otherwise the whole clip, every cycle styled, the frames
+/// before the first and after the last keytime carried by the nearest key delta. The output
+/// has the input's frame time.
 ///
 /// # Errors
 /// [`ApplyError::KeyCount`] if the input's keytimes do not match the features';
@@ -462,7 +906,7 @@ pub fn apply_clip(
     skeleton: &Skeleton,
     roles: &Roles,
     input: &Analysis,
-    period: Option<usize>,
+    looping: Option<Looping>,
     options: ApplyOptions,
 ) -> Result<Styled, ApplyError> {
     if !options.scale.is_finite() {
@@ -474,180 +918,64 @@ pub fn apply_clip(
             input: input.keys.len(),
         });
     }
-    let is_loop =
-        period.is_some() && input.keys.last().copied().unwrap_or(0) >= period.unwrap_or(0);
+    // Only cyclic motion is styled as a loop: an action that starts and ends at rest may
+    // well read as one repetition of a loop, but its segments do not go round.
+    let looping =
+        looping.filter(|l| input.cyclic && input.keys.last().copied().unwrap_or(0) >= l.period);
+    let is_loop = looping.is_some();
     let (keys, offset, own) = tiled_keys(features, input, is_loop);
     let applier = FrameApplier::new(features, skeleton, roles, input, &keys, options);
     let segments = features.segment_count();
-    let s = options.scale;
-    let n_in = input.clip.frame_count();
-    // Scaled time warps: blended with the identity, kept monotone.
-    let warp = |feature: usize| -> Vec<f64> {
-        let w = &features.time_warps[feature];
-        let r = w.len();
-        let mut out: Vec<f64> = (0..r)
-            .map(|k| {
-                let t = k as f64 / (r - 1) as f64;
-                if options.parts.temporal {
-                    (t + s * (w[k] - t)).clamp(0.0, 1.0)
-                } else {
-                    t
-                }
-            })
-            .collect();
-        for k in 1..r {
-            out[k] = out[k].max(out[k - 1]);
-        }
-        out[r - 1] = 1.0;
-        out
-    };
-    let warps: Vec<Vec<f64>> = (0..segments).map(warp).collect();
-    // Output length of each input segment, in input frames.
-    let lengths: Vec<f64> = keys
-        .windows(2)
-        .enumerate()
-        .map(|(i, w)| {
-            let ratio = if options.parts.temporal {
-                features.duration_ratios[(offset + i) % segments].powf(s)
-            } else {
-                1.0
-            };
-            (w[1] - w[0]) as f64 * ratio.clamp(0.05, 20.0)
-        })
-        .collect();
-    let first = keys[0] as f64;
-    let last = *keys.last().expect("keys") as f64;
-    let styled: f64 = lengths.iter().sum();
-    let (lead, tail) = if is_loop {
-        (0.0, 0.0)
-    } else {
-        (first, (n_in - 1) as f64 - last)
-    };
-    let total = lead + styled + tail;
-    let out_frames = if is_loop {
-        (styled.round() as usize).max(1)
-    } else {
-        total.floor() as usize + 1
-    };
-    // Map each output frame to an input time and a place in the segments.
-    let mut times = Vec::with_capacity(out_frames);
-    for f in 0..out_frames {
-        let tau = f as f64;
-        let (time, at) = if !is_loop && tau < lead {
-            (tau, SegmentTime::Before)
-        } else if tau - lead >= styled && !is_loop {
-            (last + (tau - lead - styled), SegmentTime::After)
-        } else {
-            let mut x = tau - lead;
-            let mut found = (last, SegmentTime::After);
-            for (i, &len) in lengths.iter().enumerate() {
-                if x < len || i == lengths.len() - 1 {
-                    let u = if len > 0.0 {
-                        (x / len).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    let feature = (offset + i) % segments;
-                    let t = invert_curve(&warps[feature], u);
-                    let time = keys[i] as f64 + t * (keys[i + 1] - keys[i]) as f64;
-                    found = (
-                        time,
-                        SegmentTime::In {
-                            input: i,
-                            feature,
-                            t,
-                        },
-                    );
-                    break;
-                }
-                x -= len;
-            }
-            found
-        };
-        times.push((time.clamp(0.0, (n_in - 1) as f64), at));
-    }
-    // How planted each foot is at each output frame: fully on the input's contacts and the
-    // frame either side of them (where a styled foot already reads as down), easing over the
-    // next three, so that a styled swing foot meets and leaves its footprint without a jump.
-    let contact_at =
-        |side: usize, time: f64| input.contacts.feet[side][(time.round() as usize).min(n_in - 1)];
-    const EASE: i64 = 4;
-    let planted: Vec<[f64; 2]> = (0..out_frames)
-        .map(|f| {
-            std::array::from_fn(|side| {
-                let distance = (0..=EASE)
-                    .find(|&d| {
-                        [f as i64 - d, f as i64 + d].iter().any(|&g| {
-                            (0..out_frames as i64).contains(&g)
-                                && contact_at(side, times[g as usize].0)
-                        })
-                    })
-                    .unwrap_or(EASE + 1);
-                (1.0 - (distance as f64 - 1.0) / (EASE - 1) as f64).clamp(0.0, 1.0)
-            })
-        })
-        .collect();
+    let frame_time = input.clip.frame_time();
+    let plan = TimePlan::new(
+        features,
+        &keys,
+        offset,
+        is_loop,
+        input.clip.frame_count(),
+        frame_time,
+        options,
+    );
+    let planted = planted_weights(input, &plan.times, frame_time);
     let joints = skeleton.joint_count();
-    let mut translations = Vec::with_capacity(out_frames * joints);
-    let mut rotations = Vec::with_capacity(out_frames * joints);
     let mut local_t = vec![DVec3::ZERO; joints];
     let mut local_r = vec![DQuat::IDENTITY; joints];
-    for (f, &(time, at)) in times.iter().enumerate() {
-        let i = (time.floor() as usize).min(n_in - 1);
-        let j = (i + 1).min(n_in - 1);
-        let a = time - i as f64;
-        let (ti, tj) = (
-            input.clip.local_translations(i),
-            input.clip.local_translations(j),
-        );
-        let (qi, qj) = (input.clip.local_rotations(i), input.clip.local_rotations(j));
-        for k in 0..joints {
-            local_t[k] = ti[k].lerp(tj[k], a);
-            local_r[k] = qi[k].slerp(qj[k], a).normalize();
+    let mut frames = Vec::with_capacity(plan.times.len());
+    for (f, &time) in plan.times.iter().enumerate() {
+        let frame = input_frame_at(input, roles, time, planted[f], &mut local_t, &mut local_r);
+        frames.push(applier.apply(&frame, plan.segment_time(time, offset, segments)));
+    }
+    let mut source_times = plan.times.clone();
+    let mut out_keys: Vec<usize> = plan.out_keys.iter().map(|k| k.round() as usize).collect();
+    let mut period = None;
+    if let (Some(looping), Some(cycle)) = (looping, plan.cycle) {
+        let (rephased, start) =
+            rephase_loop(skeleton, frames, &plan.times, &plan.keys, looping, input);
+        frames = rephased;
+        source_times = (0..=cycle)
+            .map(|k| plan.times[(start + k) % cycle])
+            .collect();
+        out_keys = out_keys.iter().map(|k| k + cycle - start).collect();
+        // Like the input: a closing frame that repeats the first only if the input has one.
+        if looping.source_frames <= looping.period {
+            frames.pop();
+            source_times.pop();
         }
-        let track = &input.track;
-        let heading = track.headings[i].slerp(track.headings[j], a);
-        let absolute = track.pelvis_absolute[i].lerp(track.pelvis_absolute[j], a);
-        let (va, vb) = (i.saturating_sub(1), (i + 1).min(n_in - 1));
-        let velocity = if vb > va {
-            (track.pelvis_absolute[vb] - track.pelvis_absolute[va])
-                / ((vb - va) as f64 * input.clip.frame_time())
-        } else {
-            DVec3::ZERO
-        };
-        let nearest = (time.round() as usize).min(n_in - 1);
-        let footprints = std::array::from_fn(|side| {
-            let foot = roles.legs[side].foot;
-            (
-                input.poses.global_positions(nearest)[foot],
-                input.poses.global_rotations(nearest)[foot],
-            )
-        });
-        let frame = InputFrame {
-            local_translations: &local_t,
-            local_rotations: &local_r,
-            heading,
-            pelvis_absolute: absolute,
-            pelvis_absolute_velocity: velocity,
-            planted: planted[f],
-            footprints,
-        };
-        let (t, q) = applier.apply(&frame, at);
+        period = Some(cycle);
+    }
+    let mut translations = Vec::with_capacity(frames.len() * joints);
+    let mut rotations = Vec::with_capacity(frames.len() * joints);
+    for (t, q) in frames {
         translations.extend(t);
         rotations.extend(q);
     }
-    let mut out_keys = Vec::with_capacity(keys.len());
-    let mut at = lead;
-    out_keys.push(at.round() as usize);
-    for len in &lengths {
-        at += len;
-        out_keys.push(at.round() as usize);
-    }
     Ok(Styled {
-        clip: Clip::new(input.clip.frame_time(), joints, translations, rotations)
+        clip: Clip::new(frame_time, joints, translations, rotations)
             .expect("whole frames of the input's joints"),
         keys: out_keys,
         is_loop,
+        period,
         own_keys: own,
+        source_times,
     })
 }

@@ -202,6 +202,25 @@ pub fn motion_frames(track: &PostureTrack, keys: &[usize]) -> Vec<[DMat3; EFFECT
         .collect()
 }
 
+/// The frames hand and foot deltas are expressed in, per segment between `keys`: the
+/// motion-direction frames (eq. 9) for an action, the body frames themselves (identity) for
+/// cyclic locomotion. In a gait every effector swings forth in one step and back in the
+/// next, so its motion-direction frame turns half round at every keytime and a delta read
+/// in it would mean "forward" in one step and "backward" in the next; the body frames are
+/// what a walk's and a run's swings share. A key's deltas use the frame of the segment the
+/// key starts (the last key, the segment it ends), at extraction and application alike.
+pub fn effector_frames(
+    track: &PostureTrack,
+    keys: &[usize],
+    cyclic: bool,
+) -> Vec<[DMat3; EFFECTORS]> {
+    if cyclic {
+        vec![[DMat3::IDENTITY; EFFECTORS]; keys.len().saturating_sub(1)]
+    } else {
+        motion_frames(track, keys)
+    }
+}
+
 /// Re-expresses the hand and foot fields of `delta` from world-of-the-body-frame coordinates
 /// into the motion frames `frames` (`into = true`, eq. 11) or back out of them (eq. 12).
 pub fn convert_effectors(delta: &mut Posture, frames: &[DMat3; EFFECTORS], into: bool) {
@@ -267,16 +286,31 @@ pub fn extract(
             reference: reference.keys.len(),
         });
     }
-    let frames = motion_frames(&base.track, &base.keys);
+    let frames = effector_frames(&base.track, &base.keys, base.cyclic);
     let segments = base.keys.len() - 1;
-    // Key deltas (eq. 7), effectors in the frame of the segment a key starts (the last key,
-    // the segment it ends).
-    let key_deltas: Vec<Posture> = (0..base.keys.len())
+    // Key differences (eq. 7) in the body frames.
+    let mut key_differences: Vec<Posture> = (0..base.keys.len())
         .map(|j| {
-            let mut d = posture::difference(
+            posture::difference(
                 &reference.track.postures[reference.keys[j]],
                 &base.track.postures[base.keys[j]],
-            );
+            )
+        })
+        .collect();
+    // A gait cycle's first and last keys are the same moment of the cycle: one difference
+    // for both, so that cycles tiled one after another meet without a jump.
+    let closes_cycle = base.cyclic && reference.cyclic && segments >= 2;
+    if closes_cycle {
+        let mean = key_differences[0].lerp(&key_differences[segments], 0.5);
+        key_differences[0] = mean;
+        key_differences[segments] = mean;
+    }
+    // Each key delta in its key's effector frame.
+    let key_deltas: Vec<Posture> = key_differences
+        .iter()
+        .enumerate()
+        .map(|(j, d)| {
+            let mut d = *d;
             convert_effectors(&mut d, &frames[j.min(segments - 1)], true);
             d
         })
@@ -294,16 +328,32 @@ pub fn extract(
         let base_seconds = (b1 - b0) as f64 * base.clip.frame_time();
         let reference_seconds = (r1 - r0) as f64 * reference.clip.frame_time();
         duration_ratios.push(reference_seconds / base_seconds);
-        // Trajectory deltas (eq. 8): what is left after interpolating the key deltas.
+        // Trajectory deltas (eq. 8): what is left after interpolating the key differences,
+        // less what a shared cycle-closing difference leaves at the segment's ends, so that
+        // they vanish at both keytimes; then in the segment's effector frame.
+        let sample = |t: f64, warped: f64| {
+            let pb = posture_at(&base.track, b0 as f64 + t * (b1 - b0) as f64);
+            let pr = posture_at(&reference.track, r0 as f64 + warped * (r1 - r0) as f64);
+            posture::difference(&pr, &pb)
+        };
+        let residual = |t: f64, warped: f64, key: &Posture| {
+            let d = sample(t, warped);
+            Posture::from_array(std::array::from_fn(|c| d[c] - key[c]))
+        };
+        let (start, end) = (
+            residual(0.0, 0.0, &key_differences[i]),
+            residual(1.0, 1.0, &key_differences[i + 1]),
+        );
         let mut q = Array2::<f64>::zeros((RESOLUTION, POSTURE_LEN));
         for k in 0..RESOLUTION {
             let t = k as f64 / (RESOLUTION - 1) as f64;
-            let pb = posture_at(&base.track, b0 as f64 + t * (b1 - b0) as f64);
-            let pr = posture_at(&reference.track, r0 as f64 + warp[k] * (r1 - r0) as f64);
-            let mut d = posture::difference(&pr, &pb);
-            convert_effectors(&mut d, &frames[i], true);
+            let d = sample(t, warp[k]);
+            let keyed = key_differences[i].lerp(&key_differences[i + 1], t);
+            let ends = start.lerp(&end, t);
+            let mut rest = Posture::from_array(std::array::from_fn(|c| d[c] - keyed[c] - ends[c]));
+            convert_effectors(&mut rest, &frames[i], true);
             for c in 0..POSTURE_LEN {
-                q[[k, c]] = d[c] - (1.0 - t) * key_deltas[i][c] - t * key_deltas[i + 1][c];
+                q[[k, c]] = rest[c];
             }
         }
         time_warps.push(warp);

@@ -8,6 +8,14 @@ pub mod features;
 use crate::body::analysis::AnalysedMotion;
 
 impl AnalysedMotion {
+    /// How this motion loops, when it is one repetition of a loop.
+    pub fn looping(&self) -> Option<apply::Looping> {
+        self.period.map(|period| apply::Looping {
+            period,
+            source_frames: self.source_clip.frame_count(),
+        })
+    }
+
     /// The style features that turn this (base) motion into `reference`.
     ///
     /// # Errors
@@ -38,7 +46,7 @@ impl AnalysedMotion {
             &self.skeleton,
             &self.roles,
             &self.analysis,
-            self.period,
+            self.looping(),
             options,
         )
     }

@@ -29,7 +29,8 @@ pub struct Args {
 struct Case {
     case: String,
     style: String,
-    files: [PathBuf; 4],
+    /// Base, reference, input and truth; the truth is `None` for a `-` cell.
+    files: [Option<PathBuf>; 4],
 }
 
 fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
@@ -71,8 +72,12 @@ fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
             );
         }
         let file = |k: usize| {
-            let p = PathBuf::from(cells[index[k]]);
-            if p.is_absolute() { p } else { folder.join(p) }
+            let cell = cells[index[k]];
+            if cell == "-" {
+                return None;
+            }
+            let p = PathBuf::from(cell);
+            Some(if p.is_absolute() { p } else { folder.join(p) })
         };
         cases.push(Case {
             case: cells[index[0]].to_string(),
@@ -102,51 +107,135 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-/// The table: distances to the truth (input, ours, naive), improvements, timing errors
-/// (|ln cycle-duration ratio|), output foot sliding, bone-length change, extract+apply time.
+fn opt(v: Option<f64>, width: usize, precision: usize, signed: bool) -> String {
+    match v {
+        Some(x) if signed => format!("{x:>+width$.precision$}"),
+        Some(x) => format!("{x:>width$.precision$}"),
+        None => format!("{:>width$}", "-"),
+    }
+}
+
+/// A measure of one case.
+type Measure = fn(&CaseResult) -> Option<f64>;
+
+/// The table's columns after the case name: measure, width, decimals, signed.
+const COLUMNS: [(Measure, usize, usize, bool); 14] = [
+    (|c| c.input_distance, 7, 4, false),
+    (|c| c.improvement, 7, 3, true),
+    (|c| c.naive_improvement, 7, 3, true),
+    (|c| c.body_improvement, 7, 3, true),
+    (|c| c.naive_body_improvement, 7, 3, true),
+    (|c| c.agreement, 6, 2, false),
+    (|c| c.input_timing_error, 6, 3, false),
+    (|c| c.output_timing_error, 6, 3, false),
+    (|c| Some(c.acceleration_ratio), 6, 2, false),
+    (|c| c.truth_acceleration_ratio, 6, 2, false),
+    (|c| Some(c.below_ground), 6, 3, false),
+    (|c| Some(c.stance_hover), 6, 3, false),
+    (|c| Some(c.output_sliding - c.input_sliding), 6, 3, true),
+    (|c| Some(c.duration_ratio), 6, 2, false),
+];
+
+/// One table row: `label`, then every column reduced by `value`.
+fn row(label: &str, value: impl Fn(Measure) -> Option<f64>) -> String {
+    let mut line = format!("{label:<30}");
+    for (measure, width, precision, signed) in COLUMNS {
+        line.push(' ');
+        line.push_str(&opt(value(measure), width, precision, signed));
+    }
+    line
+}
+
+fn mean_of(results: &[CaseResult], f: impl Fn(&CaseResult) -> Option<f64>) -> Option<f64> {
+    let v: Vec<f64> = results.iter().filter_map(f).collect();
+    (!v.is_empty()).then(|| mean(v.into_iter()))
+}
+
+/// The table: improvements over the unchanged input on the posture signature and on the body
+/// statistics (ours and naive), timing error (|ln cycle-duration ratio| to the truth), the
+/// clean-motion measures, and extract+apply time; then the means and the share of cases
+/// where ours beats the naive baseline; then each posture field's share of the distance.
 pub fn print_table(results: &[CaseResult]) {
     println!(
-        "{:<28} {:>7} {:>7} {:>7} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
         "case",
         "d(in)",
-        "d(out)",
-        "d(naive)",
         "ours",
         "naive",
+        "body",
+        "b.naive",
+        "agree",
         "t(in)",
         "t(out)",
-        "slide",
-        "bones",
+        "accel",
+        "a.true",
+        "below",
+        "hover",
+        "slide+",
+        "dur",
         "ms"
     );
-    for r in results {
+    for c in results {
         println!(
-            "{:<28} {:>7.4} {:>7.4} {:>7.4} {:>+8.3} {:>+8.3} {:>7.3} {:>7.3} {:>7.3} {:>7.1e} {:>7.2}",
-            r.case,
-            r.input_distance,
-            r.output_distance,
-            r.naive_distance,
-            r.improvement,
-            r.naive_improvement,
-            r.input_timing_error,
-            r.output_timing_error,
-            r.output_sliding,
-            r.bone_length_change,
-            1000.0 * (r.extract_seconds + r.apply_seconds)
+            "{} {:>7.2}",
+            row(&c.case, |f| f(c)),
+            1000.0 * (c.extract_seconds + c.apply_seconds)
         );
     }
+    println!("{}", row("mean", |f| mean_of(results, f)));
     println!(
-        "{:<28} {:>7.4} {:>7.4} {:>7.4} {:>+8.3} {:>+8.3} {:>7.3} {:>7.3} {:>7.3}",
-        "mean",
-        mean(results.iter().map(|r| r.input_distance)),
-        mean(results.iter().map(|r| r.output_distance)),
-        mean(results.iter().map(|r| r.naive_distance)),
-        mean(results.iter().map(|r| r.improvement)),
-        mean(results.iter().map(|r| r.naive_improvement)),
-        mean(results.iter().map(|r| r.input_timing_error)),
-        mean(results.iter().map(|r| r.output_timing_error)),
-        mean(results.iter().map(|r| r.output_sliding)),
+        "{}",
+        row("min", |f| results.iter().filter_map(f).reduce(f64::min))
     );
+    let beats = |ours: fn(&CaseResult) -> Option<f64>, naive: fn(&CaseResult) -> Option<f64>| {
+        let pairs: Vec<(f64, f64)> = results
+            .iter()
+            .filter_map(|c| Some((ours(c)?, naive(c)?)))
+            .collect();
+        (!pairs.is_empty())
+            .then(|| pairs.iter().filter(|(a, b)| a > b).count() as f64 / pairs.len() as f64)
+    };
+    let worst_accel = results
+        .iter()
+        .map(|c| c.acceleration_ratio)
+        .fold(0.0, f64::max);
+    let worst_below = results.iter().map(|c| c.below_ground).fold(0.0, f64::max);
+    println!(
+        "beats naive: {} of cases on the signature, {} on the body statistics; worst accel {:.2}, deepest below ground {:.3}",
+        opt(
+            beats(|c| c.improvement, |c| c.naive_improvement),
+            4,
+            2,
+            false
+        ),
+        opt(
+            beats(|c| c.body_improvement, |c| c.naive_body_improvement),
+            4,
+            2,
+            false
+        ),
+        worst_accel,
+        worst_below
+    );
+    let with_shares: Vec<&CaseResult> = results
+        .iter()
+        .filter(|c| !c.field_shares.is_empty())
+        .collect();
+    if let Some(first) = with_shares.first() {
+        println!("\nshare of the squared signature distance by posture field (mean over cases):");
+        println!("{:<30} {:>7} {:>7}", "field", "input", "output");
+        for (k, f) in first.field_shares.iter().enumerate() {
+            let m = |g: fn(&styledb::evaluate::FieldShare) -> f64| {
+                mean(with_shares.iter().map(|c| g(&c.field_shares[k])))
+            };
+            println!(
+                "{:<30} {:>7.3} {:>7.3}",
+                f.field,
+                m(|s| s.input),
+                m(|s| s.output)
+            );
+        }
+    }
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -160,10 +249,16 @@ pub fn run(args: Args) -> Result<()> {
     let mut failed = 0;
     for case in &cases {
         let outcome = (|| -> Result<CaseResult> {
+            if case.files[..3].iter().any(Option::is_none) {
+                bail!("only the truth may be '-': base, reference and input are needed");
+            }
             let ids: Vec<usize> = case
                 .files
                 .iter()
-                .map(|f| prepared(&mut cache, f))
+                .map(|f| {
+                    f.as_ref()
+                        .map_or(Ok(usize::MAX), |f| prepared(&mut cache, f))
+                })
                 .collect::<Result<_>>()?;
             let get = |k: usize| &cache[ids[k]].1;
             let (result, _, _) = run_case(
@@ -172,7 +267,7 @@ pub fn run(args: Args) -> Result<()> {
                 get(0),
                 get(1),
                 get(2),
-                get(3),
+                case.files[3].as_ref().map(|_| get(3)),
                 options,
             )?;
             Ok(result)
@@ -185,6 +280,7 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
     }
+    styledb::evaluate::score_body_stats(&mut results);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&results)?);
     } else {
@@ -195,7 +291,10 @@ pub fn run(args: Args) -> Result<()> {
             .iter()
             .map(|r| styledb::picture::BarGroup {
                 label: r.case.clone(),
-                values: vec![r.improvement, r.naive_improvement],
+                values: vec![
+                    r.improvement.unwrap_or(0.0),
+                    r.naive_improvement.unwrap_or(0.0),
+                ],
             })
             .collect();
         let png = styledb::picture::bar_chart(

@@ -21,8 +21,13 @@
 //! The naive baseline adds to each joint's local rotation the mean rotation offset between
 //! the reference and the base (time-aligned by keytimes), with no change of timing.
 
+pub mod body_stats;
+pub mod clean;
+
 use glam::DQuat;
 use serde::Serialize;
+
+use crate::evaluate::body_stats::{BodyStats, Spreads, body_stats};
 
 use crate::body::analysis::{AnalysedMotion, Analysis, analyse};
 use crate::body::contacts::mean_leg_length;
@@ -226,29 +231,70 @@ pub fn bone_length_change(skeleton: &Skeleton, a: &Analysis, b: &Analysis) -> f6
     worst
 }
 
-/// The numbers of one evaluated case.
+/// One posture field's share of a signature distance (of the squared differences).
+#[derive(Clone, Debug, Serialize)]
+pub struct FieldShare {
+    pub field: &'static str,
+    /// Share of d(input, truth)², and of d(output, truth)².
+    pub input: f64,
+    pub output: f64,
+}
+
+/// The numbers of one evaluated case. Distances and improvements need a truth; a case without
+/// one (`-` in the cases file) has only the clean-motion measures and the agreement.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseResult {
     pub case: String,
     pub style: String,
     /// Signature distances to the truth.
-    pub input_distance: f64,
-    pub output_distance: f64,
-    pub naive_distance: f64,
+    pub input_distance: Option<f64>,
+    pub output_distance: Option<f64>,
+    pub naive_distance: Option<f64>,
     /// `1 − d / d(input)` for ours and the naive baseline.
-    pub improvement: f64,
-    pub naive_improvement: f64,
+    pub improvement: Option<f64>,
+    pub naive_improvement: Option<f64>,
+    /// The same on the body statistics (see [`body_stats`]), set by [`score_body_stats`].
+    pub body_improvement: Option<f64>,
+    pub naive_body_improvement: Option<f64>,
+    /// Of the body statistics the example changes clearly, the share the output changes the
+    /// same way (set by [`score_body_stats`]).
+    pub agreement: Option<f64>,
     /// `|log(cycle duration / truth's)|` for the input and the output.
-    pub input_timing_error: f64,
-    pub output_timing_error: f64,
+    pub input_timing_error: Option<f64>,
+    pub output_timing_error: Option<f64>,
     /// Foot sliding (share of contact frames) of input and output.
     pub input_sliding: f64,
     pub output_sliding: f64,
     /// Largest relative bone-length change from input to output.
     pub bone_length_change: f64,
+    /// p99 joint acceleration of the output over the input's ([`clean::p99_acceleration`]).
+    pub acceleration_ratio: f64,
+    /// The same for the truth against the input: how much the actor's own style changes it.
+    pub truth_acceleration_ratio: Option<f64>,
+    /// Deepest foot point below the input's ground, leg lengths.
+    pub below_ground: f64,
+    /// Share of the input's stance frames in which the output's foot hovers.
+    pub stance_hover: f64,
+    /// Output duration over input duration (one cycle each for a loop).
+    pub duration_ratio: f64,
+    /// Each posture field's share of the signature distances.
+    pub field_shares: Vec<FieldShare>,
+    /// Body statistics of the clips (for [`score_body_stats`]).
+    pub stats: CaseStats,
     /// Seconds to extract and to apply.
     pub extract_seconds: f64,
     pub apply_seconds: f64,
+}
+
+/// The body statistics of a case's clips over their keyed ranges.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseStats {
+    pub base: BodyStats,
+    pub reference: BodyStats,
+    pub input: BodyStats,
+    pub output: BodyStats,
+    pub naive: BodyStats,
+    pub truth: Option<BodyStats>,
 }
 
 /// Why a case could not be evaluated.
@@ -266,28 +312,60 @@ pub enum EvalError {
 fn analyse_output(input: &AnalysedMotion, styled: &Styled) -> Analysis {
     let count = input.analysis.keys.len();
     let keys = styled.keys[styled.own_keys..styled.own_keys + count].to_vec();
-    let period = styled.is_loop.then(|| styled.clip.frame_count());
     analyse(
         &input.skeleton,
         &input.roles,
         &styled.clip,
         &keys,
-        period,
+        styled.period,
         input.analysis.cyclic,
     )
 }
 
-/// Extracts, applies and measures one case.
+/// The body statistics of an analysed motion over its keyed range.
+fn stats_of(skeleton: &Skeleton, roles: &Roles, a: &Analysis) -> BodyStats {
+    let (first, last) = (a.keys[0], *a.keys.last().expect("keys"));
+    body_stats(
+        skeleton,
+        roles,
+        &a.poses,
+        a.clip.frame_time(),
+        first..=last,
+        a.keys.len() - 1,
+    )
+}
+
+/// Each field's share of the squared signature distance of `a` from `b`.
+fn field_shares(a: &[Posture], b: &[Posture]) -> [f64; 13] {
+    let mut sums = [0.0; 13];
+    for (x, y) in a.iter().zip(b) {
+        let d = posture::difference(x, y);
+        for (k, f) in posture::FIELDS.iter().enumerate() {
+            if !f.is_travel() {
+                sums[k] += d.get(*f).length_squared();
+            }
+        }
+    }
+    let total: f64 = sums.iter().sum();
+    if total > 0.0 {
+        sums.iter_mut().for_each(|v| *v /= total);
+    }
+    sums
+}
+
+/// Extracts, applies and measures one case; `truth` is the actor's own styled take of the
+/// input action, when there is one.
 ///
 /// # Errors
 /// [`EvalError`] if extraction or application fails, or the truth's segments do not match.
+#[allow(clippy::too_many_arguments)]
 pub fn run_case(
     case: &str,
     style: &str,
     base: &AnalysedMotion,
     reference: &AnalysedMotion,
     input: &AnalysedMotion,
-    truth: &AnalysedMotion,
+    truth: Option<&AnalysedMotion>,
     options: ApplyOptions,
 ) -> Result<(CaseResult, StyleFeatures, Styled), EvalError> {
     let started = std::time::Instant::now();
@@ -297,17 +375,15 @@ pub fn run_case(
     let styled = input.styled(&features, options)?;
     let apply_seconds = started.elapsed().as_secs_f64();
     let output = analyse_output(input, &styled);
-    let truth_keys = &truth.analysis.keys;
-    if truth_keys.len() != input.analysis.keys.len() {
+    if let Some(truth) = truth
+        && truth.analysis.keys.len() != input.analysis.keys.len()
+    {
         return Err(EvalError::Keys(
             case.into(),
             input.analysis.keys.clone(),
-            truth_keys.clone(),
+            truth.analysis.keys.clone(),
         ));
     }
-    let truth_sig = signature(&truth.analysis, truth_keys);
-    let input_sig = signature(&input.analysis, &input.analysis.keys);
-    let output_sig = signature(&output, &output.keys);
     let offsets = mean_rotation_offsets(&base.analysis, &reference.analysis);
     let naive_clip = apply_offsets(&input.analysis.clip, &offsets);
     let naive = analyse(
@@ -318,33 +394,126 @@ pub fn run_case(
         None,
         input.analysis.cyclic,
     );
+    let input_sig = signature(&input.analysis, &input.analysis.keys);
+    let output_sig = signature(&output, &output.keys);
     let naive_sig = signature(&naive, &input.analysis.keys);
-    let d_in = distance(&input_sig, &truth_sig);
-    let d_out = distance(&output_sig, &truth_sig);
-    let d_naive = distance(&naive_sig, &truth_sig);
-    let score = |d: f64| if d_in > 0.0 { 1.0 - d / d_in } else { 0.0 };
-    let truth_seconds = truth.keyed_seconds();
-    let out_seconds = {
-        let k = &output.keys;
-        (k[k.len() - 1] - k[0]) as f64 * output.clip.frame_time()
-    };
+    let mut scores = None;
+    if let Some(truth) = truth {
+        let truth_sig = signature(&truth.analysis, &truth.analysis.keys);
+        let d_in = distance(&input_sig, &truth_sig);
+        let d_out = distance(&output_sig, &truth_sig);
+        let d_naive = distance(&naive_sig, &truth_sig);
+        let out_seconds = {
+            let k = &output.keys;
+            (k[k.len() - 1] - k[0]) as f64 * output.clip.frame_time()
+        };
+        let (shares_in, shares_out) = (
+            field_shares(&input_sig, &truth_sig),
+            field_shares(&output_sig, &truth_sig),
+        );
+        let shares = posture::FIELDS
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| !f.is_travel())
+            .map(|(k, f)| FieldShare {
+                field: f.name(),
+                input: shares_in[k],
+                output: shares_out[k],
+            })
+            .collect();
+        scores = Some((
+            d_in,
+            d_out,
+            d_naive,
+            (input.keyed_seconds() / truth.keyed_seconds()).ln().abs(),
+            (out_seconds / truth.keyed_seconds()).ln().abs(),
+            shares,
+        ));
+    }
+    let score = |d_in: f64, d: f64| if d_in > 0.0 { 1.0 - d / d_in } else { 0.0 };
+    let leg = mean_leg_length(&input.skeleton, &input.roles);
+    let frame_time = input.analysis.clip.frame_time();
+    let input_frames = input.period.unwrap_or(input.source_clip.frame_count());
+    let (sk, roles) = (&input.skeleton, &input.roles);
     let result = CaseResult {
         case: case.into(),
         style: style.into(),
-        input_distance: d_in,
-        output_distance: d_out,
-        naive_distance: d_naive,
-        improvement: score(d_out),
-        naive_improvement: score(d_naive),
-        input_timing_error: (input.keyed_seconds() / truth_seconds).ln().abs(),
-        output_timing_error: (out_seconds / truth_seconds).ln().abs(),
-        input_sliding: foot_sliding(&input.skeleton, &input.roles, &input.analysis),
-        output_sliding: foot_sliding(&input.skeleton, &input.roles, &output),
-        bone_length_change: bone_length_change(&input.skeleton, &input.analysis, &output),
+        input_distance: scores.as_ref().map(|s| s.0),
+        output_distance: scores.as_ref().map(|s| s.1),
+        naive_distance: scores.as_ref().map(|s| s.2),
+        improvement: scores.as_ref().map(|s| score(s.0, s.1)),
+        naive_improvement: scores.as_ref().map(|s| score(s.0, s.2)),
+        body_improvement: None,
+        naive_body_improvement: None,
+        agreement: None,
+        input_timing_error: scores.as_ref().map(|s| s.3),
+        output_timing_error: scores.as_ref().map(|s| s.4),
+        input_sliding: foot_sliding(sk, roles, &input.analysis),
+        output_sliding: foot_sliding(sk, roles, &output),
+        bone_length_change: bone_length_change(sk, &input.analysis, &output),
+        acceleration_ratio: clean::p99_acceleration(&output.poses, frame_time, leg)
+            / clean::p99_acceleration(&input.analysis.poses, frame_time, leg).max(1e-12),
+        truth_acceleration_ratio: truth.map(|t| {
+            let tleg = mean_leg_length(&t.skeleton, &t.roles);
+            clean::p99_acceleration(&t.analysis.poses, t.analysis.clip.frame_time(), tleg)
+                / clean::p99_acceleration(&input.analysis.poses, frame_time, leg).max(1e-12)
+        }),
+        below_ground: clean::deepest_below_ground(sk, roles, &input.analysis, &output.poses),
+        stance_hover: clean::stance_hover(
+            sk,
+            roles,
+            &input.analysis,
+            &output.poses,
+            &styled.source_times,
+        ),
+        duration_ratio: styled.clip.frame_count() as f64 / input_frames.max(1) as f64,
+        field_shares: scores.map(|s| s.5).unwrap_or_default(),
+        stats: CaseStats {
+            base: stats_of(&base.skeleton, &base.roles, &base.analysis),
+            reference: stats_of(&reference.skeleton, &reference.roles, &reference.analysis),
+            input: stats_of(sk, roles, &input.analysis),
+            output: stats_of(sk, roles, &output),
+            naive: stats_of(sk, roles, &naive),
+            truth: truth.map(|t| stats_of(&t.skeleton, &t.roles, &t.analysis)),
+        },
         extract_seconds,
         apply_seconds,
     };
     Ok((result, features, styled))
+}
+
+/// Scores the body statistics of evaluated cases against each other: each statistic's spread
+/// is taken over the distinct base, reference, input and truth clips of all `results`, then
+/// every case gets its improvement on that measure and its agreement.
+pub fn score_body_stats(results: &mut [CaseResult]) {
+    let mut clips: Vec<&BodyStats> = Vec::new();
+    for r in results.iter() {
+        let s = &r.stats;
+        for c in [
+            Some(&s.base),
+            Some(&s.reference),
+            Some(&s.input),
+            s.truth.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if !clips.contains(&c) {
+                clips.push(c);
+            }
+        }
+    }
+    let spreads = Spreads::of(&clips);
+    for r in results.iter_mut() {
+        let s = &r.stats;
+        if let Some(truth) = &s.truth {
+            let d_in = spreads.distance(&s.input, truth);
+            let score = |d: f64| if d_in > 0.0 { 1.0 - d / d_in } else { 0.0 };
+            r.body_improvement = Some(score(spreads.distance(&s.output, truth)));
+            r.naive_body_improvement = Some(score(spreads.distance(&s.naive, truth)));
+        }
+        r.agreement = spreads.agreement(&s.base, &s.reference, &s.input, &s.output);
+    }
 }
 
 /// Number of posture numbers the distance uses.

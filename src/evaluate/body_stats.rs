@@ -1,0 +1,246 @@
+//! An independent measure of style: body statistics from world joint positions only.
+//!
+//! The posture signature ([`super::signature`]) lives in the very space the method edits, so a
+//! gain there could be the method agreeing with itself. These statistics are computed from
+//! world joint positions and the frame time alone — no posture, no joint rotation, no body
+//! frame the method uses for its edits beyond the hip and shoulder lines — over the keyed
+//! range of a clip (one cycle of locomotion, the whole action otherwise):
+//!
+//! | statistic | what | unit |
+//! | --- | --- | --- |
+//! | `lean` | mean forward tilt of the hips→shoulders line | degrees |
+//! | `sway` | spread of its sideways tilt | degrees |
+//! | `head_pitch` | mean forward tilt of the shoulders→head line relative to the trunk | degrees |
+//! | `pelvis_height` | mean hip-centre height above the planted ankles | leg lengths |
+//! | `bounce` | spread of the hip-centre height | leg lengths |
+//! | `arm_swing` | spread of the hands' forward position relative to the shoulders | arm lengths |
+//! | `hand_height` | mean hand height relative to the hip centre | leg lengths |
+//! | `hand_spread` | mean sideways distance of the hands from the body's middle | leg lengths |
+//! | `elbow` | mean elbow angle | degrees |
+//! | `knee` | mean knee angle | degrees |
+//! | `foot_lift` | highest ankle above its planted height, mean of both feet | leg lengths |
+//! | `speed` | horizontal hip-centre travel over the range | leg lengths per second |
+//! | `cadence` | keyed segments per second | 1/s |
+//!
+//! Two clips are compared by the root mean square of their differences, each statistic
+//! divided by its spread among the clips evaluated together ([`Spreads`]), so that no unit
+//! dominates.
+
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::body::contacts::{arm_length, mean_leg_length};
+use crate::body::posture::body_frames;
+use crate::body::roles::Roles;
+use crate::evaluate::clean::quantile;
+use crate::motion::kinematics::ClipPoses;
+use crate::motion::skeleton::Skeleton;
+
+/// The statistics' names, in [`BodyStats::values`] order.
+pub const NAMES: [&str; 13] = [
+    "lean",
+    "sway",
+    "head_pitch",
+    "pelvis_height",
+    "bounce",
+    "arm_swing",
+    "hand_height",
+    "hand_spread",
+    "elbow",
+    "knee",
+    "foot_lift",
+    "speed",
+    "cadence",
+];
+
+/// The statistics of one clip (see the module documentation).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BodyStats {
+    pub values: [f64; 13],
+}
+
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        0.0
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+fn spread(v: &[f64]) -> f64 {
+    let m = mean(v);
+    mean(&v.iter().map(|x| (x - m) * (x - m)).collect::<Vec<_>>()).sqrt()
+}
+
+fn angle_at(a: DVec3, joint: DVec3, b: DVec3) -> f64 {
+    (a - joint).angle_between(b - joint).to_degrees()
+}
+
+fn horizontal(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, 0.0, v.z)
+}
+
+/// The statistics of frames `range` of `poses` (clamped to the clip; at least one frame).
+pub fn body_stats(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    poses: &ClipPoses,
+    frame_time: f64,
+    range: std::ops::RangeInclusive<usize>,
+    segments: usize,
+) -> BodyStats {
+    let n = poses.frame_count();
+    let last = n.saturating_sub(1);
+    let (start, end) = ((*range.start()).min(last), (*range.end()).min(last));
+    let (start, end) = (start.min(end), end.max(start));
+    let leg = mean_leg_length(skeleton, roles).max(1e-9);
+    let arm = (0.5 * (arm_length(skeleton, roles, 0) + arm_length(skeleton, roles, 1))).max(1e-9);
+    let mut ankles: Vec<f64> = (start..=end)
+        .flat_map(|f| {
+            let gp = poses.global_positions(f);
+            [gp[roles.legs[0].foot].y, gp[roles.legs[1].foot].y]
+        })
+        .collect();
+    let ankle_floor = quantile(&mut ankles, 0.05);
+    let mut s: [Vec<f64>; 13] = Default::default();
+    let mut swing: [Vec<f64>; 2] = Default::default();
+    let mut lift = [f64::NEG_INFINITY; 2];
+    for f in start..=end {
+        let gp = poses.global_positions(f);
+        let frames = body_frames(roles, gp);
+        let centre = frames.pelvis_centre;
+        let forward = horizontal(frames.pelvis.z_axis)
+            .try_normalize()
+            .unwrap_or(DVec3::Z);
+        let lateral = DVec3::Y.cross(forward);
+        let shoulders = 0.5 * (gp[roles.arms[0].upper_arm] + gp[roles.arms[1].upper_arm]);
+        let trunk = shoulders - centre;
+        s[0].push(trunk.dot(forward).atan2(trunk.y).to_degrees());
+        s[1].push(trunk.dot(lateral).atan2(trunk.y).to_degrees());
+        let neck = gp[roles.head] - shoulders;
+        let tilt = |v: DVec3| v.dot(forward).atan2(v.y).to_degrees();
+        s[2].push(tilt(neck) - tilt(trunk));
+        s[3].push((centre.y - ankle_floor) / leg);
+        s[4].push(centre.y / leg);
+        for side in 0..2 {
+            let a = &roles.arms[side];
+            let (shoulder, elbow, hand) = (gp[a.upper_arm], gp[a.elbow], gp[a.hand]);
+            swing[side].push((hand - shoulder).dot(forward) / arm);
+            s[6].push((hand.y - centre.y) / leg);
+            s[7].push((hand - centre).dot(lateral).abs() / leg);
+            s[8].push(angle_at(shoulder, elbow, hand));
+            let l = &roles.legs[side];
+            s[9].push(angle_at(gp[l.thigh], gp[l.knee], gp[l.foot]));
+            lift[side] = lift[side].max((gp[l.foot].y - ankle_floor) / leg);
+        }
+    }
+    let seconds = ((end - start).max(1)) as f64 * frame_time;
+    let travel = horizontal(
+        body_frames(roles, poses.global_positions(end)).pelvis_centre
+            - body_frames(roles, poses.global_positions(start)).pelvis_centre,
+    )
+    .length();
+    BodyStats {
+        values: [
+            mean(&s[0]),
+            spread(&s[1]),
+            mean(&s[2]),
+            mean(&s[3]),
+            spread(&s[4]),
+            0.5 * (spread(&swing[0]) + spread(&swing[1])),
+            mean(&s[6]),
+            mean(&s[7]),
+            mean(&s[8]),
+            mean(&s[9]),
+            0.5 * (lift[0] + lift[1]),
+            travel / leg / seconds,
+            segments.max(1) as f64 / seconds,
+        ],
+    }
+}
+
+/// The spread of each statistic among a set of clips: what one unit of difference means.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spreads {
+    pub values: [f64; 13],
+}
+
+impl Spreads {
+    /// The standard deviation of each statistic over `clips`, with a floor so that a
+    /// statistic that does not vary among them cannot dominate.
+    pub fn of(clips: &[&BodyStats]) -> Spreads {
+        Spreads {
+            values: std::array::from_fn(|k| {
+                let v: Vec<f64> = clips.iter().map(|c| c.values[k]).collect();
+                let sd = spread(&v);
+                let scale = mean(&v.iter().map(|x| x.abs()).collect::<Vec<_>>());
+                sd.max(1e-3 * scale).max(1e-9)
+            }),
+        }
+    }
+
+    /// The root mean square of the spread-normalised differences of `a` and `b`.
+    pub fn distance(&self, a: &BodyStats, b: &BodyStats) -> f64 {
+        let sum: f64 = (0..13)
+            .map(|k| ((a.values[k] - b.values[k]) / self.values[k]).powi(2))
+            .sum();
+        (sum / 13.0).sqrt()
+    }
+
+    /// Of the statistics that an example changes clearly (by more than half a spread from
+    /// `base` to `reference`), the share that `input` → `output` changes the same way; `None`
+    /// when the example changes none clearly.
+    pub fn agreement(
+        &self,
+        base: &BodyStats,
+        reference: &BodyStats,
+        input: &BodyStats,
+        output: &BodyStats,
+    ) -> Option<f64> {
+        let (mut clear, mut same) = (0usize, 0usize);
+        for k in 0..13 {
+            let example = (reference.values[k] - base.values[k]) / self.values[k];
+            if example.abs() <= 0.5 {
+                continue;
+            }
+            clear += 1;
+            if (output.values[k] - input.values[k]) * example > 0.0 {
+                same += 1;
+            }
+        }
+        (clear > 0).then(|| same as f64 / clear as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identical_stats_are_at_distance_zero_and_a_spread_away_at_one_over_root_13() {
+        let a = BodyStats { values: [1.0; 13] };
+        let mut b = a.clone();
+        let spreads = Spreads::of(&[&a, &b]);
+        assert_eq!(spreads.distance(&a, &b), 0.0);
+        b.values[3] += spreads.values[3];
+        assert!((spreads.distance(&a, &b) - (1.0f64 / 13.0).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn agreement_counts_only_clear_changes() {
+        let spreads = Spreads { values: [1.0; 13] };
+        let zero = BodyStats { values: [0.0; 13] };
+        let mut reference = zero.clone();
+        reference.values[0] = 2.0;
+        reference.values[1] = -3.0;
+        reference.values[2] = 0.2;
+        let mut output = zero.clone();
+        output.values[0] = 0.1;
+        output.values[1] = 0.5;
+        assert_eq!(
+            spreads.agreement(&zero, &reference, &zero, &output),
+            Some(0.5)
+        );
+        assert_eq!(spreads.agreement(&zero, &zero, &zero, &output), None);
+    }
+}

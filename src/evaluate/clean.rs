@@ -1,0 +1,151 @@
+//! Clean-motion measures: does a styled output move as cleanly as its input?
+//!
+//! Each compares the output with the input it was made from, on the same skeleton, from world
+//! joint positions; all lengths are in leg lengths and all times in seconds, so 30 and 120 fps
+//! clips and large and small bodies read alike.
+//!
+//! - **Acceleration** ([`p99_acceleration`]): the 99th percentile over frames and joints of
+//!   the second difference of world joint positions, over leg length and frame time². A pop
+//!   or jitter raises it far above the input's; a style changes it little (the actor's own
+//!   styled takes are 0.7–1.1× their neutral take's).
+//! - **Below the ground** ([`deepest_below_ground`]): how far the output's lowest ankle or toe
+//!   point goes under the input's ground (each point's planted height in the input).
+//! - **Stance hover** ([`stance_hover`]): the share of the input's stance frames in which the
+//!   output's foot is more than [`HOVER`] leg lengths above the ground.
+
+use crate::body::analysis::Analysis;
+use crate::body::contacts::mean_leg_length;
+use crate::body::roles::Roles;
+use crate::motion::kinematics::ClipPoses;
+use crate::motion::skeleton::Skeleton;
+
+/// A stance foot further above its ground than this share of leg length hovers.
+pub const HOVER: f64 = 0.02;
+
+/// The `q` quantile (0..=1) of `values` (sorted in place); 0 for none.
+pub(crate) fn quantile(values: &mut [f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    values[((values.len() - 1) as f64 * q).round() as usize]
+}
+
+/// The 99th percentile of joint acceleration magnitudes over `poses`, in leg lengths per
+/// second², over every joint and every frame that has both neighbours.
+pub fn p99_acceleration(poses: &ClipPoses, frame_time: f64, leg_length: f64) -> f64 {
+    let n = poses.frame_count();
+    if n < 3 {
+        return 0.0;
+    }
+    let scale = 1.0 / (leg_length * frame_time * frame_time);
+    let mut values = Vec::with_capacity((n - 2) * poses.joint_count());
+    for f in 1..n - 1 {
+        let (a, b, c) = (
+            poses.global_positions(f - 1),
+            poses.global_positions(f),
+            poses.global_positions(f + 1),
+        );
+        for j in 0..poses.joint_count() {
+            values.push((a[j] - 2.0 * b[j] + c[j]).length() * scale);
+        }
+    }
+    quantile(&mut values, 0.99)
+}
+
+/// The points of a foot that touch the ground: the ankle, and the toe when there is one.
+fn foot_points(roles: &Roles, side: usize) -> Vec<usize> {
+    let leg = &roles.legs[side];
+    std::iter::once(leg.foot).chain(leg.toe).collect()
+}
+
+/// The planted height of joint `j` in `a`: its 5th percentile over the clip.
+pub fn planted_height(a: &Analysis, j: usize) -> f64 {
+    let mut ys: Vec<f64> = (0..a.poses.frame_count())
+        .map(|f| a.poses.global_positions(f)[j].y)
+        .collect();
+    quantile(&mut ys, 0.05)
+}
+
+/// The ground under each foot point of the input: `(joint, planted height)` per side.
+pub fn ground(input: &Analysis, roles: &Roles) -> [Vec<(usize, f64)>; 2] {
+    std::array::from_fn(|side| {
+        foot_points(roles, side)
+            .into_iter()
+            .map(|j| (j, planted_height(input, j)))
+            .collect()
+    })
+}
+
+/// The deepest any foot point of `output` goes below the input's ground, in leg lengths
+/// (0 when none does).
+pub fn deepest_below_ground(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    input: &Analysis,
+    output: &ClipPoses,
+) -> f64 {
+    let leg = mean_leg_length(skeleton, roles);
+    let ground = ground(input, roles);
+    let mut deepest: f64 = 0.0;
+    for f in 0..output.frame_count() {
+        let gp = output.global_positions(f);
+        for &(j, floor) in ground.iter().flatten() {
+            deepest = deepest.max((floor - gp[j].y) / leg);
+        }
+    }
+    deepest
+}
+
+/// The share of the input's stance frames (by foot) in which the output's foot hovers more
+/// than [`HOVER`] leg lengths above the ground: its lowest point, each point measured above
+/// its own planted height. `source_times[f]` is the input frame (fractional, in `input`'s
+/// clip) that output frame `f` was made from.
+pub fn stance_hover(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    input: &Analysis,
+    output: &ClipPoses,
+    source_times: &[f64],
+) -> f64 {
+    let leg = mean_leg_length(skeleton, roles);
+    let ground = ground(input, roles);
+    let n_in = input.contacts.frame_count();
+    let (mut stance, mut hovering) = (0usize, 0usize);
+    for (f, &time) in source_times.iter().enumerate().take(output.frame_count()) {
+        let i = (time.round().max(0.0) as usize).min(n_in.saturating_sub(1));
+        let gp = output.global_positions(f);
+        for (side, points) in ground.iter().enumerate() {
+            if !input.contacts.feet[side][i] {
+                continue;
+            }
+            stance += 1;
+            let lowest = points
+                .iter()
+                .map(|&(j, floor)| gp[j].y - floor)
+                .fold(f64::INFINITY, f64::min);
+            if lowest > HOVER * leg {
+                hovering += 1;
+            }
+        }
+    }
+    if stance == 0 {
+        0.0
+    } else {
+        hovering as f64 / stance as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_quantile_of_nothing_is_zero_and_of_one_value_that_value() {
+        assert_eq!(quantile(&mut [], 0.99), 0.0);
+        assert_eq!(quantile(&mut [3.0], 0.99), 3.0);
+        let mut v: Vec<f64> = (0..101).map(f64::from).collect();
+        v.reverse();
+        assert_eq!(quantile(&mut v, 0.99), 99.0);
+    }
+}
