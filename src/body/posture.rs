@@ -327,8 +327,30 @@ impl Posture {
         self.0[field.range()].copy_from_slice(&value.to_array());
     }
 
-    /// Number by number `self · (1 − t) + other · t` (rotation vectors of nearby postures
-    /// are close, so they interpolate like vectors).
+    /// The posture between `self` (t = 0) and `other` (t = 1): vector fields linearly,
+    /// rotation fields along the shorter arc. Use this for postures, whose rotations can be
+    /// anywhere up to π from the body frame (a rig's joint axes decide), where the rotation
+    /// vectors of two nearby rotations can point opposite ways; [`Posture::lerp`] is for
+    /// deltas, which are small.
+    pub fn interpolate(&self, other: &Posture, t: f64) -> Posture {
+        let mut out = Posture::ZERO;
+        for f in FIELDS {
+            let (a, b) = (self.get(f), other.get(f));
+            out.set(
+                f,
+                match f.kind() {
+                    FieldKind::Vector => a.lerp(b, t),
+                    FieldKind::Rotation => to_rotation_vector(
+                        from_rotation_vector(a).slerp(from_rotation_vector(b), t),
+                    ),
+                },
+            );
+        }
+        out
+    }
+
+    /// Number by number `self · (1 − t) + other · t`: for deltas (small rotations add like
+    /// vectors), not for postures (see [`Posture::interpolate`]).
     pub fn lerp(&self, other: &Posture, t: f64) -> Posture {
         Posture(std::array::from_fn(|k| {
             self.0[k] * (1.0 - t) + other.0[k] * t
@@ -734,6 +756,21 @@ mod tests {
             let err = (x - y).length();
             assert!(err < 1e-12, "{}: {x} vs {y}", f.name());
         }
+    }
+
+    /// Regression: a hand turned about 3 rad from its body frame, either side of π, has
+    /// rotation vectors pointing opposite ways; halfway between two such frames is still
+    /// about π away, not the body frame itself.
+    #[test]
+    fn postures_interpolate_rotations_near_half_a_turn_along_the_short_arc() {
+        let mut a = Posture::ZERO;
+        let mut b = Posture::ZERO;
+        a.set(Field::RightHandOrientation, DVec3::new(0.0, 3.1, 0.0));
+        b.set(Field::RightHandOrientation, DVec3::new(0.0, -3.1, 0.0));
+        let mid = a.interpolate(&b, 0.5).get(Field::RightHandOrientation);
+        assert!((mid.length() - std::f64::consts::PI).abs() < 1e-9, "{mid}");
+        let naive = a.lerp(&b, 0.5).get(Field::RightHandOrientation);
+        assert!(naive.length() < 1e-9, "lerp is what went wrong: {naive}");
     }
 
     #[test]

@@ -374,9 +374,14 @@ impl<'a> FrameApplier<'a> {
             let styled_q = pelvis_q * from_rotation_vector(p.get(foot.orientation()));
             let styled = self.above_ground(s, styled, styled_q, input_feet[s], &edit);
             let w = input.planted[s].clamp(0.0, 1.0);
+            // A planted foot stays on its footprint but turns as the style turns it (a
+            // toe-out, a flat foot): a turn held through the stance does not slide it. The
+            // ground is checked again for the turned toe.
+            let rotation = styled_q.normalize();
+            let at = styled.lerp(input_feet[s].0, w);
             (
-                styled.lerp(input_feet[s].0, w),
-                styled_q.slerp(input_feet[s].1, w).normalize(),
+                self.above_ground(s, at, rotation, (at, rotation), &edit),
+                rotation,
             )
         });
         let mut drop: f64 = 0.0;

@@ -91,14 +91,13 @@ impl StyleFeatures {
 
 pub use crate::body::analysis::{Analysis, analyse};
 
-/// The posture at a fractional frame, interpolated linearly between frames (rotation
-/// vectors of neighbouring frames are close, so they interpolate like vectors).
+/// The posture at a fractional frame, interpolated between frames ([`Posture::interpolate`]).
 pub fn posture_at(track: &PostureTrack, frame: f64) -> Posture {
     let n = track.postures.len();
     let f = frame.clamp(0.0, (n - 1) as f64);
     let i = (f.floor() as usize).min(n - 1);
     let j = (i + 1).min(n - 1);
-    track.postures[i].lerp(&track.postures[j], f - i as f64)
+    track.postures[i].interpolate(&track.postures[j], f - i as f64)
 }
 
 /// Indices of the posture's position fields that measure postural progress: hands, feet and
