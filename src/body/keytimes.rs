@@ -319,7 +319,8 @@ fn action_keys(
         }
     };
     let pos = effector_positions(effector);
-    let keys = distinct_keys(action_phases(&pos, &d, frame_time), n - 1);
+    let gap = (MIN_SEGMENT_SECONDS / frame_time).ceil() as usize;
+    let keys = distinct_keys(action_phases(&pos, &d, frame_time), n - 1, gap);
     Detection {
         keys,
         cyclic: false,
@@ -394,19 +395,35 @@ fn action_phases(pos: &[DVec3], d: &[f64], frame_time: f64) -> Vec<usize> {
     vec![0, onset, peak, release, rest]
 }
 
-/// `keys` pulled apart so that they ascend strictly and end by `last`.
-fn distinct_keys(mut keys: Vec<usize>, last: usize) -> Vec<usize> {
+/// The shortest a segment between automatic action keytimes may be, seconds. An onset found
+/// a frame after the start (a wind-up that begins at once) would make a one-frame segment
+/// whose duration ratio against another take's is meaningless (42 for a guide gesture).
+pub const MIN_SEGMENT_SECONDS: f64 = 0.1;
+
+/// `keys` pulled apart so that they ascend by at least `gap` frames (as far as the clip's
+/// `last` frame allows; at least one frame) and end by `last`.
+fn distinct_keys(mut keys: Vec<usize>, last: usize, gap: usize) -> Vec<usize> {
     // Five distinct keytimes whatever the movement, so that every action's segments line up
-    // with another's: a coinciding pair is pulled a frame apart.
-    for i in 1..keys.len() {
-        keys[i] = keys[i].max(keys[i - 1] + 1);
+    // with another's: a coinciding pair is pulled apart.
+    let count = keys.len();
+    let gap = gap.min(last / count.saturating_sub(1).max(1)).max(1);
+    for i in 1..count {
+        keys[i] = keys[i].max(keys[i - 1] + gap);
     }
-    for i in (0..keys.len()).rev() {
-        let limit = if i + 1 < keys.len() {
-            keys[i + 1] - 1
+    for i in (0..count).rev() {
+        let limit = if i + 1 < count {
+            keys[i + 1].saturating_sub(gap)
         } else {
             last
         };
+        keys[i] = keys[i].min(limit);
+    }
+    // A clip too short for the gap still gets ascending keys a frame apart.
+    for i in 1..count {
+        keys[i] = keys[i].max(keys[i - 1] + 1);
+    }
+    for i in (0..count).rev() {
+        let limit = if i + 1 < count { keys[i + 1] - 1 } else { last };
         keys[i] = keys[i].min(limit);
     }
     keys

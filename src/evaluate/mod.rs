@@ -384,8 +384,16 @@ pub fn run_case(
             truth.analysis.keys.clone(),
         ));
     }
-    let offsets = mean_rotation_offsets(&base.analysis, &reference.analysis);
-    let naive_clip = apply_offsets(&input.analysis.clip, &offsets);
+    // The naive baseline's offsets are local joint rotations: they mean something only on
+    // the skeleton they came from. On another skeleton it leaves the input as it is.
+    let same_skeleton = base.skeleton.names() == input.skeleton.names()
+        && reference.skeleton.names() == input.skeleton.names();
+    let naive_clip = if same_skeleton {
+        let offsets = mean_rotation_offsets(&base.analysis, &reference.analysis);
+        apply_offsets(&input.analysis.clip, &offsets)
+    } else {
+        input.analysis.clip.clone()
+    };
     let naive = analyse(
         &input.skeleton,
         &input.roles,

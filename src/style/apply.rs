@@ -21,7 +21,9 @@ use crate::motion::ik::{PoseEdit, canonical, two_bone};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
     Analysis, EFFECTORS, StyleFeatures, convert_effectors, effector_frames, invert_curve,
+    keyed_statistics,
 };
+use crate::style::statistics::{Statistics, StatisticsChange, transfer};
 
 /// Which parts of the features to apply (`--only temporal,keyposes,trajectories`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,6 +81,32 @@ pub struct ApplyOptions {
     /// The paper's s: 0 leaves the input as it is, 1 applies the style as extracted.
     pub scale: f64,
     pub parts: Parts,
+    /// How the postural change is carried over.
+    pub transfer: Transfer,
+}
+
+/// How the postural part of a style is carried over to an input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Transfer {
+    /// The paper's: key-pose deltas at the keytimes and the example's trajectory deltas
+    /// between them (each as `Parts` selects).
+    #[default]
+    Paper,
+    /// The change of the posture statistics ([`crate::style::statistics`]): the input's
+    /// own movement, its mean shifted and its spread scaled as the example's are.
+    Statistics,
+}
+
+impl FromStr for Transfer {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "paper" => Ok(Transfer::Paper),
+            "statistics" => Ok(Transfer::Statistics),
+            other => Err(format!("'{other}': the transfers are paper and statistics")),
+        }
+    }
 }
 
 impl Default for ApplyOptions {
@@ -86,6 +114,7 @@ impl Default for ApplyOptions {
         ApplyOptions {
             scale: 1.0,
             parts: Parts::ALL,
+            transfer: Transfer::Paper,
         }
     }
 }
@@ -151,6 +180,8 @@ pub struct FrameApplier<'a> {
     /// Per foot, the lowest the input puts its ankle and its toe: the ground a styled foot
     /// may not go through.
     ground: [(f64, Option<f64>); 2],
+    /// For [`Transfer::Statistics`]: the input's statistics and the example's change.
+    statistics: Option<(Statistics, StatisticsChange)>,
 }
 
 /// The lowest height joint `j` reaches in `poses`.
@@ -193,6 +224,13 @@ impl<'a> FrameApplier<'a> {
             input_frames: effector_frames(&input.track, input_keys, features.base.cyclic),
             options,
             carrier: translation_carrier(skeleton, roles.pelvis),
+            statistics: match (options.transfer, &features.statistics) {
+                (Transfer::Statistics, Some((base, reference))) => Some((
+                    keyed_statistics(input),
+                    StatisticsChange::between(base, reference),
+                )),
+                _ => None,
+            },
             ground: std::array::from_fn(|s| {
                 let leg = &roles.legs[s];
                 (
@@ -305,9 +343,19 @@ impl<'a> FrameApplier<'a> {
         )
     }
 
-    /// The posture the output should have at `at`: eq. 6.
+    /// The posture the output should have at `at`: eq. 6 (or, for
+    /// [`Transfer::Statistics`], the input's posture with the statistics' change).
     pub fn target_posture(&self, input: &InputFrame, at: SegmentTime) -> Posture {
-        posture::add(&self.input_posture(input), &self.delta(at))
+        let posture = self.input_posture(input);
+        let delta = match &self.statistics {
+            Some((stats, change)) => {
+                let mut d = transfer(&posture, stats, change);
+                d.iter_mut().for_each(|v| *v *= self.options.scale);
+                d
+            }
+            None => self.delta(at),
+        };
+        posture::add(&posture, &delta)
     }
 
     /// One output pose: the input frame offset by the features at `at`. Returns the local
@@ -542,6 +590,13 @@ pub const CLEARANCE_KEPT: f64 = 0.5;
 /// times slower or faster than its input.
 pub const MAX_DURATION_RATIO: f64 = 3.0;
 
+/// A styled take (not a loop) lasts at least this share of its input's duration at any
+/// scale ...
+pub const MIN_TAKE_RATIO: f64 = 0.5;
+
+/// ... and at most this multiple.
+pub const MAX_TAKE_RATIO: f64 = 2.5;
+
 /// Where each output frame comes from: its time in the input's analysed clip.
 struct TimePlan {
     /// Input time per output frame.
@@ -631,29 +686,52 @@ impl TimePlan {
         let warps: Vec<Vec<f64>> = (0..segments)
             .map(|i| scaled_warp(features, i, options))
             .collect();
-        let lengths: Vec<f64> = keys
+        let rests = !features.base.cyclic && segments >= 3;
+        let mut lengths: Vec<f64> = keys
             .windows(2)
             .enumerate()
             .map(|(i, w)| {
-                let ratio = if options.parts.temporal {
-                    features.duration_ratios[(offset + i) % segments]
-                        .clamp(1.0 / MAX_DURATION_RATIO, MAX_DURATION_RATIO)
-                        .powf(options.scale)
+                let input = (w[1] - w[0]) as f64;
+                let feature = (offset + i) % segments;
+                if !options.parts.temporal {
+                    return input;
+                }
+                let bounded =
+                    |len: f64| len.clamp(input / MAX_DURATION_RATIO, input * MAX_DURATION_RATIO);
+                if rests && (feature == 0 || feature == segments - 1) {
+                    // A rest before or after an action: how long the example rests longer
+                    // or shorter says more than a ratio of two short pauses.
+                    let added = features.reference.segment_seconds[feature]
+                        - features.base.segment_seconds[feature];
+                    bounded(input + options.scale * added / frame_time)
                 } else {
-                    1.0
-                };
-                (w[1] - w[0]) as f64 * ratio.clamp(0.05, 20.0)
+                    let ratio = features.duration_ratios[feature]
+                        .clamp(1.0 / MAX_DURATION_RATIO, MAX_DURATION_RATIO)
+                        .powf(options.scale);
+                    input * ratio.clamp(0.05, 20.0)
+                }
             })
             .collect();
         let first = keys[0] as f64;
         let last = *keys.last().expect("keys") as f64;
-        let styled: f64 = lengths.iter().sum();
         let lead = if is_loop { 0.0 } else { first };
         let tail = if is_loop {
             0.0
         } else {
             (input_frames - 1) as f64 - last
         };
+        // A take as a whole stays within documented bounds of its input's duration.
+        if !is_loop {
+            let input_total = (input_frames - 1).max(1) as f64;
+            let keyed: f64 = lengths.iter().sum();
+            let total = lead + keyed + tail;
+            let wanted = total.clamp(MIN_TAKE_RATIO * input_total, MAX_TAKE_RATIO * input_total);
+            if (wanted - total).abs() > 1e-9 && keyed > 0.0 {
+                let stretch = ((wanted - lead - tail) / keyed).max(0.05);
+                lengths.iter_mut().for_each(|l| *l *= stretch);
+            }
+        }
+        let styled: f64 = lengths.iter().sum();
         let (count, cycle) = if is_loop {
             let cycle = (styled.round() as usize).max(1);
             (cycle + 1, Some(cycle))

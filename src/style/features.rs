@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::body::posture::{
     self, Effector, Field, POSTURE_LEN, Posture, PostureTrack, motion_frame,
 };
+use crate::style::statistics::Statistics;
 
 /// Samples per segment of the time warps and trajectory deltas.
 pub const RESOLUTION: usize = 32;
@@ -77,6 +78,9 @@ pub struct StyleFeatures {
     pub trajectory_deltas: Vec<Array2<f64>>,
     pub base: MotionInfo,
     pub reference: MotionInfo,
+    /// The posture statistics of the base's and the reference's keyed ranges.
+    #[serde(skip)]
+    pub statistics: Option<(Statistics, Statistics)>,
 }
 
 impl StyleFeatures {
@@ -266,6 +270,13 @@ pub fn motion_info(name: &str, a: &Analysis) -> MotionInfo {
     }
 }
 
+/// The posture statistics of the keyed range of `a` (first keytime to last, the last
+/// excluded: for a cycle it is the next cycle's first).
+pub fn keyed_statistics(a: &Analysis) -> Statistics {
+    let (first, last) = (a.keys[0], *a.keys.last().expect("keys"));
+    Statistics::of(&a.track.postures[first..last.max(first + 1)])
+}
+
 /// Extracts the style features that turn `base` into `reference`.
 ///
 /// # Errors
@@ -366,6 +377,7 @@ pub fn extract(
         trajectory_deltas,
         base: motion_info(base_name, base),
         reference: motion_info(reference_name, reference),
+        statistics: Some((keyed_statistics(base), keyed_statistics(reference))),
     })
 }
 

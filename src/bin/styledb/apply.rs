@@ -38,6 +38,7 @@ pub fn run(args: Args) -> Result<()> {
     let options = ApplyOptions {
         scale: args.scale,
         parts: args.only.unwrap_or_default(),
+        ..ApplyOptions::default()
     };
     let styled = input.styled(&features, options).with_context(|| {
         format!(

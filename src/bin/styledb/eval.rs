@@ -21,6 +21,10 @@ pub struct Args {
     /// Apply only these parts: temporal, keyposes, trajectories (comma-separated).
     #[arg(long, value_name = "PARTS")]
     only: Option<styledb::apply::Parts>,
+    /// How the postural change is carried over: paper (key poses and trajectory deltas) or
+    /// statistics (the shift of each posture number's mean and the ratio of its spread).
+    #[arg(long, default_value = "paper", value_name = "HOW")]
+    transfer: styledb::apply::Transfer,
     /// Also draw a bar chart of the improvement per case, ours against the naive baseline.
     #[arg(long, value_name = "PNG")]
     plot: Option<PathBuf>,
@@ -243,6 +247,7 @@ pub fn run(args: Args) -> Result<()> {
     let options = ApplyOptions {
         scale: args.scale,
         parts: args.only.unwrap_or_default(),
+        transfer: args.transfer,
     };
     let mut cache: Vec<(PathBuf, AnalysedMotion)> = Vec::new();
     let mut results = Vec::new();

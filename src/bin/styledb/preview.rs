@@ -103,7 +103,14 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     let mut is_loop = false;
     for scale in scale_steps() {
         let out = p
-            .styled(&features, ApplyOptions { scale, parts })
+            .styled(
+                &features,
+                ApplyOptions {
+                    scale,
+                    parts,
+                    ..ApplyOptions::default()
+                },
+            )
             .with_context(|| format!("applying at scale {scale}"))?;
         is_loop = out.is_loop;
         styled.push(track(&p.skeleton, &out.clip, 0..out.clip.frame_count()));

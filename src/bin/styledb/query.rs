@@ -103,6 +103,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             ApplyOptions {
                 scale: args.scale,
                 parts,
+                ..ApplyOptions::default()
             },
         )
         .with_context(|| format!("applying feature set {id}"))?;
