@@ -1,11 +1,19 @@
 //! The one place that turns [`StyleFeatures`] into bytes and back.
 //!
 //! Layout: the magic `SFEAT`, one format-version byte, then the features in bincode 2.0.1
-//! (serde, standard configuration). bincode is pinned and unmaintained, so it stays behind
-//! this module: a later format can change the encoding behind a new version byte while old
-//! files still decode.
+//! (serde, standard configuration); from version 2 on, the SHA-256 of everything before it
+//! closes the file. bincode is pinned and unmaintained, so it stays behind this module: a
+//! later format can change the encoding behind a new version byte while old files still
+//! decode.
+//!
+//! The checksum is there because bincode alone notices almost no damage: most flipped bits
+//! inside a payload still decode, to different numbers. Version 1 files (no checksum) are
+//! still read.
 
+use std::io::Read;
 use std::path::Path;
+
+use sha2::{Digest, Sha256};
 
 use crate::body::posture::POSTURE_LEN;
 use crate::style::features::StyleFeatures;
@@ -13,11 +21,26 @@ use crate::style::features::StyleFeatures;
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes (and the only one it reads so far).
-pub const FORMAT_VERSION: u8 = 1;
+/// The format this build writes: version 2, bincode then a SHA-256 checksum.
+pub const FORMAT_VERSION: u8 = 2;
+
+/// The first format, without a checksum: still read.
+pub const FORMAT_VERSION_UNCHECKED: u8 = 1;
+
+/// Bytes of the checksum that closes a version 2 feature set.
+pub const CHECKSUM_LEN: usize = 32;
 
 /// Decoding refuses payloads that would need more than this much memory.
 const LIMIT: usize = 64 << 20;
+
+/// The largest feature file [`read_file`] reads (and blob the library takes): a real feature
+/// set is tens of kilobytes, so anything near this is not one.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// The largest magnitude a delta may have. Postures are normalised by limb lengths, so real
+/// deltas are of order 1; values near `f64::MAX` come from broken input (a BVH value of
+/// 1e308) and would overflow when applied.
+pub const MAX_MAGNITUDE: f64 = 1e6;
 
 /// Why bytes are not a feature set this build can use.
 #[derive(Debug, thiserror::Error)]
@@ -30,19 +53,31 @@ pub enum CodecError {
         "feature format version {found} is newer than this styledb reads ({FORMAT_VERSION}); upgrade styledb"
     )]
     Version { found: u8 },
+    #[error("the feature data is corrupt: unknown format version {found}")]
+    UnknownVersion { found: u8 },
+    #[error(
+        "the feature data is corrupt: its checksum does not match (the bytes changed after they were written)"
+    )]
+    Checksum,
     #[error("the feature data is corrupt: {0}")]
     Corrupt(String),
     #[error("{path}: {cause}")]
     Io { path: String, cause: std::io::Error },
+    #[error("{path}: not a regular file")]
+    NotAFile { path: String },
+    #[error("{path}: larger than {MAX_FILE_BYTES} bytes, the most a feature file may have")]
+    TooLarge { path: String },
 }
 
-/// The bytes of `features`.
+/// The bytes of `features`. It encodes whatever it is given; [`write_file`] and the library
+/// call [`validate`] first, so that no file or row is written that every reader would refuse.
 pub fn encode(features: &StyleFeatures) -> Vec<u8> {
     let mut out = MAGIC.to_vec();
     out.push(FORMAT_VERSION);
-    let payload = bincode::serde::encode_to_vec(features, bincode::config::standard())
-        .expect("style features always encode");
-    out.extend(payload);
+    bincode::serde::encode_into_std_write(features, &mut out, bincode::config::standard())
+        .expect("style features always encode into memory");
+    let digest = Sha256::digest(&out);
+    out.extend_from_slice(&digest);
     out
 }
 
@@ -59,9 +94,23 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     let (&version, payload) = rest
         .split_first()
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
-    if version != FORMAT_VERSION {
-        return Err(CodecError::Version { found: version });
-    }
+    let payload = match version {
+        FORMAT_VERSION => {
+            let body_len = bytes
+                .len()
+                .checked_sub(CHECKSUM_LEN)
+                .filter(|&n| n > MAGIC.len())
+                .ok_or_else(|| CodecError::Corrupt("too short for its checksum".into()))?;
+            let (body, checksum) = bytes.split_at(body_len);
+            if Sha256::digest(body).as_slice() != checksum {
+                return Err(CodecError::Checksum);
+            }
+            &payload[..payload.len() - CHECKSUM_LEN]
+        }
+        FORMAT_VERSION_UNCHECKED => payload,
+        found if found > FORMAT_VERSION => return Err(CodecError::Version { found }),
+        found => return Err(CodecError::UnknownVersion { found }),
+    };
     let config = bincode::config::standard().with_limit::<LIMIT>();
     let (features, used): (StyleFeatures, usize) =
         bincode::serde::decode_from_slice(payload, config)
@@ -76,10 +125,10 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     Ok(features)
 }
 
-/// Checks that the parts of a feature set fit together.
+/// Checks that the parts of a feature set fit together and that every number is usable.
 ///
 /// # Errors
-/// A message saying what does not fit.
+/// A message saying what does not fit, or which number is wrong and where.
 pub fn validate(f: &StyleFeatures) -> Result<(), String> {
     let segments = f.time_warps.len();
     if segments == 0 {
@@ -109,14 +158,51 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
     {
         return Err("a trajectory delta of the wrong shape".into());
     }
-    let finite = f.key_deltas.iter().flatten().all(|v| v.is_finite())
-        && f.time_warps.iter().flatten().all(|v| v.is_finite())
-        && f.duration_ratios.iter().all(|v| v.is_finite() && *v > 0.0)
-        && f.trajectory_deltas
+    let bad = |v: f64| !v.is_finite() || v.abs() > MAX_MAGNITUDE;
+    for (k, d) in f.key_deltas.iter().enumerate() {
+        if let Some((i, v)) = d.iter().enumerate().find(|(_, v)| bad(**v)) {
+            return Err(format!("key delta {k}, posture value {i} is {v:e}"));
+        }
+    }
+    for (s, w) in f.time_warps.iter().enumerate() {
+        if let Some((i, v)) = w.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(format!("time warp of segment {s}, sample {i} is {v:e}"));
+        }
+    }
+    for (s, v) in f.duration_ratios.iter().enumerate() {
+        if !(v.is_finite() && *v > 0.0 && *v <= MAX_MAGNITUDE) {
+            return Err(format!("duration ratio of segment {s} is {v:e}"));
+        }
+    }
+    for (s, q) in f.trajectory_deltas.iter().enumerate() {
+        if let Some(((t, i), v)) = q.indexed_iter().find(|(_, v)| bad(**v)) {
+            return Err(format!(
+                "trajectory delta of segment {s}, sample {t}, posture value {i} is {v:e}"
+            ));
+        }
+    }
+    for (which, m) in [("base", &f.base), ("reference", &f.reference)] {
+        let numbers = [
+            ("frame time", m.frame_time),
+            ("leg length", m.leg_length),
+            ("arm length", m.arm_length),
+        ];
+        for (what, v) in numbers {
+            if !v.is_finite() {
+                return Err(format!("{which} motion: {what} is {v:e}"));
+            }
+        }
+        if m.frame_time <= 0.0 {
+            return Err(format!("{which} motion: frame time is {:e}", m.frame_time));
+        }
+        if let Some((s, v)) = m
+            .segment_seconds
             .iter()
-            .all(|q| q.iter().all(|v| v.is_finite()));
-    if !finite {
-        return Err("non-finite numbers".into());
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(format!("{which} motion: segment {s} lasts {v:e} s"));
+        }
     }
     Ok(())
 }
@@ -124,10 +210,13 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
 /// Writes `features` to `path`.
 ///
 /// # Errors
-/// [`CodecError::Io`] naming the path.
+/// [`CodecError::Corrupt`] for features that [`validate`] refuses (nothing is written then),
+/// or [`CodecError::Io`] naming the path.
 pub fn write_file(features: &StyleFeatures, path: impl AsRef<Path>) -> Result<(), CodecError> {
     let path = path.as_ref();
-    std::fs::write(path, encode(features)).map_err(|source| CodecError::Io {
+    validate(features).map_err(CodecError::Corrupt)?;
+    let bytes = encode(features);
+    std::fs::write(path, bytes).map_err(|source| CodecError::Io {
         path: path.display().to_string(),
         cause: source,
     })
@@ -136,12 +225,26 @@ pub fn write_file(features: &StyleFeatures, path: impl AsRef<Path>) -> Result<()
 /// Reads features from `path`.
 ///
 /// # Errors
-/// [`CodecError::Io`] naming the path, or as [`decode`].
+/// [`CodecError::Io`] naming the path, [`CodecError::NotAFile`] for a device, pipe or folder,
+/// [`CodecError::TooLarge`] beyond [`MAX_FILE_BYTES`], or as [`decode`].
 pub fn read_file(path: impl AsRef<Path>) -> Result<StyleFeatures, CodecError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| CodecError::Io {
-        path: path.display().to_string(),
+    let name = path.display().to_string();
+    let io = |source| CodecError::Io {
+        path: name.clone(),
         cause: source,
-    })?;
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    if !file.metadata().map_err(io)?.is_file() {
+        return Err(CodecError::NotAFile { path: name });
+    }
+    // `take` as well as the size check: a file may grow while it is read.
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(CodecError::TooLarge { path: name });
+    }
     decode(&bytes)
 }
