@@ -4,3 +4,4 @@
 pub mod choice;
 pub mod descriptors;
 pub mod store;
+pub mod validate;
