@@ -13,7 +13,9 @@ mod writer;
 
 use std::fmt;
 
-pub use reader::{BvhReader, MAX_FRAMES, from_bytes, from_str, read_file};
+pub use reader::{
+    BvhReader, MAX_FILE_BYTES, MAX_FRAMES, from_bytes, from_str, open_checked, read_file,
+};
 pub use writer::{format_number, to_string, write, write_file};
 
 /// One channel of a BVH joint, named as in the file.
@@ -149,6 +151,14 @@ pub enum BvhError {
         col: usize,
         message: String,
     },
+    /// Not a regular file (a folder, a device such as `/dev/zero`, a pipe).
+    #[error("{path}: not a regular file")]
+    NotAFile { path: String },
+    /// Larger than [`MAX_FILE_BYTES`].
+    #[error(
+        "{path}: {bytes} bytes, more than the {MAX_FILE_BYTES} bytes (512 MiB) styledb reads from one BVH file"
+    )]
+    TooLarge { path: String, bytes: u64 },
     /// A [`Bvh`] value that cannot be written (built by code, not read from a file).
     #[error("cannot write BVH: {0}")]
     Invalid(String),

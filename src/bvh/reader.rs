@@ -18,6 +18,14 @@ pub const MAX_FRAMES: usize = 10_000_000;
 /// Values reserved up front at most, whatever `Frames:` claims: a file may lie about its length.
 const MAX_RESERVE: usize = 1 << 22;
 
+/// The largest file [`read_file`] reads: 512 MiB, about ten times the longest real capture
+/// we know of (hours of 120 fps motion). The limit keeps a wrong path (`/dev/zero`, a disk
+/// image) from taking all memory before anything can be said about it.
+pub const MAX_FILE_BYTES: u64 = 512 << 20;
+
+/// The UTF-8 byte-order mark some editors write at the start of a text file.
+const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
+
 /// One hierarchy token with where it starts.
 struct Token {
     text: String,
@@ -369,7 +377,20 @@ impl<R: BufRead> BvhReader<R> {
                 ),
             ));
         }
-        Ok(parts.join(" "))
+        let name = parts.join(" ");
+        // A NUL ends the name in C and in most tools that get it from us; refuse rather than
+        // hand on a name that means something else elsewhere.
+        if name.contains('\0') {
+            return Err(self.error_at(
+                Some(keyword),
+                format!(
+                    "expected a joint name without NUL characters after {}, found {}",
+                    keyword.text,
+                    quote(&name.replace('\0', "\\0"))
+                ),
+            ));
+        }
+        Ok(name)
     }
 
     /// Reads a `Frames:` / `Frame Time:` label however it is spaced, and returns the value
@@ -916,8 +937,34 @@ impl BvhReader<&[u8]> {
 ///
 /// # Errors
 /// A located [`BvhError::Syntax`] for anything that is not valid BVH.
+/// A byte-order mark is skipped; UTF-16 text is refused as such (it would otherwise be read
+/// as bytes with a NUL between every letter and reported as nonsense).
 pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Bvh, BvhError> {
+    let bytes = bytes.strip_prefix(UTF8_BOM).unwrap_or(bytes);
+    if let Some(order) = utf16_order(bytes) {
+        return Err(BvhError::Syntax {
+            file: file.to_string(),
+            line: 1,
+            col: 1,
+            message: format!(
+                "expected UTF-8 or ASCII text, found UTF-16 ({order}): convert the file to UTF-8"
+            ),
+        });
+    }
     BvhReader::new(bytes, file).read_all_with(BvhReader::read_frame_in_place)
+}
+
+/// `Some("little-endian")` or `Some("big-endian")` when `bytes` look like UTF-16 text: a
+/// UTF-16 byte-order mark, or an ASCII letter next to a NUL at the start (`H\0I\0` or
+/// `\0H\0I`).
+fn utf16_order(bytes: &[u8]) -> Option<&'static str> {
+    match bytes {
+        [0xFF, 0xFE, ..] => Some("little-endian"),
+        [0xFE, 0xFF, ..] => Some("big-endian"),
+        [a, 0, b, 0, ..] if a.is_ascii_graphic() && b.is_ascii_graphic() => Some("little-endian"),
+        [0, a, 0, b, ..] if a.is_ascii_graphic() && b.is_ascii_graphic() => Some("big-endian"),
+        _ => None,
+    }
 }
 
 /// Parses BVH text held in memory; `file` names it in error messages.
@@ -928,25 +975,56 @@ pub fn from_str(text: &str, file: &str) -> Result<Bvh, BvhError> {
     from_bytes(text.as_bytes(), file)
 }
 
+/// Opens `path` for reading if it is a regular file of at most [`MAX_FILE_BYTES`].
+///
+/// # Errors
+/// [`BvhError::Io`] if it cannot be opened, [`BvhError::NotAFile`] for a folder, device or
+/// pipe, [`BvhError::TooLarge`] beyond the limit.
+pub fn open_checked(path: &Path) -> Result<File, BvhError> {
+    let name = path.display().to_string();
+    let io = |source| BvhError::Io {
+        path: name.clone(),
+        cause: source,
+    };
+    let file = File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(BvhError::NotAFile { path: name });
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(BvhError::TooLarge {
+            path: name,
+            bytes: meta.len(),
+        });
+    }
+    Ok(file)
+}
+
 /// Reads and parses a BVH file.
 ///
 /// # Errors
-/// [`BvhError::Io`] if the file cannot be read, [`BvhError::Syntax`] if it is not valid BVH.
+/// As [`open_checked`]; [`BvhError::Io`] if the file cannot be read, [`BvhError::Syntax`] if
+/// it is not valid BVH.
 pub fn read_file(path: impl AsRef<Path>) -> Result<Bvh, BvhError> {
     let path = path.as_ref();
     let name = path.display().to_string();
-    let file = File::open(path).map_err(|source| BvhError::Io {
-        path: name.clone(),
-        cause: source,
-    })?;
+    let file = open_checked(path)?;
     // Reading the file whole is faster than buffered line reads and BVH files fit in memory.
+    // `take`, as well as the size check: a file may grow while it is read.
     let mut bytes = Vec::new();
     BufReader::new(file)
+        .take(MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)
         .map_err(|source| BvhError::Io {
             path: name.clone(),
             cause: source,
         })?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(BvhError::TooLarge {
+            path: name,
+            bytes: bytes.len() as u64,
+        });
+    }
     from_bytes(&bytes, &name)
 }
 

@@ -64,7 +64,11 @@ fn validate(bvh: &Bvh) -> Result<(), BvhError> {
                 }
             }
         }
-        if joint.name.trim().is_empty() || joint.name.contains(['{', '}', '\n', '\r']) {
+        // Control characters would break the file's lines or reach a terminal that shows it.
+        if joint.name.trim().is_empty()
+            || joint.name.contains(['{', '}'])
+            || joint.name.chars().any(char::is_control)
+        {
             return Err(BvhError::Invalid(format!(
                 "joint {i} has a name that cannot be written: {:?}",
                 joint.name

@@ -60,6 +60,11 @@ pub struct Skeleton {
     end_sites: Vec<Option<DVec3>>,
     channel_starts: Vec<usize>,
     rotation_axes: Vec<Vec<usize>>,
+    /// Each joint's children in order, and the joint of each name: kept so that
+    /// [`Skeleton::children`] and [`Skeleton::find`] are O(1) rather than scans over all
+    /// joints, which made role finding and `info` quadratic in the joint count.
+    children: Vec<Vec<usize>>,
+    by_name: std::collections::HashMap<String, usize>,
 }
 
 /// One joint's description, the input to [`Skeleton::new`].
@@ -145,7 +150,20 @@ impl Skeleton {
                     .collect()
             })
             .collect();
+        let mut children = vec![Vec::new(); joints.len()];
+        for (index, joint) in joints.iter().enumerate() {
+            if let Some(p) = joint.parent {
+                children[p].push(index);
+            }
+        }
+        let by_name = joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.clone(), i))
+            .collect();
         Ok(Skeleton {
+            children,
+            by_name,
             names: joints.iter().map(|j| j.name.clone()).collect(),
             parents: joints.iter().map(|j| j.parent).collect(),
             offsets: joints.iter().map(|j| j.offset).collect(),
@@ -244,16 +262,15 @@ impl Skeleton {
 
     /// The index of the joint called `name`.
     pub fn find(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
+        self.by_name.get(name).copied()
     }
 
     /// The joints whose parent is `joint`, in order.
+    ///
+    /// # Panics
+    /// If `joint` is not a joint of this skeleton.
     pub fn children(&self, joint: usize) -> impl Iterator<Item = usize> + '_ {
-        self.parents
-            .iter()
-            .enumerate()
-            .filter(move |(_, p)| **p == Some(joint))
-            .map(|(i, _)| i)
+        self.children[joint].iter().copied()
     }
 
     /// The joint's bone length: the length of its rest offset from the parent (0 for a root).

@@ -4,6 +4,7 @@
 pub mod apply;
 pub mod codec;
 pub mod features;
+pub mod validate;
 
 use crate::body::analysis::AnalysedMotion;
 
