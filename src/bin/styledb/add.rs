@@ -4,7 +4,9 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use styledb::features::{StyleFeatures, extract};
+use styledb::library::validate::printable;
 use styledb::store::{MotionRecord, Store};
+use styledb::style::validate::check_same_skeleton;
 
 use crate::common::{KeyList, record};
 
@@ -36,6 +38,10 @@ pub struct Args {
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
+    /// Add even when base and reference have different skeletons (joint names, hierarchy or
+    /// proportions).
+    #[arg(long)]
+    allow_different_skeletons: bool,
 }
 
 struct Row {
@@ -50,7 +56,11 @@ struct Row {
 
 type Extracted = (MotionRecord, MotionRecord, StyleFeatures);
 
-fn extract_row(row: &Row, quiet: bool) -> Result<Extracted> {
+fn extract_row(row: &Row, quiet: bool, allow_different_skeletons: bool) -> Result<Extracted> {
+    // Checked before `record` reads them whole: a device or a huge file is refused at once.
+    for path in [&row.base, &row.reference] {
+        styledb::bvh::open_checked(path)?;
+    }
     let base = record(
         &row.base,
         row.base_keys.as_ref(),
@@ -65,6 +75,17 @@ fn extract_row(row: &Row, quiet: bool) -> Result<Extracted> {
         None,
         quiet,
     )?;
+    if !allow_different_skeletons {
+        check_same_skeleton(&base.prepared.skeleton, &reference.prepared.skeleton).with_context(
+            || {
+                format!(
+                    "{} and {} do not share a skeleton (--allow-different-skeletons adds anyway)",
+                    printable(&row.base.display().to_string()),
+                    printable(&row.reference.display().to_string())
+                )
+            },
+        )?;
+    }
     let features = extract(
         &base.prepared.analysis,
         &base.record.name,
@@ -129,7 +150,12 @@ fn read_manifest(path: &Path) -> Result<Vec<Result<Row>>> {
 pub fn run(args: Args, db: &Path) -> Result<()> {
     let mut store = Store::open(db)?;
     if let Some(manifest) = &args.batch {
-        return run_batch(&mut store, manifest, args.json);
+        return run_batch(
+            &mut store,
+            manifest,
+            args.json,
+            args.allow_different_skeletons,
+        );
     }
     let row = Row {
         line: 0,
@@ -140,7 +166,8 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         base_keys: args.base_keys,
         reference_keys: args.reference_keys,
     };
-    let (base, reference, features) = extract_row(&row, false)?;
+    styledb::library::validate::check_name("style", &row.style).map_err(anyhow::Error::msg)?;
+    let (base, reference, features) = extract_row(&row, false, args.allow_different_skeletons)?;
     let added = store.add(
         &row.style,
         &base,
@@ -149,19 +176,26 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         args.notes.as_deref(),
     )?;
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({"id": added.id, "existed": added.existed, "descriptors": base.descriptors})
-        );
+        )?;
     } else if added.existed {
-        println!(
+        outln!(
             "feature set {} already holds style '{}' from {} → {}; nothing added",
-            added.id, row.style, base.name, reference.name
-        );
+            added.id,
+            printable(&row.style),
+            printable(&base.name),
+            printable(&reference.name)
+        )?;
     } else {
         let d = &base.descriptors;
-        println!("added feature set {} (style '{}')", added.id, row.style);
-        println!(
+        outln!(
+            "added feature set {} (style '{}')",
+            added.id,
+            printable(&row.style)
+        )?;
+        outln!(
             "  descriptors: {}, primary effector {}, direction ({:+.2}, {:+.2}), speed {:.2} leg lengths/s{}",
             if d.cyclic { "cyclic" } else { "non-cyclic" },
             d.primary_effector
@@ -171,15 +205,53 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             d.speed,
             d.action
                 .as_ref()
-                .map(|a| format!(", action {a}"))
+                .map(|a| format!(", action {}", printable(a)))
                 .unwrap_or_default()
-        );
+        )?;
     }
     Ok(())
 }
 
-fn run_batch(store: &mut Store, manifest: &Path, json: bool) -> Result<()> {
+/// The content hash of a motion file, read with the reader's checks and limits.
+fn file_hash(path: &Path) -> Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    styledb::bvh::open_checked(path)?
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("reading {}", path.display()))?;
+    Ok(styledb::store::content_hash(&bytes))
+}
+
+fn run_batch(
+    store: &mut Store,
+    manifest: &Path,
+    json: bool,
+    allow_different_skeletons: bool,
+) -> Result<()> {
     let rows = read_manifest(manifest)?;
+    let (mut added, mut existed, mut failed) = (0usize, 0usize, 0usize);
+    let mut report = Vec::new();
+    // Pairs stored before are found by the hashes of their files and not extracted again:
+    // re-running a 10,000-row batch re-extracted every row.
+    let mut todo = Vec::new();
+    for row in rows {
+        let known = match &row {
+            Ok(r) => match (file_hash(&r.base), file_hash(&r.reference)) {
+                (Ok(b), Ok(f)) => store.find_pair(&r.style, &b, &f)?,
+                _ => None,
+            },
+            Err(_) => None,
+        };
+        match (known, &row) {
+            (Some(id), Ok(r)) => {
+                existed += 1;
+                report.push(serde_json::json!({"line": r.line, "style": r.style, "id": id, "existed": true, "extracted": false}));
+            }
+            _ => todo.push(row),
+        }
+    }
+    let total = todo.len() + existed;
+    let rows = todo;
     let bar = ProgressBar::new(rows.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("a valid template"),
@@ -187,15 +259,13 @@ fn run_batch(store: &mut Store, manifest: &Path, json: bool) -> Result<()> {
     // Extraction in parallel; each result stored in its own transaction as it comes, so an
     // interrupted import keeps everything stored before it.
     let (sender, receiver) = std::sync::mpsc::channel();
-    let (mut added, mut existed, mut failed) = (0usize, 0usize, 0usize);
-    let mut report = Vec::new();
     std::thread::scope(|scope| -> Result<()> {
         scope.spawn(|| {
             rows.par_iter().for_each_with(sender, |s, row| {
                 let result = row
                     .as_ref()
                     .map_err(|e| anyhow::anyhow!("{e:#}"))
-                    .and_then(|r| extract_row(r, true).map(|x| (r, x)));
+                    .and_then(|r| extract_row(r, true, allow_different_skeletons).map(|x| (r, x)));
                 let _ = s.send(result);
             });
         });
@@ -213,11 +283,13 @@ fn run_batch(store: &mut Store, manifest: &Path, json: bool) -> Result<()> {
                     } else {
                         added += 1;
                     }
-                    report.push(serde_json::json!({"line": row.line, "style": row.style, "id": a.id, "existed": a.existed}));
+                    report.push(serde_json::json!({"line": row.line, "style": row.style, "id": a.id, "existed": a.existed, "extracted": true}));
                 }
                 Err(e) => {
                     failed += 1;
-                    bar.suspend(|| eprintln!("error: {e:#} (row skipped)"));
+                    bar.suspend(|| {
+                        eprintln!("error: {} (row skipped)", printable(&format!("{e:#}")))
+                    });
                     report.push(serde_json::json!({"error": format!("{e:#}")}));
                 }
             }
@@ -226,12 +298,11 @@ fn run_batch(store: &mut Store, manifest: &Path, json: bool) -> Result<()> {
     })?;
     bar.finish_and_clear();
     if json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?)?;
     }
     eprintln!(
-        "{}: {added} added, {existed} already there, {failed} failed, of {} rows",
-        manifest.display(),
-        rows.len()
+        "{}: {added} added, {existed} already there, {failed} failed, of {total} rows",
+        printable(&manifest.display().to_string()),
     );
     if failed > 0 {
         bail!(

@@ -16,7 +16,8 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// How much of the style: 0 none, 1 as extracted, 2 twice as much, negative the opposite.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true,
+          value_parser = styledb::style::validate::parse_scale)]
     scale: f64,
     /// Keytimes of the input (else its sidecar, else automatic).
     #[arg(long, value_name = "LIST")]

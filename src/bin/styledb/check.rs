@@ -1,6 +1,7 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
+use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
@@ -13,25 +14,36 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     let store = Store::open(db)?;
     let report = store.check()?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?)?;
     } else {
-        println!("{}: schema version {}", store.path(), report.schema_version);
-        println!("  integrity     {}", report.integrity.join("; "));
-        println!(
+        outln!(
+            "{}: schema version {}",
+            printable(store.path()),
+            report.schema_version
+        )?;
+        outln!("  integrity     {}", report.integrity.join("; "))?;
+        outln!(
             "  foreign keys  {} violations",
             report.foreign_key_violations
-        );
-        println!(
+        )?;
+        outln!(
             "  feature sets  {} ({} do not decode)",
             report.features,
             report.bad_blobs.len()
-        );
+        )?;
         for (id, why) in &report.bad_blobs {
-            println!("    feature set {id}: {why}");
+            outln!("    feature set {id}: {}", printable(why))?;
+        }
+        outln!(
+            "  checksums     {} rows changed since written",
+            report.bad_checksums.len()
+        )?;
+        for (table, id) in &report.bad_checksums {
+            outln!("    {table} row {id}: checksum missing or wrong")?;
         }
     }
     if !report.is_ok() {
-        bail!("{} has problems (see above)", store.path());
+        bail!("{} has problems (see above)", printable(store.path()));
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
+use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
@@ -11,14 +12,17 @@ pub struct Args {
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
     if args.bundle.exists() {
-        bail!("{} exists; choose a new file name", args.bundle.display());
+        bail!(
+            "{} exists; choose a new file name",
+            printable(&args.bundle.display().to_string())
+        );
     }
-    let store = Store::open(db)?;
+    let store = Store::open_to_read(db)?;
     store.export(&args.bundle)?;
-    println!(
+    outln!(
         "exported {} feature sets to {}",
         store.list(None)?.len(),
-        args.bundle.display()
-    );
+        printable(&args.bundle.display().to_string())
+    )?;
     Ok(())
 }

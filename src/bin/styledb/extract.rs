@@ -1,7 +1,8 @@
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use styledb::features::extract;
+use styledb::style::validate::check_same_skeleton;
 
 use crate::common::{KeyList, prepare};
 
@@ -25,6 +26,10 @@ pub struct Args {
     /// A rig file overriding joint roles (used for both motions).
     #[arg(long, value_name = "FILE")]
     rig: Option<PathBuf>,
+    /// Extract even when base and reference have different skeletons (joint names,
+    /// hierarchy or proportions).
+    #[arg(long)]
+    allow_different_skeletons: bool,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -34,6 +39,15 @@ pub fn run(args: Args) -> Result<()> {
         args.reference_keys.as_ref(),
         args.rig.as_ref(),
     )?;
+    if !args.allow_different_skeletons {
+        check_same_skeleton(&base.skeleton, &reference.skeleton).with_context(|| {
+            format!(
+                "{} and {} do not share a skeleton (--allow-different-skeletons extracts anyway)",
+                args.base.display(),
+                args.reference.display()
+            )
+        })?;
+    }
     let features = extract(
         &base.analysis,
         &args.base.display().to_string(),

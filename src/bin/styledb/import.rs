@@ -1,6 +1,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
+use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
@@ -12,9 +13,9 @@ pub struct Args {
 pub fn run(args: Args, db: &Path) -> Result<()> {
     let mut store = Store::open(db)?;
     let (new, old) = store.import(&args.bundle)?;
-    println!(
+    outln!(
         "imported {new} feature sets from {} ({old} already there)",
-        args.bundle.display()
-    );
+        printable(&args.bundle.display().to_string())
+    )?;
     Ok(())
 }

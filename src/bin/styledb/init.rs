@@ -8,11 +8,11 @@ pub struct Args {}
 
 pub fn run(_args: Args, db: &Path) -> Result<()> {
     let store = Store::open(db)?;
-    println!(
+    outln!(
         "{}: schema version {} (this styledb knows {})",
         store.path(),
         store.schema_version()?,
         known_schema_version()
-    );
+    )?;
     Ok(())
 }

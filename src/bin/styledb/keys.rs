@@ -4,6 +4,7 @@ use anyhow::{Result, bail};
 use serde::Serialize;
 use styledb::contacts::{ContactParams, detect as detect_contacts};
 use styledb::keytimes::{self, Detection};
+use styledb::library::validate::printable;
 
 use crate::common::load;
 
@@ -77,15 +78,15 @@ pub fn run(args: Args) -> Result<()> {
             sidecar,
         };
         if !args.json {
-            println!("{}", report.file);
+            outln!("{}", printable(&report.file))?;
             let keys: Vec<String> = report
                 .detection
                 .keys
                 .iter()
                 .map(|k| k.to_string())
                 .collect();
-            println!("  keytimes  {}", keys.join(" "));
-            println!(
+            outln!("  keytimes  {}", keys.join(" "))?;
+            outln!(
                 "  kind      {}{}",
                 if report.detection.cyclic {
                     "cyclic"
@@ -97,21 +98,22 @@ pub fn run(args: Args) -> Result<()> {
                 } else {
                     ""
                 }
-            );
-            println!("  method    {}", report.detection.method);
-            println!("  frames    {}", report.frames);
-            println!(
+            )?;
+            outln!("  method    {}", report.detection.method)?;
+            outln!("  frames    {}", report.frames)?;
+            outln!(
                 "  strikes   left {:?}, right {:?}",
-                report.left_strikes, report.right_strikes
-            );
+                report.left_strikes,
+                report.right_strikes
+            )?;
             if let Some(s) = &report.sidecar {
-                println!("  wrote     {s}");
+                outln!("  wrote     {}", printable(s))?;
             }
         }
         reports.push(report);
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&reports)?);
+        outln!("{}", serde_json::to_string_pretty(&reports)?)?;
     }
     if failed > 0 {
         bail!("{failed} of {} files could not be read", args.files.len());

@@ -1,6 +1,7 @@
 use std::path::Path;
 
 use anyhow::Result;
+use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
@@ -13,26 +14,30 @@ pub struct Args {
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
-    let store = Store::open(db)?;
+    let store = Store::open_to_read(db)?;
     let rows = store.list(args.style.as_deref())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?)?;
         return Ok(());
     }
-    println!(
+    outln!(
         "{:>5}  {:<14} {:<8} {:<40} {:<40}",
-        "id", "style", "kind", "base", "reference"
-    );
+        "id",
+        "style",
+        "kind",
+        "base",
+        "reference"
+    )?;
     for r in &rows {
-        println!(
+        outln!(
             "{:>5}  {:<14} {:<8} {:<40} {:<40}",
             r.id,
-            r.style,
+            printable(&r.style),
             if r.cyclic { "cyclic" } else { "action" },
-            r.base,
-            r.reference
-        );
+            printable(&r.base),
+            printable(&r.reference)
+        )?;
     }
-    eprintln!("{} feature sets in {}", rows.len(), store.path());
+    eprintln!("{} feature sets in {}", rows.len(), printable(store.path()));
     Ok(())
 }

@@ -1,6 +1,10 @@
 //! The `styledb` command: thin wrappers turning arguments into library calls, one file per
 //! subcommand. Errors print as `error: …` with their causes and exit with status 2.
 
+// First: the other modules use its macros.
+#[macro_use]
+mod out;
+
 mod add;
 mod apply;
 mod check;
@@ -131,10 +135,18 @@ fn main() -> ExitCode {
         Command::Plot(args) => plot::run(args),
         Command::Preview(args) => preview::run(args, &cli.db),
     };
+    let result = result.and_then(|()| Ok(out::flush()?));
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if out::is_closed_pipe(&e) => {
+            // The reader has all it wanted (`| head`): nothing to report.
+            ExitCode::SUCCESS
+        }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Errors quote file names, joint names and tokens from files: escaped, so that
+            // they cannot move the cursor or fake lines.
+            let text = format!("{e:#}");
+            eprintln!("error: {}", styledb::library::validate::printable(&text));
             if let Some(hint) = hints::hint(&e) {
                 eprintln!("hint: {hint}");
             }

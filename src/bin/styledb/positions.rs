@@ -5,6 +5,7 @@ use anyhow::{Result, bail};
 use serde::Serialize;
 use styledb::edit::FrameRange;
 use styledb::kinematics::forward_clip;
+use styledb::library::validate::printable;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -66,7 +67,7 @@ pub fn run(args: Args) -> Result<()> {
         writeln!(out, "frame,joint,x,y,z")?;
         for &f in &indices {
             for (name, p) in names.iter().zip(poses.global_positions(f)) {
-                writeln!(out, "{f},{name},{},{},{}", p.x, p.y, p.z)?;
+                writeln!(out, "{f},{},{},{},{}", printable(name), p.x, p.y, p.z)?;
             }
         }
     }

@@ -73,7 +73,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     let (features, label) = match (&args.feature, &args.style) {
         (Some(path), _) => (styledb::codec::read_file(path)?, path.display().to_string()),
         (None, Some(style)) => {
-            let store = Store::open(db)?;
+            let store = Store::open_to_read(db)?;
             let choice = choose(
                 &store,
                 &ChoiceRequest {

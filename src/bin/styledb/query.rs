@@ -3,6 +3,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use styledb::apply::{ApplyOptions, Parts};
 use styledb::library::choice::{ChoiceError, ChoiceRequest, choose};
+use styledb::library::validate::printable;
 use styledb::store::Store;
 
 use crate::common::{KeyList, record};
@@ -17,7 +18,8 @@ pub struct Args {
     /// Where to write the styled motion.
     #[arg(short, long)]
     output: PathBuf,
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true,
+          value_parser = styledb::style::validate::parse_scale)]
     scale: f64,
     /// Show the ranking and why.
     #[arg(long)]
@@ -40,7 +42,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
-    let store = Store::open(db)?;
+    let store = Store::open_to_read(db)?;
     let input = record(
         &args.input,
         args.keys.as_ref(),
@@ -68,7 +70,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     let ranked = &choice.ranked;
     if args.explain {
         let d = &input.record.descriptors;
-        println!(
+        outln!(
             "input: {}, primary effector {}, direction ({:+.2}, {:+.2}), speed {:.2}",
             if d.cyclic { "cyclic" } else { "non-cyclic" },
             d.primary_effector
@@ -76,13 +78,13 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             d.direction[0],
             d.direction[1],
             d.speed
-        );
-        println!(
+        )?;
+        outln!(
             "distance = 100·cyclic differs + 3·effector differs + (1 − cos direction) + |ln speed ratio| + 0.5·action differs"
-        );
+        )?;
         for r in ranked {
             let c = &r.descriptors;
-            println!(
+            outln!(
                 "  {:>5}  d {:>7.3}  {:<10} effector {:<10} direction ({:+.2}, {:+.2}) speed {:.2}  from {}",
                 r.id,
                 r.distance,
@@ -92,8 +94,8 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 c.direction[0],
                 c.direction[1],
                 c.speed,
-                r.base
-            );
+                printable(&r.base)
+            )?;
         }
     }
     let styled = input
@@ -108,9 +110,9 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         .with_context(|| format!("applying feature set {id}"))?;
     let bvh = styled.clip.to_bvh(&input.prepared.skeleton, None)?;
     styledb::bvh::write_file(&bvh, &args.output)?;
-    println!(
+    outln!(
         "applied feature set {id} (style '{}'{}{}) to {}: wrote {} ({} frames)",
-        args.style,
+        printable(&args.style),
         distance
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
@@ -119,9 +121,9 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         } else {
             ""
         },
-        args.input.display(),
-        args.output.display(),
+        printable(&args.input.display().to_string()),
+        printable(&args.output.display().to_string()),
         bvh.frame_count
-    );
+    )?;
     Ok(())
 }

@@ -12,6 +12,6 @@ pub struct Args {
 pub fn run(args: Args, db: &Path) -> Result<()> {
     let mut store = Store::open(db)?;
     store.remove(args.id)?;
-    println!("removed feature set {}", args.id);
+    outln!("removed feature set {}", args.id)?;
     Ok(())
 }

@@ -1,6 +1,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use styledb::library::validate::printable;
 use styledb::roles::RigFile;
 
 use crate::common::load;
@@ -28,9 +29,9 @@ pub fn run(args: Args) -> Result<()> {
             .iter()
             .map(|(role, joint)| (role.clone(), joint.clone().into()))
             .collect();
-        println!("{}", serde_json::to_string_pretty(&map)?);
+        outln!("{}", serde_json::to_string_pretty(&map)?)?;
     } else {
-        println!("{}", args.file.display());
+        outln!("{}", printable(&args.file.display().to_string()))?;
         for (role, joint) in &named {
             let key = role.split(' ').next_back().unwrap_or(role);
             let how = roles
@@ -39,7 +40,7 @@ pub fn run(args: Args) -> Result<()> {
                 .or_else(|| roles.found_by.get(key))
                 .map(String::as_str)
                 .unwrap_or("hierarchy");
-            println!("  {role:<16} {joint:<28} ({how})");
+            outln!("  {role:<16} {:<28} ({how})", printable(joint))?;
         }
     }
     if let Some(path) = &args.write {

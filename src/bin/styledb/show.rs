@@ -1,6 +1,7 @@
 use std::path::Path;
 
 use anyhow::Result;
+use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
@@ -12,11 +13,11 @@ pub struct Args {
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
-    let store = Store::open(db)?;
+    let store = Store::open_to_read(db)?;
     let row = store.row(args.id)?;
     let features = store.features(args.id)?;
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "row": row,
@@ -25,29 +26,32 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 "base": features.base,
                 "reference": features.reference,
             }))?
-        );
+        )?;
         return Ok(());
     }
-    println!("feature set {} — style '{}'", row.id, row.style);
-    println!(
+    outln!("feature set {} — style '{}'", row.id, printable(&row.style))?;
+    outln!(
         "  base        {} (keytimes {:?})",
-        row.base, features.base.keytimes
-    );
-    println!(
+        printable(&row.base),
+        features.base.keytimes
+    )?;
+    outln!(
         "  reference   {} (keytimes {:?})",
-        row.reference, features.reference.keytimes
-    );
-    println!("  created     {}", row.created_at);
-    println!(
+        printable(&row.reference),
+        features.reference.keytimes
+    )?;
+    outln!("  created     {}", row.created_at)?;
+    outln!(
         "  codec       version {}, {} bytes",
-        row.codec_version, row.bytes
-    );
-    println!(
+        row.codec_version,
+        row.bytes
+    )?;
+    outln!(
         "  segments    {}, duration ratios {:?}",
         features.segment_count(),
         features.duration_ratios
-    );
-    println!(
+    )?;
+    outln!(
         "  descriptors {}, primary effector {}, direction ({:+.2}, {:+.2}), speed {:.2}{}",
         if row.cyclic { "cyclic" } else { "non-cyclic" },
         row.primary_effector
@@ -57,11 +61,11 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         row.speed,
         row.action
             .as_ref()
-            .map(|a| format!(", action {a}"))
+            .map(|a| format!(", action {}", printable(a)))
             .unwrap_or_default()
-    );
+    )?;
     if let Some(n) = &row.notes {
-        println!("  notes       {n}");
+        outln!("  notes       {}", printable(n))?;
     }
     Ok(())
 }

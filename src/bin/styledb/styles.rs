@@ -1,6 +1,7 @@
 use std::path::Path;
 
 use anyhow::Result;
+use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
@@ -10,17 +11,17 @@ pub struct Args {
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
-    let store = Store::open(db)?;
+    let store = Store::open_to_read(db)?;
     let styles = store.styles()?;
     if args.json {
         let map: serde_json::Map<String, serde_json::Value> = styles
             .iter()
             .map(|(s, n)| (s.clone(), (*n).into()))
             .collect();
-        println!("{}", serde_json::to_string_pretty(&map)?);
+        outln!("{}", serde_json::to_string_pretty(&map)?)?;
     } else {
         for (s, n) in &styles {
-            println!("{s:<20} {n}");
+            outln!("{:<20} {n}", printable(s))?;
         }
     }
     Ok(())
