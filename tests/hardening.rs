@@ -276,6 +276,39 @@ fn features_with_unusable_numbers_are_neither_stored_nor_written() {
     );
 }
 
+#[test]
+fn extract_writes_no_feature_file_that_apply_would_refuse() {
+    // A frame time of 5e-324: finite and positive, so the reader takes it, but every rate
+    // and velocity computed from it overflows.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let tiny = edited_walk(d, "tiny_frame_time.bvh", |lines| {
+        let at = first_frame(lines) - 1;
+        lines[at] = "Frame Time: 5e-324".into();
+    });
+    let (_, err) = fails(
+        styledb(d)
+            .args(["extract", "-o", "x.sfeat", "--base"])
+            .arg(sample("walk_neutral.bvh"))
+            .arg("--reference")
+            .arg(&tiny),
+    );
+    assert!(err.contains("tiny_frame_time.bvh"), "{err}");
+    assert!(err.contains("is NaN") || err.contains("is inf"), "{err}");
+    assert!(!d.join("x.sfeat").exists());
+    let (_, err) = fails(
+        styledb(d)
+            .args(["--db", "lib.sqlite", "add", "--style", "x", "--base"])
+            .arg(sample("walk_neutral.bvh"))
+            .arg("--reference")
+            .arg(&tiny),
+    );
+    assert!(
+        err.contains("tiny_frame_time.bvh: the frame rate is inf"),
+        "{err}"
+    );
+}
+
 // --- 4: checksums ------------------------------------------------------------------------------
 
 #[test]
@@ -337,8 +370,6 @@ fn a_changed_value_or_byte_in_the_library_fails_check() {
     assert!(err.contains("feature 1 is corrupt"), "{err}");
 
     // A byte flipped in the file itself, inside the second blob.
-    let (_, blob) = tired_features();
-    let _ = blob;
     let db = d.join("lib.sqlite");
     let stored: Vec<u8> = Connection::open(&db)
         .unwrap()
@@ -556,23 +587,31 @@ fn style_names_with_control_characters_are_refused() {
 fn joint_and_file_names_are_escaped_on_output_and_nul_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let evil = edited_walk(d, "evil\u{1b}[31m\nname.bvh", |lines| {
+    let evil = edited_walk(d, "evil\u{1b}[31m\nname.bvh", |_| {});
+    let (out, _) = ok(styledb(d).arg("info").arg(&evil));
+    assert!(!out.contains('\u{1b}'), "{out:?}");
+    assert!(out.contains("evil\\u{1b}[31m\\nname.bvh\n"), "{out}");
+    // A joint name with an escape sequence: refused where it is, and the error (which
+    // quotes it) is escaped too.
+    let osc = edited_walk(d, "osc.bvh", |lines| {
         lines[1] = "ROOT Hips\u{1b}]0;owned\u{7}".into();
     });
-    let (out, _) = ok(styledb(d).arg("info").arg(&evil));
-    assert!(!out.contains('\u{1b}') && !out.contains('\u{7}'), "{out:?}");
-    assert!(out.contains("Hips\\u{1b}]0;owned\\u{7}"), "{out}");
-    assert!(out.contains("evil\\u{1b}[31m\\nname.bvh\n"), "{out}");
-    // Written back, such a name is refused rather than passed on.
-    let (_, err) = fails(styledb(d).arg("convert").arg(&evil).args(["-o", "o.bvh"]));
-    assert!(!err.contains('\u{1b}'), "{err:?}");
-
+    let (out, err) = fails(styledb(d).arg("info").arg(&osc));
+    assert!(
+        !out.contains('\u{1b}') && !err.contains('\u{1b}'),
+        "{err:?}"
+    );
+    assert!(
+        err.contains("osc.bvh:2:1: expected a joint name without control characters"),
+        "{err}"
+    );
     let nul = edited_walk(d, "nul.bvh", |lines| lines[1] = "ROOT Hi\0ps".into());
     let (_, err) = fails(styledb(d).arg("info").arg(&nul));
     assert!(
         err.contains("nul.bvh:2:1: expected a joint name without NUL"),
         "{err}"
     );
+    assert!(!err.contains('\0'), "{err:?}");
 }
 
 // --- 9: mismatched pairs -----------------------------------------------------------------------------

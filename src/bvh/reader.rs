@@ -378,15 +378,32 @@ impl<R: BufRead> BvhReader<R> {
             ));
         }
         let name = parts.join(" ");
-        // A NUL ends the name in C and in most tools that get it from us; refuse rather than
-        // hand on a name that means something else elsewhere.
-        if name.contains('\0') {
+        // Control characters would reach terminals that show the name (escape sequences), and
+        // a NUL ends it in C and most tools we hand it to: refused, so that every skeleton
+        // read can be written and printed as it is.
+        if name.chars().any(char::is_control) {
+            let shown: String = name
+                .chars()
+                .flat_map(|c| {
+                    let escaped: Vec<char> = if c.is_control() {
+                        c.escape_debug().collect()
+                    } else {
+                        vec![c]
+                    };
+                    escaped
+                })
+                .collect();
+            let what = if name.contains('\0') {
+                "NUL or control characters"
+            } else {
+                "control characters"
+            };
             return Err(self.error_at(
                 Some(keyword),
                 format!(
-                    "expected a joint name without NUL characters after {}, found {}",
+                    "expected a joint name without {what} after {}, found {}",
                     keyword.text,
-                    quote(&name.replace('\0', "\\0"))
+                    quote(&shown)
                 ),
             ));
         }
