@@ -61,6 +61,10 @@ pub enum CodecError {
     Checksum,
     #[error("the feature data is corrupt: {0}")]
     Corrupt(String),
+    /// Features that decode but cannot be applied (a number overflowed when they were
+    /// extracted, from a broken input motion): refused before they are written.
+    #[error("the features are not usable (is a value in an input file absurdly large?): {0}")]
+    Unusable(String),
     #[error("{path}: {cause}")]
     Io { path: String, cause: std::io::Error },
     #[error("{path}: not a regular file")]
@@ -210,11 +214,11 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
 /// Writes `features` to `path`.
 ///
 /// # Errors
-/// [`CodecError::Corrupt`] for features that [`validate`] refuses (nothing is written then),
+/// [`CodecError::Unusable`] for features that [`validate`] refuses (nothing is written then),
 /// or [`CodecError::Io`] naming the path.
 pub fn write_file(features: &StyleFeatures, path: impl AsRef<Path>) -> Result<(), CodecError> {
     let path = path.as_ref();
-    validate(features).map_err(CodecError::Corrupt)?;
+    validate(features).map_err(CodecError::Unusable)?;
     let bytes = encode(features);
     std::fs::write(path, bytes).map_err(|source| CodecError::Io {
         path: path.display().to_string(),

@@ -54,7 +54,13 @@ pub fn run(args: Args) -> Result<()> {
         &reference.analysis,
         &args.reference.display().to_string(),
     )?;
-    styledb::codec::write_file(&features, &args.output)?;
+    styledb::codec::write_file(&features, &args.output).with_context(|| {
+        format!(
+            "writing the features of {} → {}",
+            args.base.display(),
+            args.reference.display()
+        )
+    })?;
     let ratios: Vec<String> = features
         .duration_ratios
         .iter()
