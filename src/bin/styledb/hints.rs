@@ -25,6 +25,13 @@ pub fn hint(e: &anyhow::Error) -> Option<&'static str> {
                 Some("upgrade the bundle first: `styledb --db BUNDLE check` migrates it")
             }
             Some(StoreError::NoStyle { .. }) => Some("add examples of a style with `styledb add`"),
+            Some(StoreError::Missing { .. }) => {
+                Some("create a library with `styledb init` or `styledb add`, or give --db")
+            }
+            Some(StoreError::OldLibrary { .. }) => Some(
+                "upgrade it once where it can be written: any writing command (`styledb init`) migrates it",
+            ),
+            Some(StoreError::Foreign { .. }) => Some("give another file with --db"),
             _ => None,
         }
     })
