@@ -546,6 +546,8 @@ fn devices_and_files_over_the_limit_are_refused_at_once() {
             .arg(sample("walk_tired.bvh")),
     );
     assert!(err.contains("not a regular file"), "{err}");
+    let (_, err) = fails(styledb(d).args(["--db", "lib.sqlite", "add", "--batch", "/dev/zero"]));
+    assert!(err.contains("/dev/zero: not a regular file"), "{err}");
     // A sparse file one byte over the limit: refused by its size, without reading it.
     let big = d.join("big.bvh");
     std::fs::File::create(&big)

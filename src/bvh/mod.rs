@@ -156,7 +156,7 @@ pub enum BvhError {
     NotAFile { path: String },
     /// Larger than [`MAX_FILE_BYTES`].
     #[error(
-        "{path}: {bytes} bytes, more than the {MAX_FILE_BYTES} bytes (512 MiB) styledb reads from one BVH file"
+        "{path}: {bytes} bytes, more than the {MAX_FILE_BYTES} bytes (512 MiB) styledb reads from one motion or manifest file"
     )]
     TooLarge { path: String, bytes: u64 },
     /// A [`Bvh`] value that cannot be written (built by code, not read from a file).

@@ -992,7 +992,8 @@ pub fn from_str(text: &str, file: &str) -> Result<Bvh, BvhError> {
     from_bytes(text.as_bytes(), file)
 }
 
-/// Opens `path` for reading if it is a regular file of at most [`MAX_FILE_BYTES`].
+/// Opens `path` for reading if it is a regular file of at most [`MAX_FILE_BYTES`] (also used
+/// for the other text files styledb reads whole, such as batch manifests).
 ///
 /// # Errors
 /// [`BvhError::Io`] if it cannot be opened, [`BvhError::NotAFile`] for a folder, device or

@@ -96,8 +96,10 @@ fn extract_row(row: &Row, quiet: bool, allow_different_skeletons: bool) -> Resul
 }
 
 fn read_manifest(path: &Path) -> Result<Vec<Result<Row>>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    // The same checks and limit as for motion files: a manifest of /dev/zero would fill memory.
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut styledb::bvh::open_checked(path)?, &mut text)
+        .with_context(|| format!("reading {}", path.display()))?;
     let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut lines = text
         .lines()
