@@ -87,9 +87,7 @@ pub enum StoreError {
         "{path} is not a styledb library: it has schema version 0 and already holds a table called {table}"
     )]
     Foreign { path: String, table: String },
-    #[error(
-        "no library at {path}, so no styles yet (create one with `styledb init` or `styledb add`)"
-    )]
+    #[error("no library at {path}, so no styles yet")]
     Missing { path: String },
     #[error(
         "{path} has schema version {found}, older than this styledb's {known}, and cannot be upgraded where it is (it is read-only)"
