@@ -99,6 +99,11 @@ pub enum StoreError {
     },
     #[error("the bundle {path} is not a plain styledb library: {why}")]
     BadBundle { path: String, why: String },
+    #[error("{operation}: {cause}")]
+    Io {
+        operation: String,
+        cause: std::io::Error,
+    },
     #[error("{path} exists; choose a new file name")]
     Exists { path: String },
 }
@@ -960,9 +965,9 @@ impl Store {
             .unwrap_or_else(|| "bundle".into());
         let temporary = path.with_file_name(format!(".{file_name}.partial-{}", std::process::id()));
         let _ = std::fs::remove_file(&temporary);
-        let io = |cause: std::io::Error| StoreError::Invalid {
-            what: format!("exporting to {target}"),
-            why: cause.to_string(),
+        let io = |cause: std::io::Error| StoreError::Io {
+            operation: format!("moving the export into place at {target}"),
+            cause,
         };
         let result = self
             .conn
