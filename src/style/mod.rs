@@ -5,6 +5,7 @@ pub mod apply;
 pub mod codec;
 pub mod features;
 pub mod statistics;
+pub mod validate;
 
 use crate::body::analysis::AnalysedMotion;
 
