@@ -314,12 +314,27 @@ fn extract_writes_no_feature_file_that_apply_would_refuse() {
 #[test]
 fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     let (f, bytes) = tired_features();
-    assert_eq!(bytes[5], 2);
-    assert_eq!(codec::FORMAT_VERSION, 2);
-    // Version 1: the same payload, no checksum.
-    let mut v1 = bytes[..bytes.len() - codec::CHECKSUM_LEN].to_vec();
-    v1[5] = 1;
-    assert_eq!(&codec::decode(&v1).unwrap(), f);
+    assert_eq!(bytes[5], 3);
+    assert_eq!(codec::FORMAT_VERSION, 3);
+    assert!(f.statistics.is_some());
+    // Versions 1 (no checksum) and 2 (checksum) have no statistics: they read without.
+    let without = StyleFeatures {
+        statistics: None,
+        ..f.clone()
+    };
+    for version in [1, 2] {
+        let old = codec::encode_as(f, version).unwrap();
+        assert_eq!(old[5], version);
+        assert_eq!(codec::decode(&old).unwrap(), without, "version {version}");
+    }
+    let v1 = codec::encode_as(f, 1).unwrap();
+    let v2 = codec::encode_as(f, 2).unwrap();
+    assert_eq!(
+        v1[6..],
+        v2[6..v2.len() - codec::CHECKSUM_LEN],
+        "2 is 1 closed by a checksum"
+    );
+    assert!(codec::encode_as(f, 9).is_none());
     let mut flipped = bytes.clone();
     let middle = flipped.len() / 2;
     flipped[middle] ^= 0x01;

@@ -2,7 +2,7 @@
 //!
 //! Layout: the magic `SFEAT`, one format-version byte, then the features in bincode 2.0.1
 //! (serde, standard configuration); from version 2 on, the SHA-256 of everything before it
-//! closes the file. bincode is pinned and unmaintained, so it stays behind this module: a
+//! closes the file; from version 3 on, the features carry their posture statistics. bincode is pinned and unmaintained, so it stays behind this module: a
 //! later format can change the encoding behind a new version byte while old files still
 //! decode.
 //!
@@ -21,8 +21,12 @@ use crate::style::features::StyleFeatures;
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes: version 2, bincode then a SHA-256 checksum.
-pub const FORMAT_VERSION: u8 = 2;
+/// The format this build writes: version 3, bincode then a SHA-256 checksum; the features
+/// carry their posture statistics.
+pub const FORMAT_VERSION: u8 = 3;
+
+/// The format with a checksum but without posture statistics: still read.
+pub const FORMAT_VERSION_WITHOUT_STATISTICS: u8 = 2;
 
 /// The first format, without a checksum: still read.
 pub const FORMAT_VERSION_UNCHECKED: u8 = 1;
@@ -73,16 +77,68 @@ pub enum CodecError {
     TooLarge { path: String },
 }
 
+/// The features as formats 1 and 2 laid them out: everything but the statistics.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FeaturesWithoutStatistics {
+    resolution: usize,
+    key_deltas: Vec<Vec<f64>>,
+    time_warps: Vec<Vec<f64>>,
+    duration_ratios: Vec<f64>,
+    trajectory_deltas: Vec<ndarray::Array2<f64>>,
+    base: crate::style::features::MotionInfo,
+    reference: crate::style::features::MotionInfo,
+}
+
+impl From<FeaturesWithoutStatistics> for StyleFeatures {
+    fn from(f: FeaturesWithoutStatistics) -> StyleFeatures {
+        StyleFeatures {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas,
+            time_warps: f.time_warps,
+            duration_ratios: f.duration_ratios,
+            trajectory_deltas: f.trajectory_deltas,
+            base: f.base,
+            reference: f.reference,
+            statistics: None,
+        }
+    }
+}
+
 /// The bytes of `features`. It encodes whatever it is given; [`write_file`] and the library
 /// call [`validate`] first, so that no file or row is written that every reader would refuse.
 pub fn encode(features: &StyleFeatures) -> Vec<u8> {
+    encode_as(features, FORMAT_VERSION).expect("the current format is known")
+}
+
+/// The bytes of `features` in an older `version` (1 or 2, which have no statistics: for a
+/// reader that predates them) or the current one; `None` for a version this build does not
+/// write.
+pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let mut out = MAGIC.to_vec();
-    out.push(FORMAT_VERSION);
-    bincode::serde::encode_into_std_write(features, &mut out, bincode::config::standard())
-        .expect("style features always encode into memory");
-    let digest = Sha256::digest(&out);
-    out.extend_from_slice(&digest);
-    out
+    out.push(version);
+    let config = bincode::config::standard();
+    let older = || FeaturesWithoutStatistics {
+        resolution: features.resolution,
+        key_deltas: features.key_deltas.clone(),
+        time_warps: features.time_warps.clone(),
+        duration_ratios: features.duration_ratios.clone(),
+        trajectory_deltas: features.trajectory_deltas.clone(),
+        base: features.base.clone(),
+        reference: features.reference.clone(),
+    };
+    match version {
+        FORMAT_VERSION => bincode::serde::encode_into_std_write(features, &mut out, config),
+        FORMAT_VERSION_WITHOUT_STATISTICS | FORMAT_VERSION_UNCHECKED => {
+            bincode::serde::encode_into_std_write(older(), &mut out, config)
+        }
+        _ => return None,
+    }
+    .expect("style features always encode into memory");
+    if version != FORMAT_VERSION_UNCHECKED {
+        let digest = Sha256::digest(&out);
+        out.extend_from_slice(&digest);
+    }
+    Some(out)
 }
 
 /// Decodes and checks a feature set.
@@ -99,7 +155,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         .split_first()
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
     let payload = match version {
-        FORMAT_VERSION => {
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_STATISTICS => {
             let body_len = bytes
                 .len()
                 .checked_sub(CHECKSUM_LEN)
@@ -116,9 +172,14 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         found => return Err(CodecError::UnknownVersion { found }),
     };
     let config = bincode::config::standard().with_limit::<LIMIT>();
-    let (features, used): (StyleFeatures, usize) =
-        bincode::serde::decode_from_slice(payload, config)
-            .map_err(|e| CodecError::Corrupt(e.to_string()))?;
+    let corrupt = |e: bincode::error::DecodeError| CodecError::Corrupt(e.to_string());
+    let (features, used): (StyleFeatures, usize) = if version == FORMAT_VERSION {
+        bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?
+    } else {
+        let (older, used): (FeaturesWithoutStatistics, usize) =
+            bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
+        (older.into(), used)
+    };
     if used != payload.len() {
         return Err(CodecError::Corrupt(format!(
             "{} bytes after the features",
@@ -183,6 +244,20 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
             return Err(format!(
                 "trajectory delta of segment {s}, sample {t}, posture value {i} is {v:e}"
             ));
+        }
+    }
+    if let Some((base, reference)) = &f.statistics {
+        for (which, st) in [("base", base), ("reference", reference)] {
+            if st.mean.len() != POSTURE_LEN || st.spread.len() != POSTURE_LEN {
+                return Err(format!("{which} statistics without 39 numbers"));
+            }
+            let numbers = st.mean.iter().chain(&st.spread).enumerate();
+            if let Some((i, v)) = numbers.clone().find(|(_, v)| bad(**v)) {
+                return Err(format!("{which} statistics, value {i} is {v:e}"));
+            }
+            if let Some((i, v)) = st.spread.iter().enumerate().find(|(_, v)| **v < 0.0) {
+                return Err(format!("{which} statistics, spread {i} is {v:e}"));
+            }
         }
     }
     for (which, m) in [("base", &f.base), ("reference", &f.reference)] {

@@ -78,8 +78,8 @@ pub struct StyleFeatures {
     pub trajectory_deltas: Vec<Array2<f64>>,
     pub base: MotionInfo,
     pub reference: MotionInfo,
-    /// The posture statistics of the base's and the reference's keyed ranges.
-    #[serde(skip)]
+    /// The posture statistics of the base's and the reference's keyed ranges (none in
+    /// feature files of format 1 and 2, which came before them).
     pub statistics: Option<(Statistics, Statistics)>,
 }
 
