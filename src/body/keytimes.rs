@@ -141,6 +141,28 @@ fn is_gait_cycle(cycle: &[usize; 3], gait: &GaitCheck) -> bool {
         && travel >= MIN_CYCLE_TRAVEL * gait.leg_length
 }
 
+/// Every gait cycle (left strike, right strike, left strike) of an analysed take that passes
+/// the same checks as the automatic keytimes' cycle: the steady part of a take, without its
+/// start and stop.
+pub fn steady_cycles(a: &crate::body::analysis::Analysis) -> Vec<[usize; 3]> {
+    let gait = GaitCheck {
+        frame_time: a.clip.frame_time(),
+        leg_length: a.track.body.leg_length,
+        pelvis: a.track.frames.iter().map(|f| f.pelvis_centre).collect(),
+    };
+    let left = a.contacts.strikes(0);
+    let right = a.contacts.strikes(1);
+    left.windows(2)
+        .filter_map(|w| {
+            right
+                .iter()
+                .find(|&&r| r > w[0] && r < w[1])
+                .map(|&r| [w[0], r, w[1]])
+        })
+        .filter(|c| is_gait_cycle(c, &gait))
+        .collect()
+}
+
 /// What [`is_gait_cycle`] needs to know about a clip.
 struct GaitCheck {
     frame_time: f64,

@@ -246,6 +246,8 @@ pub struct FieldShare {
 pub struct CaseResult {
     pub case: String,
     pub style: String,
+    /// How the posture change was carried over.
+    pub transfer: String,
     /// Signature distances to the truth.
     pub input_distance: Option<f64>,
     pub output_distance: Option<f64>,
@@ -446,6 +448,7 @@ pub fn run_case(
     let result = CaseResult {
         case: case.into(),
         style: style.into(),
+        transfer: format!("{:?}", options.transfer).to_lowercase(),
         input_distance: scores.as_ref().map(|s| s.0),
         output_distance: scores.as_ref().map(|s| s.1),
         naive_distance: scores.as_ref().map(|s| s.2),

@@ -6,17 +6,22 @@
 //! - The nearest stored feature set of the style is applied, or the one pinned by id (it must
 //!   be of the style asked for).
 //! - When even the nearest is *far* ([`FAR`]: more than a mismatched primary effector's
-//!   worth of distance on top of small differences), the trajectory deltas are left out, as
-//!   the paper suggests (§8): time-varying deltas carry the example's own timing and path,
-//!   which mean little for a different movement; key poses and timing still carry the
-//!   style. A pinned feature set has no distance and is applied whole.
+//!   worth of distance on top of small differences), the paper's key-pose and trajectory
+//!   deltas are replaced by the change of the posture statistics
+//!   ([`crate::style::statistics`]): time-varying deltas carry the example's own timing and
+//!   path, which mean little for a different movement (the paper, §8, suggests leaving them
+//!   out), while "this much lower, swinging this much less" carries over. On the 28 Bandai
+//!   walk → run and walk → backward-walk cases the statistics give −0.020 mean improvement
+//!   against the paper's −0.065; on the example's own action (the identity) the paper's
+//!   +0.873 against +0.488, so near inputs keep the paper's. Timing is applied either way. A
+//!   pinned feature set has no distance and is applied the paper's way.
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
 //! `query`, `preview` and `demo` all choose through [`choose`], so they agree.
 
 use crate::library::descriptors::Descriptors;
 use crate::library::store::{Ranked, Store, StoreError};
-use crate::style::apply::Parts;
+use crate::style::apply::{Parts, Transfer};
 use crate::style::features::StyleFeatures;
 
 /// Beyond this descriptor distance the input is far from every example of the style.
@@ -43,7 +48,8 @@ pub struct Choice {
     /// The chosen set's descriptor distance from the input (none when pinned).
     pub distance: Option<f64>,
     pub parts: Parts,
-    /// Whether the trajectory deltas were left out because the input is far.
+    pub transfer: Transfer,
+    /// Whether the input is far from the chosen set (so the statistics are transferred).
     pub far: bool,
     pub features: StyleFeatures,
     /// The nearest candidates, nearest first.
@@ -63,21 +69,16 @@ pub enum ChoiceError {
     },
 }
 
-/// The parts to apply for a chosen set at `distance` (see the module documentation), and
-/// whether the far rule removed the trajectories.
-pub fn parts_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, bool) {
+/// How to apply a set at descriptor `distance` from the input (see the module
+/// documentation): the parts, the transfer, and whether the input is far. Parts given in
+/// `only` are applied the paper's way, as asked.
+pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer, bool) {
     if let Some(parts) = only {
-        return (parts, false);
+        return (parts, Transfer::Paper, false);
     }
     match distance {
-        Some(d) if d > FAR => (
-            Parts {
-                trajectories: false,
-                ..Parts::ALL
-            },
-            true,
-        ),
-        _ => (Parts::ALL, false),
+        Some(d) if d > FAR => (Parts::ALL, Transfer::Statistics, true),
+        _ => (Parts::ALL, Transfer::Paper, false),
     }
 }
 
@@ -102,11 +103,12 @@ pub fn choose(store: &Store, request: &ChoiceRequest) -> Result<Choice, ChoiceEr
         }
         None => (ranked[0].id, Some(ranked[0].distance)),
     };
-    let (parts, far) = parts_for(distance, request.only);
+    let (parts, transfer, far) = plan_for(distance, request.only);
     Ok(Choice {
         id,
         distance,
         parts,
+        transfer,
         far,
         features: store.features(id)?,
         ranked,
@@ -118,16 +120,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn far_inputs_lose_the_trajectories_unless_parts_are_given() {
-        assert_eq!(parts_for(Some(0.5), None), (Parts::ALL, false));
-        assert_eq!(parts_for(None, None), (Parts::ALL, false));
-        let (parts, far) = parts_for(Some(FAR + 0.1), None);
-        assert!(far && !parts.trajectories && parts.keyposes && parts.temporal);
+    fn far_inputs_get_the_statistics_unless_parts_are_given() {
+        assert_eq!(
+            plan_for(Some(0.5), None),
+            (Parts::ALL, Transfer::Paper, false)
+        );
+        assert_eq!(plan_for(None, None), (Parts::ALL, Transfer::Paper, false));
+        assert_eq!(
+            plan_for(Some(FAR + 0.1), None),
+            (Parts::ALL, Transfer::Statistics, true)
+        );
         let only = Parts {
             temporal: true,
             keyposes: false,
             trajectories: true,
         };
-        assert_eq!(parts_for(Some(10.0), Some(only)), (only, false));
+        assert_eq!(
+            plan_for(Some(10.0), Some(only)),
+            (only, Transfer::Paper, false)
+        );
     }
 }

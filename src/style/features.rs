@@ -277,6 +277,25 @@ pub fn keyed_statistics(a: &Analysis) -> Statistics {
     Statistics::of(&a.track.postures[first..last.max(first + 1)])
 }
 
+/// The posture statistics of an example: for a gait, over every steady cycle of the take
+/// ([`keytimes::steady_cycles`]: one cycle is one sample of how the actor walks, several are
+/// a better one); otherwise over the keyed range.
+pub fn example_statistics(a: &Analysis) -> Statistics {
+    let cycles = if a.cyclic {
+        crate::body::keytimes::steady_cycles(a)
+    } else {
+        Vec::new()
+    };
+    if cycles.len() < 2 {
+        return keyed_statistics(a);
+    }
+    let postures: Vec<Posture> = cycles
+        .iter()
+        .flat_map(|c| a.track.postures[c[0]..c[2]].iter().copied())
+        .collect();
+    Statistics::of(&postures)
+}
+
 /// Extracts the style features that turn `base` into `reference`.
 ///
 /// # Errors
@@ -377,7 +396,7 @@ pub fn extract(
         trajectory_deltas,
         base: motion_info(base_name, base),
         reference: motion_info(reference_name, reference),
-        statistics: Some((keyed_statistics(base), keyed_statistics(reference))),
+        statistics: Some((example_statistics(base), example_statistics(reference))),
     })
 }
 

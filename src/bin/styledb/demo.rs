@@ -124,6 +124,7 @@ pub fn run(args: Args) -> Result<()> {
                 &choice.features,
                 ApplyOptions {
                     parts: choice.parts,
+                    transfer: choice.transfer,
                     ..ApplyOptions::default()
                 },
             )?;

@@ -4,6 +4,7 @@ use anyhow::{Context, Result, bail};
 use styledb::apply::ApplyOptions;
 use styledb::body::analysis::AnalysedMotion;
 use styledb::evaluate::{CaseResult, run_case};
+use styledb::library::choice::plan_for;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -21,10 +22,12 @@ pub struct Args {
     /// Apply only these parts: temporal, keyposes, trajectories (comma-separated).
     #[arg(long, value_name = "PARTS")]
     only: Option<styledb::apply::Parts>,
-    /// How the postural change is carried over: paper (key poses and trajectory deltas) or
-    /// statistics (the shift of each posture number's mean and the ratio of its spread).
-    #[arg(long, default_value = "paper", value_name = "HOW")]
-    transfer: styledb::apply::Transfer,
+    /// How the postural change is carried over: auto (as `query` chooses: the statistics
+    /// when the input's descriptors are far from the base's, else the paper's), paper (key
+    /// poses and trajectory deltas) or statistics (the shift of each posture number's mean
+    /// and the ratio of its spread).
+    #[arg(long, default_value = "auto", value_name = "HOW")]
+    transfer: String,
     /// Also draw a bar chart of the improvement per case, ours against the naive baseline.
     #[arg(long, value_name = "PNG")]
     plot: Option<PathBuf>,
@@ -244,10 +247,13 @@ pub fn print_table(results: &[CaseResult]) {
 
 pub fn run(args: Args) -> Result<()> {
     let cases = read_cases(&args.cases, args.data.as_deref())?;
-    let options = ApplyOptions {
-        scale: args.scale,
-        parts: args.only.unwrap_or_default(),
-        transfer: args.transfer,
+    let fixed: Option<styledb::apply::Transfer> = match args.transfer.as_str() {
+        "auto" => None,
+        other => Some(
+            other
+                .parse()
+                .map_err(|e: String| anyhow::anyhow!("--transfer {e}, or auto"))?,
+        ),
     };
     let mut cache: Vec<(PathBuf, AnalysedMotion)> = Vec::new();
     let mut results = Vec::new();
@@ -266,6 +272,22 @@ pub fn run(args: Args) -> Result<()> {
                 })
                 .collect::<Result<_>>()?;
             let get = |k: usize| &cache[ids[k]].1;
+            let (parts, transfer) = match fixed {
+                Some(t) => (args.only.unwrap_or_default(), t),
+                None => {
+                    let d = styledb::descriptors::distance(
+                        &styledb::descriptors::describe(&get(0).analysis, None),
+                        &styledb::descriptors::describe(&get(2).analysis, None),
+                    );
+                    let (parts, transfer, _) = plan_for(Some(d), args.only);
+                    (parts, transfer)
+                }
+            };
+            let options = ApplyOptions {
+                scale: args.scale,
+                parts,
+                transfer,
+            };
             let (result, _, _) = run_case(
                 &case.case,
                 &case.style,

@@ -70,6 +70,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     }
     let input = record(&args.input, args.keys.as_ref(), None, None, false)?;
     let mut parts = Parts::ALL;
+    let mut transfer = styledb::apply::Transfer::Paper;
     let (features, label) = match (&args.feature, &args.style) {
         (Some(path), _) => (styledb::codec::read_file(path)?, path.display().to_string()),
         (None, Some(style)) => {
@@ -88,12 +89,13 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 "style '{style}' (feature set {}{})",
                 choice.id,
                 if choice.far {
-                    ", without trajectories: far from the examples"
+                    ", far from the examples: their posture statistics transferred"
                 } else {
                     ""
                 }
             );
             parts = choice.parts;
+            transfer = choice.transfer;
             (choice.features, label)
         }
         (None, None) => bail!("give --feature FILE or --style NAME"),
@@ -108,7 +110,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 ApplyOptions {
                     scale,
                     parts,
-                    ..ApplyOptions::default()
+                    transfer,
                 },
             )
             .with_context(|| format!("applying at scale {scale}"))?;

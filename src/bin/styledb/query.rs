@@ -105,7 +105,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             ApplyOptions {
                 scale: args.scale,
                 parts,
-                ..ApplyOptions::default()
+                transfer: choice.transfer,
             },
         )
         .with_context(|| format!("applying feature set {id}"))?;
@@ -118,7 +118,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
         if choice.far {
-            ", without trajectories: far from the examples"
+            ", far from the examples: their posture statistics transferred"
         } else {
             ""
         },
