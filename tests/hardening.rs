@@ -449,9 +449,22 @@ fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
     add(d, "tired", &sample("walk_tired.bvh"));
     // More output than a pipe holds, so that the write after the reader left must fail.
     let long = siblings(d, 3000);
+    let cases = d.join("cases.tsv");
+    std::fs::write(
+        &cases,
+        format!(
+            "case\tstyle\tbase\treference\tinput\ttruth\ntired-run\ttired\t{}\t{}\t{}\t-\n",
+            sample("walk_neutral.bvh").display(),
+            sample("walk_tired.bvh").display(),
+            sample("run_neutral.bvh").display()
+        ),
+    )
+    .unwrap();
     for args in [
         vec!["info".to_string(), long.display().to_string()],
         vec!["--db".into(), "lib.sqlite".into(), "list".into()],
+        vec!["eval".into(), cases.display().to_string()],
+        vec!["demo".into(), "--out".into(), "demo".into()],
     ] {
         let mut child = std::process::Command::new(bin())
             .args(&args)

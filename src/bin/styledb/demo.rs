@@ -94,7 +94,7 @@ pub fn run(args: Args) -> Result<()> {
             &features,
             None,
         )?;
-        println!("library: added '{style}' as feature set {}", added.id);
+        outln!("library: added '{style}' as feature set {}", added.id)?;
     }
     let inputs = [sample("run_neutral")?, sample("walkback_neutral")?];
     let mut report = String::from(
@@ -188,15 +188,15 @@ pub fn run(args: Args) -> Result<()> {
     let report_path = args.out.join("report.txt");
     std::fs::write(&report_path, &report)
         .with_context(|| format!("writing {}", report_path.display()))?;
-    print!("{report}");
-    println!(
+    outln!("{}", report.trim_end_matches('\n'))?;
+    outln!(
         "\nwrote {} files to {}/ in {:.2} s:",
         written.len() + 1,
         args.out.display(),
         started.elapsed().as_secs_f64()
-    );
+    )?;
     for p in written.iter().chain([&report_path]) {
-        println!("  {}", p.display());
+        outln!("  {}", p.display())?;
     }
     Ok(())
 }

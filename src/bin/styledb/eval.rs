@@ -162,8 +162,8 @@ fn mean_of(results: &[CaseResult], f: impl Fn(&CaseResult) -> Option<f64>) -> Op
 /// statistics (ours and naive), timing error (|ln cycle-duration ratio| to the truth), the
 /// clean-motion measures, and extract+apply time; then the means and the share of cases
 /// where ours beats the naive baseline; then each posture field's share of the distance.
-pub fn print_table(results: &[CaseResult]) {
-    println!(
+pub fn print_table(results: &[CaseResult]) -> Result<()> {
+    outln!(
         "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
         "case",
         "d(in)",
@@ -181,19 +181,19 @@ pub fn print_table(results: &[CaseResult]) {
         "slide+",
         "dur",
         "ms"
-    );
+    )?;
     for c in results {
-        println!(
+        outln!(
             "{} {:>7.2}",
             row(&c.case, |f| f(c)),
             1000.0 * (c.extract_seconds + c.apply_seconds)
-        );
+        )?;
     }
-    println!("{}", row("mean", |f| mean_of(results, f)));
-    println!(
+    outln!("{}", row("mean", |f| mean_of(results, f)))?;
+    outln!(
         "{}",
         row("min", |f| results.iter().filter_map(f).reduce(f64::min))
-    );
+    )?;
     let beats = |ours: fn(&CaseResult) -> Option<f64>, naive: fn(&CaseResult) -> Option<f64>| {
         let pairs: Vec<(f64, f64)> = results
             .iter()
@@ -207,7 +207,7 @@ pub fn print_table(results: &[CaseResult]) {
         .map(|c| c.acceleration_ratio)
         .fold(0.0, f64::max);
     let worst_below = results.iter().map(|c| c.below_ground).fold(0.0, f64::max);
-    println!(
+    outln!(
         "beats naive: {} of cases on the signature, {} on the body statistics; worst accel {:.2}, deepest below ground {:.3}",
         opt(
             beats(|c| c.improvement, |c| c.naive_improvement),
@@ -223,26 +223,27 @@ pub fn print_table(results: &[CaseResult]) {
         ),
         worst_accel,
         worst_below
-    );
+    )?;
     let with_shares: Vec<&CaseResult> = results
         .iter()
         .filter(|c| !c.field_shares.is_empty())
         .collect();
     if let Some(first) = with_shares.first() {
-        println!("\nshare of the squared signature distance by posture field (mean over cases):");
-        println!("{:<30} {:>7} {:>7}", "field", "input", "output");
+        outln!("\nshare of the squared signature distance by posture field (mean over cases):")?;
+        outln!("{:<30} {:>7} {:>7}", "field", "input", "output")?;
         for (k, f) in first.field_shares.iter().enumerate() {
             let m = |g: fn(&styledb::evaluate::FieldShare) -> f64| {
                 mean(with_shares.iter().map(|c| g(&c.field_shares[k])))
             };
-            println!(
+            outln!(
                 "{:<30} {:>7.3} {:>7.3}",
                 f.field,
                 m(|s| s.input),
                 m(|s| s.output)
-            );
+            )?;
         }
     }
+    Ok(())
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -309,9 +310,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     styledb::evaluate::score_body_stats(&mut results);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&results)?);
+        outln!("{}", serde_json::to_string_pretty(&results)?)?;
     } else {
-        print_table(&results);
+        print_table(&results)?;
     }
     if let Some(path) = &args.plot {
         let groups: Vec<styledb::picture::BarGroup> = results
