@@ -967,3 +967,27 @@ fn a_rerun_batch_skips_stored_pairs_before_extracting() {
         "{err}"
     );
 }
+
+/// Item 7 for the small files: a sidecar or rig file that is huge or not a regular file is
+/// refused with a message, not read into memory.
+#[test]
+fn oversized_sidecars_and_rig_files_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let walk = dir.path().join("walk.bvh");
+    std::fs::copy(sample("walk_neutral.bvh"), &walk).unwrap();
+    let big = "0 ".repeat((styledb::body::sidecar::MAX_SMALL_FILE_BYTES as usize) / 2 + 10);
+    std::fs::write(dir.path().join("walk.keys"), &big).unwrap();
+    let err = styledb::keytimes::read_sidecar(&walk)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("larger than"), "{err}");
+    std::fs::write(dir.path().join("rig.toml"), &big).unwrap();
+    let err = styledb::roles::RigFile::read(dir.path().join("rig.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("larger than"), "{err}");
+    let err = styledb::roles::RigFile::read("/dev/zero")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not a regular file"), "{err}");
+}

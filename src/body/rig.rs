@@ -85,10 +85,11 @@ impl RigFile {
     pub fn read(path: impl AsRef<std::path::Path>) -> Result<RigFile, RigFileError> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| RigFileError::Io {
-            path: name.clone(),
-            cause: source,
-        })?;
+        let text =
+            crate::body::sidecar::read_small_text(path).map_err(|source| RigFileError::Io {
+                path: name.clone(),
+                cause: source,
+            })?;
         RigFile::from_text(&text, &name)
     }
 

@@ -42,6 +42,43 @@ struct JsonKeys {
     keytimes: Vec<usize>,
 }
 
+/// The largest sidecar or rig file read: either is a few hundred bytes of text, so anything
+/// near this is not one.
+pub const MAX_SMALL_FILE_BYTES: u64 = 1 << 20;
+
+/// The text of a small file that must be a regular file of at most
+/// [`MAX_SMALL_FILE_BYTES`], read no further than that.
+///
+/// # Errors
+/// The I/O error, or one of kind `InvalidData` for a file that is not regular or too large.
+pub(crate) fn read_small_text(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "not a regular file",
+        ));
+    }
+    let too_large = || {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {MAX_SMALL_FILE_BYTES} bytes"),
+        )
+    };
+    if meta.len() > MAX_SMALL_FILE_BYTES {
+        return Err(too_large());
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(MAX_SMALL_FILE_BYTES + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_SMALL_FILE_BYTES {
+        return Err(too_large());
+    }
+    Ok(text)
+}
+
 /// Reads the keytimes sidecar of `bvh`, if it has one, with the path it came from.
 ///
 /// # Errors
@@ -52,7 +89,7 @@ pub fn read_sidecar(bvh: &Path) -> Result<Option<(Vec<usize>, PathBuf)>, KeyErro
             continue;
         }
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|source| KeyError::Io {
+        let text = read_small_text(&path).map_err(|source| KeyError::Io {
             path: name.clone(),
             cause: source,
         })?;
