@@ -13,8 +13,12 @@
 //!   out), while "this much lower, swinging this much less" carries over. On the 28 Bandai
 //!   walk → run and walk → backward-walk cases the statistics give −0.020 mean improvement
 //!   against the paper's −0.065; on the example's own action (the identity) the paper's
-//!   +0.873 against +0.488, so near inputs keep the paper's. Timing is applied either way. A
-//!   pinned feature set has no distance and is applied the paper's way.
+//!   +0.873 against +0.488, so near inputs keep the paper's. A far input also keeps its own
+//!   timing: a walk's change of tempo says little about a run's (on those cases the cycle
+//!   duration's error to the truth grows from 0.139 to 0.184 with it, and both quality
+//!   measures are a little better without: +0.005 against −0.006 on the signature, +0.074
+//!   against +0.065 on the body statistics). A pinned feature set has no distance and is
+//!   applied the paper's way.
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
 //! `query`, `preview` and `demo` all choose through [`choose`], so they agree.
@@ -77,7 +81,14 @@ pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer,
         return (parts, Transfer::Paper, false);
     }
     match distance {
-        Some(d) if d > FAR => (Parts::ALL, Transfer::Statistics, true),
+        Some(d) if d > FAR => (
+            Parts {
+                temporal: false,
+                ..Parts::ALL
+            },
+            Transfer::Statistics,
+            true,
+        ),
         _ => (Parts::ALL, Transfer::Paper, false),
     }
 }
@@ -126,10 +137,8 @@ mod tests {
             (Parts::ALL, Transfer::Paper, false)
         );
         assert_eq!(plan_for(None, None), (Parts::ALL, Transfer::Paper, false));
-        assert_eq!(
-            plan_for(Some(FAR + 0.1), None),
-            (Parts::ALL, Transfer::Statistics, true)
-        );
+        let (parts, transfer, far) = plan_for(Some(FAR + 0.1), None);
+        assert!(far && transfer == Transfer::Statistics && !parts.temporal);
         let only = Parts {
             temporal: true,
             keyposes: false,
