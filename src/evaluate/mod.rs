@@ -255,6 +255,10 @@ pub struct CaseResult {
     /// `1 − d / d(input)` for ours and the naive baseline.
     pub improvement: Option<f64>,
     pub naive_improvement: Option<f64>,
+    /// The ceiling: the improvement the actor's own other steady cycles of the truth's take
+    /// would score against its scored cycle (how close another take of the very style gets),
+    /// where the take has several.
+    pub ceiling_improvement: Option<f64>,
     /// The same on the body statistics (see [`body_stats`]), set by [`score_body_stats`].
     pub body_improvement: Option<f64>,
     pub naive_body_improvement: Option<f64>,
@@ -453,6 +457,11 @@ pub fn run_case(
         output_distance: scores.as_ref().map(|s| s.1),
         naive_distance: scores.as_ref().map(|s| s.2),
         improvement: scores.as_ref().map(|s| score(s.0, s.1)),
+        ceiling_improvement: truth.and_then(|t| {
+            let d_in = scores.as_ref()?.0;
+            let d = ceiling_distance(t)?;
+            Some(score(d_in, d))
+        }),
         naive_improvement: scores.as_ref().map(|s| score(s.0, s.2)),
         body_improvement: None,
         naive_body_improvement: None,
@@ -491,6 +500,22 @@ pub fn run_case(
         apply_seconds,
     };
     Ok((result, features, styled))
+}
+
+/// The mean signature distance of the other steady cycles of `truth`'s take from its keyed
+/// cycle; `None` for an action or a take with one cycle.
+fn ceiling_distance(truth: &AnalysedMotion) -> Option<f64> {
+    let a = &truth.analysis;
+    if !a.cyclic || a.keys.len() != 3 {
+        return None;
+    }
+    let scored = signature(a, &a.keys);
+    let others: Vec<f64> = crate::body::keytimes::steady_cycles(a)
+        .iter()
+        .filter(|c| c[0] != a.keys[0])
+        .map(|c| distance(&signature(a, c), &scored))
+        .collect();
+    (!others.is_empty()).then(|| others.iter().sum::<f64>() / others.len() as f64)
 }
 
 /// Scores the body statistics of evaluated cases against each other: each statistic's spread

@@ -126,9 +126,10 @@ fn opt(v: Option<f64>, width: usize, precision: usize, signed: bool) -> String {
 type Measure = fn(&CaseResult) -> Option<f64>;
 
 /// The table's columns after the case name: measure, width, decimals, signed.
-const COLUMNS: [(Measure, usize, usize, bool); 14] = [
+const COLUMNS: [(Measure, usize, usize, bool); 15] = [
     (|c| c.input_distance, 7, 4, false),
     (|c| c.improvement, 7, 3, true),
+    (|c| c.ceiling_improvement, 7, 3, true),
     (|c| c.naive_improvement, 7, 3, true),
     (|c| c.body_improvement, 7, 3, true),
     (|c| c.naive_body_improvement, 7, 3, true),
@@ -164,10 +165,11 @@ fn mean_of(results: &[CaseResult], f: impl Fn(&CaseResult) -> Option<f64>) -> Op
 /// where ours beats the naive baseline; then each posture field's share of the distance.
 pub fn print_table(results: &[CaseResult]) -> Result<()> {
     outln!(
-        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
+        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
         "case",
         "d(in)",
         "ours",
+        "ceiling",
         "naive",
         "body",
         "b.naive",
