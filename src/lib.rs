@@ -68,6 +68,7 @@
 pub mod body;
 pub mod bvh;
 pub mod evaluate;
+pub mod gltf;
 pub mod library;
 pub mod motion;
 pub mod style;
