@@ -11,6 +11,10 @@ use styledb::style::validate::check_same_skeleton;
 use crate::common::{KeyList, record};
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Examples:
+  styledb add --style tired --base walk.bvh --reference tired_walk.bvh --action walk
+  styledb add --batch examples/bandai-library.tsv")]
 pub struct Args {
     /// The style's name (tired, happy, …).
     #[arg(long, required_unless_present = "batch")]
@@ -24,8 +28,10 @@ pub struct Args {
     /// The action (walk, run, …), stored as a descriptor.
     #[arg(long)]
     action: Option<String>,
+    /// Keytimes of the base motion (else its sidecar, else automatic).
     #[arg(long, value_name = "LIST")]
     base_keys: Option<KeyList>,
+    /// Keytimes of the reference motion (else its sidecar, else automatic).
     #[arg(long, value_name = "LIST")]
     reference_keys: Option<KeyList>,
     /// Notes kept with the feature set.
@@ -42,6 +48,10 @@ pub struct Args {
     /// proportions).
     #[arg(long)]
     allow_different_skeletons: bool,
+    #[command(flatten)]
+    pub talk: crate::common::Quiet,
+    #[command(flatten)]
+    pub library: crate::common::Library,
 }
 
 struct Row {
@@ -150,6 +160,7 @@ fn read_manifest(path: &Path) -> Result<Vec<Result<Row>>> {
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
+    crate::common::set_quiet(args.talk.quiet);
     let mut store = Store::open(db)?;
     if let Some(manifest) = &args.batch {
         return run_batch(

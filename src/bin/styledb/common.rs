@@ -94,7 +94,7 @@ pub fn prepare_quietly(
         };
         anyhow::Error::new(e).context(format!("analysing {}{hint}", path.display()))
     })?;
-    if !quiet {
+    if !quiet && !self::quiet() {
         eprintln!(
             "{}: keytimes {:?} ({})",
             path.display(),
@@ -136,4 +136,41 @@ pub fn record(
         descriptors,
     };
     Ok(Recorded { prepared, record })
+}
+
+/// The `--db` option of the library commands.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct Library {
+    /// The style library, a SQLite file [default: styledb.sqlite].
+    #[arg(long = "db", env = "STYLEDB_DB", value_name = "FILE")]
+    pub db: Option<PathBuf>,
+}
+
+impl Library {
+    /// The library file: `--db` given before the subcommand, else this one, else the default.
+    pub fn path(&self, before: Option<&PathBuf>) -> PathBuf {
+        before
+            .or(self.db.as_ref())
+            .cloned()
+            .unwrap_or_else(|| PathBuf::from("styledb.sqlite"))
+    }
+}
+
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// `-q`: keep the notes on which keytimes were used off stderr.
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, std::sync::atomic::Ordering::Relaxed);
+}
+
+pub fn quiet() -> bool {
+    QUIET.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// The `-q/--quiet` flag of the commands that choose keytimes.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct Quiet {
+    /// Do not say on stderr which keytimes were used.
+    #[arg(short, long)]
+    pub quiet: bool,
 }

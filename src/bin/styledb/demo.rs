@@ -11,9 +11,17 @@ use styledb::picture::{StripRow, View, filmstrip};
 use styledb::store::{MotionRecord, Store, content_hash, skeleton_signature};
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb demo -o out")]
 pub struct Args {
-    /// Folder for the results (created if missing).
-    #[arg(long, default_value = "out")]
+    /// Folder for the results (created if missing; `--out` also works).
+    #[arg(
+        short = 'o',
+        long = "output",
+        visible_alias = "out",
+        default_value = "out"
+    )]
     out: PathBuf,
 }
 

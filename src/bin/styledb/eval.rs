@@ -7,6 +7,9 @@ use styledb::evaluate::{CaseResult, run_case};
 use styledb::library::choice::plan_for;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb eval examples/bandai-cases.tsv --data ../shared/data/bandai-namco-1 --plot eval.png")]
 pub struct Args {
     /// Tab-separated cases: a header row, then case, style, base, reference, input, truth.
     cases: PathBuf,

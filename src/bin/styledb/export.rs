@@ -5,9 +5,14 @@ use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb export library-backup.sqlite")]
 pub struct Args {
     /// The bundle to write (a styledb database file; must not exist).
     bundle: PathBuf,
+    #[command(flatten)]
+    pub library: crate::common::Library,
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {

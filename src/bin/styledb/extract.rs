@@ -7,6 +7,9 @@ use styledb::style::validate::check_same_skeleton;
 use crate::common::{KeyList, prepare};
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb extract --base walk.bvh --reference tired_walk.bvh -o tired.sfeat")]
 pub struct Args {
     /// The neutral example motion.
     #[arg(long)]
@@ -30,9 +33,12 @@ pub struct Args {
     /// hierarchy or proportions).
     #[arg(long)]
     allow_different_skeletons: bool,
+    #[command(flatten)]
+    pub talk: crate::common::Quiet,
 }
 
 pub fn run(args: Args) -> Result<()> {
+    crate::common::set_quiet(args.talk.quiet);
     let base = prepare(&args.base, args.base_keys.as_ref(), args.rig.as_ref())?;
     let reference = prepare(
         &args.reference,

@@ -5,9 +5,14 @@ use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb import library-backup.sqlite")]
 pub struct Args {
     /// A bundle written by `styledb export`.
     bundle: PathBuf,
+    #[command(flatten)]
+    pub library: crate::common::Library,
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {

@@ -7,6 +7,9 @@ use styledb::library::validate::printable;
 use styledb::summary::{Summary, summarize};
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb info walk.bvh run.bvh --json")]
 pub struct Args {
     /// BVH files to describe.
     #[arg(required = true)]

@@ -9,6 +9,9 @@ use styledb::library::validate::printable;
 use crate::common::load;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb keys walk.bvh --write")]
 pub struct Args {
     /// BVH files.
     #[arg(required = true)]

@@ -5,12 +5,18 @@ use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb list --style tired")]
 pub struct Args {
     /// Only this style.
     #[arg(long)]
     style: Option<String>,
+    /// Print the feature sets as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    pub library: crate::common::Library,
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {

@@ -7,6 +7,7 @@ mod out;
 
 mod add;
 mod apply;
+mod batch;
 mod check;
 mod common;
 mod convert;
@@ -20,6 +21,7 @@ mod info;
 mod init;
 mod keys;
 mod list;
+mod output;
 mod plot;
 mod positions;
 mod posture;
@@ -42,14 +44,9 @@ use clap::{Parser, Subcommand};
     about = "Motion style features: extract, store, apply"
 )]
 struct Cli {
-    /// The style library (SQLite).
-    #[arg(
-        long,
-        global = true,
-        env = "STYLEDB_DB",
-        default_value = "styledb.sqlite"
-    )]
-    db: std::path::PathBuf,
+    /// The style library, for the library commands (also accepted after them).
+    #[arg(long, hide = true, value_name = "FILE")]
+    db: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -108,8 +105,34 @@ enum Command {
     Preview(preview::Args),
 }
 
+impl Command {
+    fn uses_library(&self) -> bool {
+        matches!(
+            self,
+            Command::Init(_)
+                | Command::Add(_)
+                | Command::List(_)
+                | Command::Show(_)
+                | Command::Remove(_)
+                | Command::Styles(_)
+                | Command::Export(_)
+                | Command::Import(_)
+                | Command::Check(_)
+                | Command::Query(_)
+                | Command::Preview(_)
+        )
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let before = cli.db;
+    if before.is_some() && !cli.command.uses_library() {
+        eprintln!(
+            "error: --db is for the library commands (init, add, list, show, remove, styles, export, import, check, query, preview)"
+        );
+        return ExitCode::from(2);
+    }
     let result = match cli.command {
         Command::Info(args) => info::run(args),
         Command::Convert(args) => convert::run(args),
@@ -121,19 +144,52 @@ fn main() -> ExitCode {
         Command::Apply(args) => apply::run(args),
         Command::Eval(args) => eval::run(args),
         Command::Demo(args) => demo::run(args),
-        Command::Init(args) => init::run(args, &cli.db),
-        Command::Add(args) => add::run(args, &cli.db),
-        Command::List(args) => list::run(args, &cli.db),
-        Command::Show(args) => show::run(args, &cli.db),
-        Command::Remove(args) => remove::run(args, &cli.db),
-        Command::Styles(args) => styles::run(args, &cli.db),
-        Command::Export(args) => export::run(args, &cli.db),
-        Command::Import(args) => import::run(args, &cli.db),
-        Command::Check(args) => check::run(args, &cli.db),
-        Command::Query(args) => query::run(args, &cli.db),
+        Command::Init(args) => {
+            let db = args.library.path(before.as_ref());
+            init::run(args, &db)
+        }
+        Command::Add(args) => {
+            let db = args.library.path(before.as_ref());
+            add::run(args, &db)
+        }
+        Command::List(args) => {
+            let db = args.library.path(before.as_ref());
+            list::run(args, &db)
+        }
+        Command::Show(args) => {
+            let db = args.library.path(before.as_ref());
+            show::run(args, &db)
+        }
+        Command::Remove(args) => {
+            let db = args.library.path(before.as_ref());
+            remove::run(args, &db)
+        }
+        Command::Styles(args) => {
+            let db = args.library.path(before.as_ref());
+            styles::run(args, &db)
+        }
+        Command::Export(args) => {
+            let db = args.library.path(before.as_ref());
+            export::run(args, &db)
+        }
+        Command::Import(args) => {
+            let db = args.library.path(before.as_ref());
+            import::run(args, &db)
+        }
+        Command::Check(args) => {
+            let db = args.library.path(before.as_ref());
+            check::run(args, &db)
+        }
+        Command::Query(args) => {
+            let db = args.library.path(before.as_ref());
+            query::run(args, &db)
+        }
         Command::Render(args) => render::run(args),
         Command::Plot(args) => plot::run(args),
-        Command::Preview(args) => preview::run(args, &cli.db),
+        Command::Preview(args) => {
+            let db = args.library.path(before.as_ref());
+            preview::run(args, &db)
+        }
     };
     let result = result.and_then(|()| Ok(out::flush()?));
     match result {

@@ -21,6 +21,9 @@ pub enum Channel {
 }
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb plot walk.bvh tired_walk.bvh --channel lean -o lean.png")]
 pub struct Args {
     /// BVH files to compare on the same axes.
     #[arg(required = true)]
@@ -33,6 +36,8 @@ pub struct Args {
     /// Keytimes for all files (else each file's sidecar, else automatic).
     #[arg(long, value_name = "LIST")]
     keys: Option<KeyList>,
+    #[command(flatten)]
+    pub talk: crate::common::Quiet,
 }
 
 fn label_of(path: &std::path::Path) -> String {
@@ -41,6 +46,7 @@ fn label_of(path: &std::path::Path) -> String {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    crate::common::set_quiet(args.talk.quiet);
     let mut curves = Vec::new();
     let mut markers = Vec::new();
     for path in &args.files {

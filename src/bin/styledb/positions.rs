@@ -8,6 +8,9 @@ use styledb::kinematics::forward_clip;
 use styledb::library::validate::printable;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb positions walk.bvh --every 10 --json")]
 pub struct Args {
     /// The BVH file.
     file: PathBuf,

@@ -7,6 +7,9 @@ use styledb::posture::{FIELDS, column_names};
 use crate::common::{KeyList, prepare};
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb posture walk.bvh --csv > posture.csv")]
 pub struct Args {
     /// The BVH file.
     file: PathBuf,
@@ -20,9 +23,12 @@ pub struct Args {
     /// A rig file overriding joint roles.
     #[arg(long, value_name = "FILE")]
     rig: Option<PathBuf>,
+    #[command(flatten)]
+    pub talk: crate::common::Quiet,
 }
 
 pub fn run(args: Args) -> Result<()> {
+    crate::common::set_quiet(args.talk.quiet);
     let analysed = prepare(&args.file, args.keys.as_ref(), args.rig.as_ref())?;
     let keys = analysed.keys();
     let contacts = &analysed.analysis.contacts;

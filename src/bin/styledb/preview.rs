@@ -10,6 +10,10 @@ use styledb::store::Store;
 use crate::common::{KeyList, record};
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Examples:
+  styledb preview --feature tired.sfeat run.bvh -o preview.html
+  styledb preview --style tired run.bvh -o preview.html")]
 pub struct Args {
     /// The motion to style.
     input: PathBuf,
@@ -22,8 +26,13 @@ pub struct Args {
     /// The HTML file to write.
     #[arg(short, long)]
     output: PathBuf,
+    /// Keytimes of the input (else its sidecar, else automatic).
     #[arg(long, value_name = "LIST")]
     keys: Option<KeyList>,
+    #[command(flatten)]
+    pub talk: crate::common::Quiet,
+    #[command(flatten)]
+    pub library: crate::common::Library,
 }
 
 fn track(
@@ -41,6 +50,7 @@ fn track(
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
+    crate::common::set_quiet(args.talk.quiet);
     let motion = styledb::read_motion(&args.input)?;
     if motion.clip.frame_count() < 2 {
         // A single pose has no segments to style: show it on both sides, and say so.

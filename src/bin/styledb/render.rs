@@ -7,6 +7,9 @@ use styledb::picture::{StripRow, View, filmstrip};
 use crate::common::load;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb render run.bvh tired_run.bvh --labels neutral,tired -o runs.png")]
 pub struct Args {
     /// BVH files, one row each (input / output / truth, …).
     #[arg(required = true)]

@@ -7,6 +7,9 @@ use styledb::roles::RigFile;
 use crate::common::load;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb rig take.bvh --write rig.toml")]
 pub struct Args {
     /// The BVH file whose skeleton to map.
     file: PathBuf,

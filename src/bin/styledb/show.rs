@@ -5,11 +5,17 @@ use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb show 3 --json")]
 pub struct Args {
     /// The feature set's id (see `styledb list`).
     id: i64,
+    /// Print the feature set as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    pub library: crate::common::Library,
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {

@@ -5,9 +5,15 @@ use styledb::library::validate::printable;
 use styledb::store::Store;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb styles")]
 pub struct Args {
+    /// Print the styles and their counts as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    pub library: crate::common::Library,
 }
 
 pub fn run(args: Args, db: &Path) -> Result<()> {
