@@ -408,7 +408,7 @@ fn preview_is_one_self_contained_html_file() {
         );
     }
     assert!(
-        page.contains("\"scales\":[-1.0, -0.75"),
+        page.contains("\"scales\":[-1.0,-0.75"),
         "13 slider steps from -1"
     );
     assert!(page.len() < 2_000_000, "{} bytes", page.len());

@@ -419,3 +419,64 @@ fn demo_takes_dash_o_like_every_other_command() {
     assert!(dir.path().join("results/report.txt").is_file());
     assert!(dir.path().join("results/runs.png").is_file());
 }
+
+#[test]
+fn preview_shows_hostile_file_joint_and_style_names_as_text_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let evil = "__DATA__<img src=x onerror=alert(1)>\"'<!--<script>";
+    let bvh = std::fs::read_to_string(sample("run_neutral.bvh"))
+        .unwrap()
+        .replacen(
+            "JOINT Spine1\n",
+            "JOINT Spine1</script><img src=x onerror=alert(2)><!--<script>\n",
+            1,
+        );
+    assert!(bvh.contains("onerror=alert(2)"));
+    let input = d.join(format!("{evil}.bvh"));
+    std::fs::write(&input, bvh).unwrap();
+    ok(styledb(d)
+        .args(["add", "-q", "--db", "lib.sqlite", "--style", evil, "--base"])
+        .arg(sample("walk_neutral.bvh"))
+        .arg("--reference")
+        .arg(sample("walk_tired.bvh")));
+    ok(styledb(d)
+        .args(["preview", "-q", "--db", "lib.sqlite", "--style", evil])
+        .arg(&input)
+        .args(["-o", "p.html"]));
+    let page = std::fs::read_to_string(d.join("p.html")).unwrap();
+    // The only markup is the template's: two script elements, no image, no comment opener.
+    assert_eq!(page.matches("<script").count(), 2, "{page:.2000}");
+    assert_eq!(page.matches("</script").count(), 2);
+    assert!(!page.contains("<img") && !page.contains("<!--"));
+    // The title is the escaped text; the data still holds the names, escaped for a script.
+    assert!(page.contains(
+        "<title>styledb preview: __DATA__&lt;img src=x onerror=alert(1)&gt;&quot;&#39;&lt;!--&lt;script&gt;.bvh"
+    ));
+    assert!(page.contains("Spine1\\u003c/script\\u003e\\u003cimg src=x onerror=alert(2)\\u003e"));
+    assert_eq!(page.matches("const DATA = {").count(), 1);
+}
+
+#[test]
+fn a_root_without_geometry_above_a_positioned_child_is_not_drawn() {
+    // As the Bandai files: joint_Root (at the origin) → Hips with its own position channels.
+    let text = "HIERARCHY\nROOT joint_Root\n{\n OFFSET 0 0 0\n \
+                CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n \
+                JOINT Hips\n {\n  OFFSET 0 90 0\n  \
+                CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  \
+                JOINT Spine\n  {\n   OFFSET 0 10 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   \
+                End Site\n   {\n    OFFSET 0 10 0\n   }\n  }\n }\n}\nMOTION\nFrames: 1\n\
+                Frame Time: 0.0333333\n0 0 0 0 0 0 800 90 0 0 0 0 0 0 0\n";
+    let motion =
+        styledb::Motion::from_bvh(styledb::bvh::from_str(text, "t.bvh").unwrap(), "t.bvh").unwrap();
+    assert_eq!(
+        styledb::picture::body_joints(&motion.skeleton),
+        [false, true, true]
+    );
+    assert_eq!(styledb::picture::bones(&motion.skeleton), [(1, 2)]);
+    // The body's centre ignores the root left at the origin.
+    let poses = styledb::kinematics::forward_clip(&motion.skeleton, &motion.clip);
+    let body = styledb::picture::body_joints(&motion.skeleton);
+    let centre = styledb::picture::body_centre(poses.global_positions(0), &body);
+    assert!((centre.x - 800.0).abs() < 1e-9, "{centre}");
+}

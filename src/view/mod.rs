@@ -4,6 +4,7 @@
 //! - [`picture`]: filmstrips and bar charts as PNG.
 //! - [`preview`]: the HTML preview of an input and its styled output.
 
+pub mod escape;
 pub mod picture;
 pub mod preview;
 pub mod summary;

@@ -60,7 +60,28 @@ const GLYPHS: &[(char, [u8; 7])] = &[
     ('=', [0x00, 0x00, 0x1F, 0x00, 0x1F, 0x00, 0x00]),
     ('<', [0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02]),
     ('>', [0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08]),
+    ('\'', [0x04, 0x04, 0x08, 0x00, 0x00, 0x00, 0x00]),
+    ('"', [0x0A, 0x0A, 0x00, 0x00, 0x00, 0x00, 0x00]),
+    ('!', [0x04, 0x04, 0x04, 0x04, 0x04, 0x00, 0x04]),
+    ('?', [0x0E, 0x11, 0x01, 0x02, 0x04, 0x00, 0x04]),
+    ('&', [0x0C, 0x12, 0x14, 0x08, 0x15, 0x12, 0x0D]),
+    ('#', [0x0A, 0x0A, 0x1F, 0x0A, 0x1F, 0x0A, 0x0A]),
+    ('[', [0x0E, 0x08, 0x08, 0x08, 0x08, 0x08, 0x0E]),
+    (']', [0x0E, 0x02, 0x02, 0x02, 0x02, 0x02, 0x0E]),
+    ('*', [0x00, 0x04, 0x15, 0x0E, 0x15, 0x04, 0x00]),
+    (';', [0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x04, 0x08]),
+    ('@', [0x0E, 0x11, 0x17, 0x15, 0x17, 0x10, 0x0E]),
+    ('~', [0x00, 0x00, 0x08, 0x15, 0x02, 0x00, 0x00]),
+    ('°', [0x0C, 0x12, 0x12, 0x0C, 0x00, 0x00, 0x00]),
+    ('×', [0x00, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x00]),
+    ('−', [0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00]),
+    ('·', [0x00, 0x00, 0x00, 0x0C, 0x0C, 0x00, 0x00]),
+    ('|', [0x04, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04]),
 ];
+
+/// Drawn for a character the font does not have: a hollow box, so that nothing silently
+/// disappears from a label.
+const UNKNOWN: [u8; 7] = [0x1F, 0x11, 0x11, 0x11, 0x11, 0x11, 0x1F];
 
 fn color(r: u8, g: u8, b: u8) -> Paint<'static> {
     let mut p = Paint::default();
@@ -69,12 +90,18 @@ fn color(r: u8, g: u8, b: u8) -> Paint<'static> {
     p
 }
 
-/// Draws `text` (upper-cased; unknown characters as gaps) with its top left at `(x, y)`,
+/// Draws `text` (upper-cased; characters the font lacks as boxes, spaces as gaps) with its
+/// top left at `(x, y)`,
 /// each font pixel `size` pixels wide. Returns the width drawn.
 pub fn draw_text(pixmap: &mut Pixmap, text: &str, x: f32, y: f32, size: f32, paint: &Paint) -> f32 {
     let mut cx = x;
     for ch in text.chars().map(|c| c.to_ascii_uppercase()) {
-        if let Some((_, rows)) = GLYPHS.iter().find(|g| g.0 == ch) {
+        let glyph = GLYPHS
+            .iter()
+            .find(|g| g.0 == ch)
+            .map(|g| &g.1)
+            .or((!ch.is_whitespace()).then_some(&UNKNOWN));
+        if let Some(rows) = glyph {
             for (r, bits) in rows.iter().enumerate() {
                 for c in 0..5 {
                     if bits & (0x10 >> c) != 0
@@ -131,6 +158,8 @@ pub struct StripRow<'a> {
     pub frames: Vec<usize>,
     /// Feet joints and their contact flags, to mark planted feet.
     pub feet: Vec<(usize, &'a [bool])>,
+    /// Seconds per frame: each cell is labelled with its frame number and time.
+    pub frame_time: f64,
 }
 
 impl<'a> StripRow<'a> {
@@ -158,17 +187,57 @@ impl<'a> StripRow<'a> {
     }
 }
 
+/// The joints that are part of the body as drawn: all but a root that carries no geometry
+/// (no End Site, and every child placed by its own position channels, as the Bandai
+/// `joint_Root` under `Hips`): its links to those children are not bones but a pole from
+/// wherever the root was left, often the origin.
+pub fn body_joints(skeleton: &Skeleton) -> Vec<bool> {
+    let n = skeleton.joint_count();
+    (0..n)
+        .map(|j| {
+            let placed = |c: usize| skeleton.channels(c).iter().any(|ch| !ch.is_rotation());
+            let mut children = skeleton.children(j).peekable();
+            let detached = skeleton.parents()[j].is_none()
+                && skeleton.end_sites()[j].is_none()
+                && children.peek().is_some()
+                && children.all(placed);
+            !detached
+        })
+        .collect()
+}
+
+/// The bones to draw, `(parent, child)`: every link between two body joints.
+pub fn bones(skeleton: &Skeleton) -> Vec<(usize, usize)> {
+    let body = body_joints(skeleton);
+    skeleton
+        .parents()
+        .iter()
+        .enumerate()
+        .filter_map(|(j, p)| p.filter(|&p| body[p] && body[j]).map(|p| (p, j)))
+        .collect()
+}
+
+/// The mean of the body joints' positions (all joints if none is marked).
+pub fn body_centre(positions: &[DVec3], body: &[bool]) -> DVec3 {
+    let (sum, count) = positions
+        .iter()
+        .zip(body)
+        .filter(|(_, b)| **b)
+        .fold((DVec3::ZERO, 0usize), |(s, c), (p, _)| (s + *p, c + 1));
+    if count == 0 {
+        positions.iter().sum::<DVec3>() / positions.len().max(1) as f64
+    } else {
+        sum / count as f64
+    }
+}
+
 /// The horizontal unit direction the first root-most joint travels over a clip.
-fn travel_direction(poses: &ClipPoses) -> Option<DVec3> {
+fn travel_direction(poses: &ClipPoses, body: &[bool]) -> Option<DVec3> {
     let n = poses.frame_count();
     if n < 2 {
         return None;
     }
-    // The body's centre: the mean of all joints, which ignores a root left at the origin.
-    let centre = |f: usize| {
-        let gp = poses.global_positions(f);
-        gp.iter().sum::<DVec3>() / gp.len() as f64
-    };
+    let centre = |f: usize| body_centre(poses.global_positions(f), body);
     let d = centre(n - 1) - centre(0);
     DVec3::new(d.x, 0.0, d.z)
         .try_normalize()
@@ -189,24 +258,20 @@ pub fn filmstrip(rows: &[StripRow], view: View, cell: u32) -> Vec<u8> {
         .unwrap_or(1)
         .max(1) as u32;
     let label_height = 22u32;
+    let time_height = 14u32;
+    let row_height = cell + label_height + time_height;
     let width = columns * cell + 20;
-    let height = rows.len().max(1) as u32 * (cell + label_height) + 10;
+    let height = rows.len().max(1) as u32 * row_height + 10;
     let mut pixmap = Pixmap::new(width, height).expect("positive size");
     pixmap.fill(Color::from_rgba8(250, 250, 248, 255));
     // Axes: horizontal screen axis and depth from the view.
-    let forward = rows
+    let bodies: Vec<Vec<bool>> = rows.iter().map(|r| body_joints(r.skeleton)).collect();
+    let first_travel = rows
         .first()
-        .and_then(|r| travel_direction(r.poses))
-        .unwrap_or(DVec3::Z);
+        .and_then(|r| travel_direction(r.poses, &bodies[0]));
+    let forward = first_travel.unwrap_or(DVec3::Z);
     let (across, view) = match view {
-        View::Auto
-            if rows
-                .first()
-                .and_then(|r| travel_direction(r.poses))
-                .is_none() =>
-        {
-            (forward.cross(DVec3::Y), View::Front)
-        }
+        View::Auto if first_travel.is_none() => (forward.cross(DVec3::Y), View::Front),
         View::Front => (forward.cross(DVec3::Y), View::Front),
         v => (forward, v),
     };
@@ -216,15 +281,18 @@ pub fn filmstrip(rows: &[StripRow], view: View, cell: u32) -> Vec<u8> {
             _ => (p.dot(across), p.y),
         }
     };
-    // One scale for every row: the tallest extent of any drawn pose.
+    // One scale for every row: the tallest extent of any drawn pose (body joints only, so a
+    // root left at the origin of a long take does not shrink the figures).
     let mut extent: f64 = 1e-9;
-    for r in rows {
+    for (r, body) in rows.iter().zip(&bodies) {
         for &f in &r.frames {
             let pts: Vec<(f64, f64)> = r
                 .poses
                 .global_positions(f)
                 .iter()
-                .map(|&p| project(p))
+                .zip(body)
+                .filter(|(_, b)| **b)
+                .map(|(&p, _)| project(p))
                 .collect();
             let (lo, hi) = pts
                 .iter()
@@ -248,18 +316,28 @@ pub fn filmstrip(rows: &[StripRow], view: View, cell: u32) -> Vec<u8> {
         width: (cell as f32 / 90.0).max(1.5),
         ..Stroke::default()
     };
-    for (ri, r) in rows.iter().enumerate() {
-        let top = 5.0 + ri as f32 * (cell + label_height) as f32;
+    let caption = color(110, 110, 104);
+    for (ri, (r, body)) in rows.iter().zip(&bodies).enumerate() {
+        let top = 5.0 + ri as f32 * row_height as f32;
         draw_text(&mut pixmap, &r.label, 10.0, top + 4.0, 2.0, &ink);
-        // The floor of this row: the lowest point over its drawn frames.
+        // The floor of this row: the lowest body point over its drawn frames.
         let floor = r
             .frames
             .iter()
-            .flat_map(|&f| r.poses.global_positions(f).iter().map(|&p| project(p).1))
+            .flat_map(|&f| {
+                r.poses
+                    .global_positions(f)
+                    .iter()
+                    .zip(body)
+                    .filter(|(_, b)| **b)
+                    .map(|(&p, _)| project(p).1)
+            })
             .fold(f64::INFINITY, f64::min);
+        let links = bones(r.skeleton);
         for (ci, &f) in r.frames.iter().enumerate() {
             let gp = r.poses.global_positions(f);
-            let centre = gp.iter().map(|&p| project(p).0).sum::<f64>() / gp.len() as f64;
+            // The camera follows the body: each cell centred on its own body joints.
+            let centre = project(body_centre(gp, body)).0;
             let ox = 10.0 + ci as f64 * cell as f64 + cell as f64 / 2.0;
             let base = (top + label_height as f32) as f64 + 0.9 * cell as f64;
             let to_screen = |p: DVec3| {
@@ -275,19 +353,27 @@ pub fn filmstrip(rows: &[StripRow], view: View, cell: u32) -> Vec<u8> {
             if let Some(path) = pb.finish() {
                 pixmap.stroke_path(&path, &ground, &stroke, Transform::identity(), None);
             }
-            let mut bones = PathBuilder::new();
-            for (j, parent) in r.skeleton.parents().iter().enumerate() {
-                if let Some(p) = parent {
-                    let (a, b) = (to_screen(gp[*p]), to_screen(gp[j]));
-                    bones.move_to(a.0, a.1);
-                    bones.line_to(b.0, b.1);
-                }
+            let time = format!("{f}  {:.2} S", f as f64 * r.frame_time);
+            let size = 1.0f32.max((cell as f32 / 160.0).round());
+            draw_text(
+                &mut pixmap,
+                &time,
+                ox as f32 - text_width(&time, size) / 2.0,
+                base as f32 + 0.1 * cell as f32 - 7.0 * size + (time_height as f32) / 2.0,
+                size,
+                &caption,
+            );
+            let mut path_builder = PathBuilder::new();
+            for &(p, j) in &links {
+                let (a, b) = (to_screen(gp[p]), to_screen(gp[j]));
+                path_builder.move_to(a.0, a.1);
+                path_builder.line_to(b.0, b.1);
             }
-            if let Some(path) = bones.finish() {
+            if let Some(path) = path_builder.finish() {
                 pixmap.stroke_path(&path, &ink, &stroke, Transform::identity(), None);
             }
             let radius = stroke.width * 1.3;
-            for &p in gp {
+            for (&p, _) in gp.iter().zip(body).filter(|(_, b)| **b) {
                 let (x, y) = to_screen(p);
                 if let Some(c) = PathBuilder::from_circle(x, y, radius) {
                     pixmap.fill_path(

@@ -174,3 +174,21 @@ pub struct Quiet {
     #[arg(short, long)]
     pub quiet: bool,
 }
+
+/// Words as a shell command line, each quoted when it needs to be.
+pub fn shell_words(words: &[&str]) -> String {
+    words
+        .iter()
+        .map(|w| {
+            let plain = !w.is_empty()
+                && w.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+            if plain {
+                (*w).to_string()
+            } else {
+                format!("'{}'", w.replace('\'', "'\\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}

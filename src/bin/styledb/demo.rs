@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use styledb::apply::ApplyOptions;
 use styledb::body::analysis::AnalysedMotion;
+use styledb::contacts::{ContactParams, detect};
 use styledb::library::choice::{ChoiceRequest, choose};
 use styledb::picture::{StripRow, View, filmstrip};
 use styledb::store::{MotionRecord, Store, content_hash, skeleton_signature};
@@ -154,9 +155,8 @@ pub fn run(args: Args) -> Result<()> {
                 trunk_tilt(input, &input.analysis.clip),
                 trunk_tilt(input, &styled.clip)
             );
-            if action == "run" && (style == "tired" || style == "happy") {
-                strip_inputs.push((format!("{style} run"), input, styled));
-            }
+            let what = if action == "run" { "run" } else { "walk back" };
+            strip_inputs.push((format!("{style} {what}"), input, styled));
             written.push(path);
         }
     }
@@ -166,27 +166,49 @@ pub fn run(args: Args) -> Result<()> {
         trunk_tilt(&sample("walk_lean15")?.1, &sample("walk_lean15")?.0.clip)
             - trunk_tilt(&base, &base.analysis.clip)
     );
-    // A picture: the neutral run above its tired and happy versions.
-    let run = &inputs[0].1;
+    // A picture: each neutral input above every style made of it, planted feet marked.
     let poses = |p: &AnalysedMotion, clip: &styledb::Clip| {
         styledb::kinematics::forward_clip(&p.skeleton, clip)
     };
-    let mut clips = vec![(
-        "neutral run".to_string(),
-        run,
-        poses(run, &run.analysis.clip),
-    )];
-    for (label, p, styled) in &strip_inputs {
-        clips.push((label.clone(), *p, poses(p, &styled.clip)));
+    let mut clips = Vec::new();
+    for ((_, input), what) in inputs.iter().zip(["run", "walk back"]) {
+        clips.push((
+            format!("neutral {what}"),
+            input,
+            input.analysis.clip.frame_time(),
+            poses(input, &input.analysis.clip),
+        ));
+        for (label, p, styled) in strip_inputs.iter().filter(|s| std::ptr::eq(s.1, input)) {
+            clips.push((
+                label.clone(),
+                *p,
+                styled.clip.frame_time(),
+                poses(p, &styled.clip),
+            ));
+        }
     }
+    let contacts: Vec<_> = clips
+        .iter()
+        .map(|(_, p, frame_time, poses)| {
+            detect(
+                &p.skeleton,
+                &p.roles,
+                poses,
+                *frame_time,
+                &ContactParams::default(),
+            )
+        })
+        .collect();
     let rows: Vec<StripRow> = clips
         .iter()
-        .map(|(label, p, poses)| StripRow {
+        .zip(&contacts)
+        .map(|((label, p, frame_time, poses), contacts)| StripRow {
             label: label.clone(),
             skeleton: &p.skeleton,
             poses,
             frames: StripRow::pick_frames(poses.frame_count(), Some(8), None),
-            feet: Vec::new(),
+            feet: StripRow::feet_of([p.roles.legs[0].foot, p.roles.legs[1].foot], contacts),
+            frame_time: *frame_time,
         })
         .collect();
     let picture = args.out.join("runs.png");

@@ -4,10 +4,11 @@ use anyhow::{Context, Result, bail};
 use styledb::apply::{ApplyOptions, Parts};
 use styledb::kinematics::forward_clip;
 use styledb::library::choice::{ChoiceRequest, choose};
-use styledb::preview::{Track, html, scale_steps};
+use styledb::preview::{PageInfo, Track, html, scale_steps};
 use styledb::store::Store;
 
-use crate::common::{KeyList, record};
+use crate::common::{KeyList, record, shell_words};
+use crate::output::{MotionFormat, check_file, shown, styled_name, write_bytes};
 
 #[derive(clap::Args)]
 #[command(after_help = "\
@@ -23,9 +24,12 @@ pub struct Args {
     /// Or the nearest stored feature set of this style (from --db).
     #[arg(long, required_unless_present = "feature")]
     style: Option<String>,
-    /// The HTML file to write.
+    /// The HTML file to write (`-` for standard output).
     #[arg(short, long)]
     output: PathBuf,
+    /// Overwrite the input when -o names it.
+    #[arg(long)]
+    force: bool,
     /// Keytimes of the input (else its sidecar, else automatic).
     #[arg(long, value_name = "LIST")]
     keys: Option<KeyList>,
@@ -49,8 +53,17 @@ fn track(
     }
 }
 
+/// A path's last part, for titles.
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
 pub fn run(args: Args, db: &Path) -> Result<()> {
     crate::common::set_quiet(args.talk.quiet);
+    check_file(&args.output, &[&args.input], args.force)?;
     let motion = styledb::read_motion(&args.input)?;
     if motion.clip.frame_count() < 2 {
         // A single pose has no segments to style: show it on both sides, and say so.
@@ -61,28 +74,55 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 frames: pose.frames.clone(),
             })
             .collect();
-        let title = format!("{} (one frame: nothing to style)", args.input.display());
+        let input = file_name(&args.input);
         let page = html(
-            &title,
+            &PageInfo {
+                input: &input,
+                style: "nothing",
+                detail: "one frame: nothing to style",
+                command: "",
+            },
             &motion.skeleton,
             motion.clip.frame_time(),
             &pose,
             &same,
         );
-        std::fs::write(&args.output, &page)
-            .with_context(|| format!("writing {}", args.output.display()))?;
+        write_bytes(&args.output, page.as_bytes())?;
         eprintln!(
             "{}: one frame, shown unstyled; wrote {}",
             args.input.display(),
-            args.output.display()
+            shown(&args.output)
         );
         return Ok(());
     }
     let input = record(&args.input, args.keys.as_ref(), None, None, false)?;
     let mut parts = Parts::ALL;
     let mut transfer = styledb::apply::Transfer::Paper;
-    let (features, label) = match (&args.feature, &args.style) {
-        (Some(path), _) => (styledb::codec::read_file(path)?, path.display().to_string()),
+    let input_path = args.input.display().to_string();
+    let input_name = file_name(&args.input);
+    let (features, style_name, label, command) = match (&args.feature, &args.style) {
+        (Some(path), _) => {
+            let stem = path
+                .file_stem()
+                .map_or_else(|| "styled".into(), |s| s.to_string_lossy().into_owned());
+            let command = shell_words(&[
+                "styledb",
+                "apply",
+                "--feature",
+                &path.display().to_string(),
+                &input_path,
+                "-o",
+                &styled_name(Path::new(""), &args.input, &stem, MotionFormat::Bvh)
+                    .display()
+                    .to_string(),
+            ]);
+            (
+                styledb::codec::read_file(path)?,
+                stem,
+                format!("features from {}", path.display()),
+                command,
+            )
+        }
         (None, Some(style)) => {
             let store = Store::open_to_read(db)?;
             let choice = choose(
@@ -96,7 +136,8 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 },
             )?;
             let label = format!(
-                "style '{style}' (feature set {}{})",
+                "style '{style}' from {}: feature set {}{}",
+                db.display(),
                 choice.id,
                 if choice.far {
                     ", far from the examples: their posture statistics transferred"
@@ -106,7 +147,22 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             );
             parts = choice.parts;
             transfer = choice.transfer;
-            (choice.features, label)
+            let command = shell_words(&[
+                "styledb",
+                "query",
+                "--db",
+                &db.display().to_string(),
+                "--style",
+                style,
+                &input_path,
+                "-o",
+                &styled_name(Path::new(""), &args.input, style, MotionFormat::Bvh)
+                    .display()
+                    .to_string(),
+                "--feature",
+                &choice.id.to_string(),
+            ]);
+            (choice.features, style.clone(), label, command)
         }
         (None, None) => bail!("give --feature FILE or --style NAME"),
     };
@@ -135,19 +191,22 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         0..p.analysis.clip.frame_count()
     };
     let input_track = track(&p.skeleton, &p.analysis.clip, range);
-    let title = format!("{} styled by {label}", args.input.display());
     let page = html(
-        &title,
+        &PageInfo {
+            input: &input_name,
+            style: &style_name,
+            detail: &label,
+            command: &command,
+        },
         &p.skeleton,
         p.analysis.clip.frame_time(),
         &input_track,
         &styled,
     );
-    std::fs::write(&args.output, &page)
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    write_bytes(&args.output, page.as_bytes())?;
     eprintln!(
         "wrote {} ({:.0} KB: {} frames, {} scale steps from -1 to 2)",
-        args.output.display(),
+        shown(&args.output),
         page.len() as f64 / 1024.0,
         input_track.frames.len(),
         styled.len()

@@ -62,6 +62,7 @@ pub fn run(args: Args) -> Result<()> {
             poses,
             frames: StripRow::pick_frames(poses.frame_count(), Some(args.frames), args.every),
             feet: StripRow::feet_of([roles.legs[0].foot, roles.legs[1].foot], contacts),
+            frame_time: motion.clip.frame_time(),
         })
         .collect();
     let png = filmstrip(&rows, args.view, args.cell);
