@@ -81,7 +81,7 @@ pub use body::{contacts, keytimes, posture, roles};
 pub use library::{descriptors, store};
 pub use motion::{edit, euler, ik, kinematics, skeleton};
 pub use style::{apply, codec, features};
-pub use view::{picture, preview, summary};
+pub use view::{picture, preview, sheet, summary};
 
 pub use bvh::{Bvh, BvhError};
 pub use skeleton::{Clip, Skeleton, SkeletonError};

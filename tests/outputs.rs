@@ -480,3 +480,52 @@ fn a_root_without_geometry_above_a_positioned_child_is_not_drawn() {
     let centre = styledb::picture::body_centre(poses.global_positions(0), &body);
     assert!((centre.x - 800.0).abs() < 1e-9, "{centre}");
 }
+
+#[test]
+fn sheet_draws_every_style_of_the_library_with_its_provenance() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (_, err) = fails(styledb(d).args(["sheet", "--db", "none.sqlite", "-o", "s.html"]));
+    assert!(err.contains("no style library there"), "{err}");
+    assert!(!d.join("none.sqlite").exists());
+    let evil = "</script><img src=x onerror=alert(3)>";
+    for (style, reference) in [("tired", "walk_tired.bvh"), (evil, "walk_happy.bvh")] {
+        ok(styledb(d)
+            .args([
+                "add",
+                "-q",
+                "--db",
+                "lib.sqlite",
+                "--style",
+                style,
+                "--base",
+            ])
+            .arg(sample("walk_neutral.bvh"))
+            .arg("--reference")
+            .arg(sample(reference)));
+    }
+    let (_, err) = ok(styledb(d).args(["sheet", "-q", "--db", "lib.sqlite", "-o", "s.html"]));
+    assert!(err.contains("2 styles applied to the sample run"), "{err}");
+    let page = std::fs::read_to_string(d.join("s.html")).unwrap();
+    assert_eq!(page.matches("<script").count(), 2);
+    assert!(!page.contains("<img"));
+    let data = page
+        .split("const DATA = ")
+        .nth(1)
+        .and_then(|rest| rest.split(";\n(function").next())
+        .unwrap();
+    let data: serde_json::Value = serde_json::from_str(data).unwrap();
+    let styles: Vec<&str> = data["cards"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["style"].as_str().unwrap())
+        .collect();
+    assert_eq!(styles, ["input (unstyled)", evil, "tired"]);
+    let facts = data["cards"][2]["facts"].to_string();
+    assert!(
+        facts.contains("walk_neutral.bvh") && facts.contains("walk_tired.bvh"),
+        "{facts}"
+    );
+    assert!(data["cards"][2]["poses"].as_array().unwrap().len() > 10);
+}

@@ -7,4 +7,5 @@
 pub mod escape;
 pub mod picture;
 pub mod preview;
+pub mod sheet;
 pub mod summary;

@@ -324,7 +324,7 @@ const DATA = __DATA__;
     }
     // The names are shown as text, exactly as given, and nothing in them became markup.
     const heading = document.getElementById("heading").textContent;
-    const literal = heading.indexOf(meta.input) === 0 && heading.indexOf(meta.style) > 0 &&
+    const literal = heading === meta.input + " styled " + meta.style + " × " + scaleText(Number(scaleInput.value)) &&
       document.getElementById("joints").textContent === meta.joints.join(", ");
     const inert = document.images.length === 0 && document.scripts.length === 2 &&
       document.querySelectorAll("body *").length === 19;

@@ -44,7 +44,7 @@ const SAMPLES: [(&str, &str); 8] = [
     ),
 ];
 
-fn sample(name: &str) -> Result<(styledb::Motion, AnalysedMotion)> {
+pub(crate) fn sample(name: &str) -> Result<(styledb::Motion, AnalysedMotion)> {
     let text = sample_text(name)?;
     let file = format!("data/{name}.bvh");
     let motion = styledb::Motion::from_bvh(styledb::bvh::from_str(text, &file)?, &file)?;

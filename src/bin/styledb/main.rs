@@ -30,6 +30,7 @@ mod query;
 mod remove;
 mod render;
 mod rig;
+mod sheet;
 mod show;
 mod styles;
 
@@ -103,6 +104,9 @@ enum Command {
     /// Write a self-contained HTML page playing a motion beside its styled version, with a
     /// style-scale slider.
     Preview(preview::Args),
+    /// Write a self-contained HTML sheet of every style in the library applied to one input,
+    /// a moving figure per style with its descriptors and provenance.
+    Sheet(sheet::Args),
 }
 
 impl Command {
@@ -120,6 +124,7 @@ impl Command {
                 | Command::Check(_)
                 | Command::Query(_)
                 | Command::Preview(_)
+                | Command::Sheet(_)
         )
     }
 }
@@ -129,7 +134,7 @@ fn main() -> ExitCode {
     let before = cli.db;
     if before.is_some() && !cli.command.uses_library() {
         eprintln!(
-            "error: --db is for the library commands (init, add, list, show, remove, styles, export, import, check, query, preview)"
+            "error: --db is for the library commands (init, add, list, show, remove, styles, export, import, check, query, preview, sheet)"
         );
         return ExitCode::from(2);
     }
@@ -186,6 +191,10 @@ fn main() -> ExitCode {
         }
         Command::Render(args) => render::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Sheet(args) => {
+            let db = args.library.path(before.as_ref());
+            sheet::run(args, &db)
+        }
         Command::Preview(args) => {
             let db = args.library.path(before.as_ref());
             preview::run(args, &db)
