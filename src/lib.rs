@@ -60,9 +60,13 @@
 //! - [`library`]: [`store`] (the SQLite style library), [`descriptors`] (what a query
 //!   compares) and [`library::choice`] (the nearest match).
 //!
+//! - [`gltf`]: a writer stage beside [`bvh`]: a clip → a skinned, animated glTF document
+//!   (`.glb` or `.gltf`).
+//!
 //! Beside the stages: [`evaluate`] (a style transfer measured against ground truth),
 //! [`view`] ([`summary`]: descriptive numbers, [`picture`]: pictures, [`preview`]: the HTML
-//! preview) and [`synth`] (the sample motions in `data/`). The `styledb` binary
+//! preview, [`sheet`]: the library sheet, [`view::escape`]: the one place text is escaped
+//! for HTML and JavaScript) and [`synth`] (the sample motions in `data/`). The `styledb` binary
 //! (`src/bin/styledb/`, one file per subcommand) sits on top of them all.
 
 pub mod body;

@@ -27,6 +27,107 @@ fn push_number(out: &mut String, v: f64) {
         out.push('0');
         return;
     }
+    // The 10 significant digits as `d.ddddddddde±x`, written once into a stack buffer: the
+    // shortest form of the double nearest those digits is those digits without trailing
+    // zeros (two decimals of at most 10 digits never share a double), so there is no need
+    // to parse them back and format again. Near the ends of the double range, where the
+    // rounding may overflow, the general path decides.
+    let mut buf = Digits::default();
+    if write!(buf, "{:.*e}", SIGNIFICANT_DIGITS - 1, v).is_err() {
+        return push_number_general(out, v);
+    }
+    let text = buf.as_str();
+    let Some((mantissa, exponent)) = text.split_once('e') else {
+        return push_number_general(out, v);
+    };
+    let Ok(exponent) = exponent.parse::<i32>() else {
+        return push_number_general(out, v);
+    };
+    if exponent.abs() > 300 {
+        return push_number_general(out, v);
+    }
+    let (negative, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => (true, m),
+        None => (false, mantissa),
+    };
+    let mut digits = [0u8; SIGNIFICANT_DIGITS];
+    let mut n = 0;
+    for b in mantissa.bytes().filter(u8::is_ascii_digit) {
+        if n < digits.len() {
+            digits[n] = b;
+            n += 1;
+        }
+    }
+    while n > 1 && digits[n - 1] == b'0' {
+        n -= 1;
+    }
+    let digits = &digits[..n];
+    if negative {
+        out.push('-');
+    }
+    let push = |out: &mut String, d: &[u8]| out.extend(d.iter().map(|&b| b as char));
+    if (-5..15).contains(&exponent) {
+        if exponent < 0 {
+            out.push_str("0.");
+            out.extend(std::iter::repeat_n('0', (-exponent - 1) as usize));
+            push(out, digits);
+        } else {
+            let whole = exponent as usize + 1;
+            if digits.len() <= whole {
+                push(out, digits);
+                out.extend(std::iter::repeat_n('0', whole - digits.len()));
+            } else {
+                push(out, &digits[..whole]);
+                out.push('.');
+                push(out, &digits[whole..]);
+            }
+        }
+    } else {
+        push(out, &digits[..1]);
+        if digits.len() > 1 {
+            out.push('.');
+            push(out, &digits[1..]);
+        }
+        let _ = write!(out, "e{exponent}");
+    }
+}
+
+/// A small stack buffer for one formatted number.
+struct Digits {
+    bytes: [u8; 40],
+    len: usize,
+}
+
+impl Default for Digits {
+    fn default() -> Self {
+        Digits {
+            bytes: [0; 40],
+            len: 0,
+        }
+    }
+}
+
+impl Digits {
+    fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
+    }
+}
+
+impl std::fmt::Write for Digits {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        if end > self.bytes.len() {
+            return Err(std::fmt::Error);
+        }
+        self.bytes[self.len..end].copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+/// The general form of [`push_number`]: round to 10 significant digits through text, then
+/// write the shortest form of the result.
+fn push_number_general(out: &mut String, v: f64) {
     let rounded: f64 = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, v)
         .parse()
         .ok()
@@ -38,6 +139,56 @@ fn push_number(out: &mut String, v: f64) {
         let _ = write!(out, "{rounded}");
     } else {
         let _ = write!(out, "{rounded:e}");
+    }
+}
+
+#[cfg(test)]
+mod number_tests {
+    use super::{push_number, push_number_general};
+
+    #[test]
+    fn the_fast_path_writes_what_the_general_path_writes() {
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut values: Vec<f64> = vec![
+            1.0,
+            -1.0,
+            0.1,
+            1e-5,
+            9.9999999995e-6,
+            1e15,
+            999_999_999_999_999.9,
+            1e14,
+            123.45,
+            -0.000_012_5,
+            5e-324,
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            0.033_333_333_33,
+            1.0 / 3.0,
+            2.0 / 3.0,
+            99.999_999_995,
+            0.999_999_999_95,
+        ];
+        for _ in 0..300_000 {
+            let bits = next();
+            // Every bit pattern, and everyday magnitudes with many digits.
+            values.push(f64::from_bits(bits));
+            let scale = 10f64.powi((bits % 24) as i32 - 8);
+            values.push((next() as f64 / u64::MAX as f64 - 0.5) * scale);
+        }
+        for v in values.into_iter().filter(|v| v.is_finite() && *v != 0.0) {
+            let (mut fast, mut general) = (String::new(), String::new());
+            push_number(&mut fast, v);
+            push_number_general(&mut general, v);
+            assert_eq!(fast, general, "{v:e}");
+        }
     }
 }
 
