@@ -389,7 +389,7 @@ fn db_is_an_option_of_the_library_commands_only() {
     let dir = tempfile::tempdir().unwrap();
     let library = [
         "init", "add", "list", "show", "remove", "styles", "export", "import", "check", "query",
-        "preview",
+        "preview", "sheet",
     ];
     for name in subcommands() {
         let (help, _) = ok(styledb(dir.path()).args([&name, "--help"]));
