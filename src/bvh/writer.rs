@@ -142,56 +142,6 @@ fn push_number_general(out: &mut String, v: f64) {
     }
 }
 
-#[cfg(test)]
-mod number_tests {
-    use super::{push_number, push_number_general};
-
-    #[test]
-    fn the_fast_path_writes_what_the_general_path_writes() {
-        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let mut values: Vec<f64> = vec![
-            1.0,
-            -1.0,
-            0.1,
-            1e-5,
-            9.9999999995e-6,
-            1e15,
-            999_999_999_999_999.9,
-            1e14,
-            123.45,
-            -0.000_012_5,
-            5e-324,
-            f64::MAX,
-            -f64::MAX,
-            f64::MIN_POSITIVE,
-            0.033_333_333_33,
-            1.0 / 3.0,
-            2.0 / 3.0,
-            99.999_999_995,
-            0.999_999_999_95,
-        ];
-        for _ in 0..300_000 {
-            let bits = next();
-            // Every bit pattern, and everyday magnitudes with many digits.
-            values.push(f64::from_bits(bits));
-            let scale = 10f64.powi((bits % 24) as i32 - 8);
-            values.push((next() as f64 / u64::MAX as f64 - 0.5) * scale);
-        }
-        for v in values.into_iter().filter(|v| v.is_finite() && *v != 0.0) {
-            let (mut fast, mut general) = (String::new(), String::new());
-            push_number(&mut fast, v);
-            push_number_general(&mut general, v);
-            assert_eq!(fast, general, "{v:e}");
-        }
-    }
-}
-
 /// Checks that `bvh` can be written: parents before children in depth-first order, one row
 /// of values per frame.
 fn validate(bvh: &Bvh) -> Result<(), BvhError> {
@@ -375,4 +325,54 @@ pub fn write_file(bvh: &Bvh, path: impl AsRef<Path>) -> Result<(), BvhError> {
         cause: source,
     })?;
     write(bvh, file, &name)
+}
+
+#[cfg(test)]
+mod number_tests {
+    use super::{push_number, push_number_general};
+
+    #[test]
+    fn the_fast_path_writes_what_the_general_path_writes() {
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut values: Vec<f64> = vec![
+            1.0,
+            -1.0,
+            0.1,
+            1e-5,
+            9.9999999995e-6,
+            1e15,
+            999_999_999_999_999.9,
+            1e14,
+            123.45,
+            -0.000_012_5,
+            5e-324,
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            0.033_333_333_33,
+            1.0 / 3.0,
+            2.0 / 3.0,
+            99.999_999_995,
+            0.999_999_999_95,
+        ];
+        for _ in 0..300_000 {
+            let bits = next();
+            // Every bit pattern, and everyday magnitudes with many digits.
+            values.push(f64::from_bits(bits));
+            let scale = 10f64.powi((bits % 24) as i32 - 8);
+            values.push((next() as f64 / u64::MAX as f64 - 0.5) * scale);
+        }
+        for v in values.into_iter().filter(|v| v.is_finite() && *v != 0.0) {
+            let (mut fast, mut general) = (String::new(), String::new());
+            push_number(&mut fast, v);
+            push_number_general(&mut general, v);
+            assert_eq!(fast, general, "{v:e}");
+        }
+    }
 }
