@@ -8,6 +8,7 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use styledb::library::validate::printable;
 
 use crate::output::{MotionFormat, check_dir, check_file, expand_inputs, names_dir, styled_name};
 
@@ -103,14 +104,20 @@ where
     for (job, result) in jobs.iter().zip(&results) {
         if let Err(e) = result {
             failed += 1;
-            eprintln!("skipped {}: {e:#}", job.input.display());
+            eprintln!(
+                "skipped {}: {}",
+                printable(&job.input.display().to_string()),
+                printable(&format!("{e:#}"))
+            );
         }
     }
     let seconds = started.elapsed().as_secs_f64();
     let dir = jobs
         .first()
         .and_then(|j| j.output.parent())
-        .map_or_else(String::new, |d| d.display().to_string());
+        .map_or_else(String::new, |d| {
+            printable(&d.display().to_string()).into_owned()
+        });
     eprintln!(
         "{verb} {} of {} files into {dir}/ in {seconds:.2} s{}",
         jobs.len() - failed,

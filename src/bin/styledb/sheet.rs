@@ -5,6 +5,7 @@ use styledb::apply::ApplyOptions;
 use styledb::body::analysis::AnalysedMotion;
 use styledb::kinematics::forward_clip;
 use styledb::library::choice::{ChoiceRequest, choose};
+use styledb::library::validate::printable;
 use styledb::preview::Track;
 use styledb::sheet::{Card, html};
 use styledb::store::Store;
@@ -64,7 +65,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             db.display()
         );
     }
-    let store = Store::open(db)?;
+    let store = Store::open_to_read(db)?;
     let (name, analysed, descriptors) = match &args.input {
         Some(path) => {
             let r = record(path, None, None, None, false)?;
@@ -101,7 +102,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             Ok(c) => c,
             Err(e) => {
                 failed += 1;
-                eprintln!("skipped style '{style}': {e}");
+                eprintln!("skipped style '{}': {e}", printable(style));
                 continue;
             }
         };
@@ -110,12 +111,17 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             ApplyOptions {
                 scale: args.scale,
                 parts: choice.parts,
+                ..ApplyOptions::default()
             },
         ) {
             Ok(s) => s,
             Err(e) => {
                 failed += 1;
-                eprintln!("skipped style '{style}': feature set {}: {e}", choice.id);
+                eprintln!(
+                    "skipped style '{}': feature set {}: {e}",
+                    printable(style),
+                    choice.id
+                );
                 continue;
             }
         };
