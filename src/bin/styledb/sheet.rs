@@ -111,7 +111,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             ApplyOptions {
                 scale: args.scale,
                 parts: choice.parts,
-                ..ApplyOptions::default()
+                transfer: choice.transfer,
             },
         ) {
             Ok(s) => s,
@@ -141,11 +141,11 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                     .map_or_else(|| "-".to_string(), |d| format!("{d:.3}")),
             ),
             (
-                "parts".to_string(),
+                "applied".to_string(),
                 if choice.far {
-                    "no trajectories (far)".to_string()
+                    "far from the examples: posture statistics transferred".to_string()
                 } else {
-                    "all".to_string()
+                    "as extracted".to_string()
                 },
             ),
             ("base".to_string(), row.base.clone()),
