@@ -7,6 +7,9 @@ use styledb::picture::{StripRow, View, filmstrip};
 use crate::common::load;
 
 #[derive(clap::Args)]
+#[command(after_help = "\
+Example:
+  styledb render run.bvh tired_run.bvh --labels neutral,tired -o runs.png")]
 pub struct Args {
     /// BVH files, one row each (input / output / truth, …).
     #[arg(required = true)]
@@ -59,6 +62,7 @@ pub fn run(args: Args) -> Result<()> {
             poses,
             frames: StripRow::pick_frames(poses.frame_count(), Some(args.frames), args.every),
             feet: StripRow::feet_of([roles.legs[0].foot, roles.legs[1].foot], contacts),
+            frame_time: motion.clip.frame_time(),
         })
         .collect();
     let png = filmstrip(&rows, args.view, args.cell);
