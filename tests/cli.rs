@@ -471,3 +471,59 @@ fn pictures_and_previews_work_on_the_shared_files() {
             .success();
     }
 }
+
+#[test]
+fn apply_writes_the_outputs_keytimes_beside_it_and_later_commands_use_them() {
+    let dir = tempfile::tempdir().unwrap();
+    styledb(dir.path())
+        .arg("extract")
+        .arg("--base")
+        .arg(sample("walk_neutral.bvh"))
+        .arg("--reference")
+        .arg(sample("walk_tired.bvh"))
+        .args(["-o", "tired.sfeat"])
+        .assert()
+        .success();
+    styledb(dir.path())
+        .args([
+            "apply",
+            "--feature",
+            "tired.sfeat",
+            "--write-keys",
+            "-o",
+            "out.bvh",
+        ])
+        .arg(sample("run_neutral.bvh"))
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(dir.path().join("out.keys")).unwrap();
+    let keys = styledb::keytimes::parse_list(&text).unwrap();
+    assert_eq!(keys.len(), 3, "{text}");
+    let out = styledb(dir.path())
+        .args(["posture", "out.bvh"])
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("(from out.keys)"), "{err}");
+    // The output's own keytimes are where its automatic ones would be, give or take a frame.
+    let auto = styledb(dir.path())
+        .args(["keys", "--json", "out.bvh"])
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let json: serde_json::Value = serde_json::from_slice(&auto.stdout).unwrap();
+    let found: Vec<i64> = json[0]["keys"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|v| v.as_i64()).collect())
+        .unwrap_or_default();
+    assert_eq!(found.len(), 3, "{json}");
+    for (a, b) in found.iter().zip(&keys) {
+        assert!(
+            (a - *b as i64).abs() <= 2,
+            "automatic {found:?} against written {keys:?}"
+        );
+    }
+}

@@ -1,4 +1,4 @@
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use styledb::apply::{ApplyOptions, Parts};
@@ -45,6 +45,14 @@ pub struct Args {
     /// Overwrite an input when -o names it.
     #[arg(long)]
     force: bool,
+    /// Also write each output's keytimes beside it (OUTPUT.keys), where the input's keytimes
+    /// fell in the styled motion, so that later commands find them.
+    #[arg(long)]
+    write_keys: bool,
+    /// How the postural change is carried over: paper (key poses and trajectory deltas) or
+    /// statistics (each posture number's mean shifted and spread scaled as the example's).
+    #[arg(long, default_value = "paper", value_name = "HOW")]
+    transfer: styledb::apply::Transfer,
     #[command(flatten)]
     talk: crate::common::Quiet,
 }
@@ -55,7 +63,7 @@ fn style_file(args: &Args, features: &StyleFeatures, job: &Job, quiet: bool) -> 
     let options = ApplyOptions {
         scale: args.scale,
         parts: args.only.unwrap_or_default(),
-        ..ApplyOptions::default()
+        transfer: args.transfer,
     };
     let styled = input.styled(features, options).with_context(|| {
         format!(
@@ -65,6 +73,17 @@ fn style_file(args: &Args, features: &StyleFeatures, job: &Job, quiet: bool) -> 
         )
     })?;
     write_motion(&input.skeleton, &styled.clip, None, &job.output)?;
+    if args.write_keys && job.output != Path::new("-") {
+        let count = input.keys().len();
+        let keys = &styled.keys[styled.own_keys..styled.own_keys + count];
+        let comment = format!(
+            "keytimes of {} styled by {} (the input's {:?})",
+            job.output.display(),
+            args.feature.display(),
+            input.keys()
+        );
+        styledb::keytimes::write_sidecar(&job.output, keys, &comment)?;
+    }
     Ok(format!(
         "wrote {}: {} frames ({} in), scale {}",
         shown(&job.output),
