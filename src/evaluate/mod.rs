@@ -486,7 +486,8 @@ pub fn run_case(
             &output.poses,
             &styled.source_times,
         ),
-        duration_ratio: styled.clip.frame_count() as f64 / input_frames.max(1) as f64,
+        duration_ratio: styled.period.unwrap_or(styled.clip.frame_count()) as f64
+            / input_frames.max(1) as f64,
         field_shares: scores.map(|s| s.5).unwrap_or_default(),
         stats: CaseStats {
             base: stats_of(&base.skeleton, &base.roles, &base.analysis),
