@@ -3,13 +3,7 @@
 mod common;
 
 use assert_cmd::Command;
-use common::{assert_rel, fixture, sample};
-
-fn styledb(dir: &std::path::Path) -> Command {
-    let mut cmd = Command::cargo_bin("styledb").expect("binary builds");
-    cmd.current_dir(dir);
-    cmd
-}
+use common::{assert_rel, fixture, sample, styledb};
 
 fn stdout_of(cmd: &mut Command) -> String {
     let out = cmd.assert().success().get_output().stdout.clone();

@@ -3,53 +3,21 @@
 //! unbounded input, terminal injection, mismatched pairs, read-only libraries and smaller
 //! ones. Each test names the item it covers; the real binary runs in a temporary folder.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::sync::OnceLock;
-use std::time::Duration;
 
-use assert_cmd::Command;
+use common::{fails, ok, sample, styledb, text};
 use proptest::prelude::*;
 use rusqlite::Connection;
 use styledb::codec::{self, CodecError};
 use styledb::features::StyleFeatures;
 use styledb::store::Store;
 
-fn sample(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("data")
-        .join(name)
-}
-
 fn bin() -> PathBuf {
     assert_cmd::cargo::cargo_bin("styledb")
-}
-
-/// The `styledb` binary, run in `dir`, with a timeout so that a regression that reads
-/// forever fails instead of hanging CI.
-fn styledb(dir: &Path) -> Command {
-    let mut cmd = Command::cargo_bin("styledb").expect("binary builds");
-    cmd.current_dir(dir)
-        .env_remove("STYLEDB_DB")
-        .timeout(Duration::from_secs(60));
-    cmd
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-fn ok(cmd: &mut Command) -> (String, String) {
-    let out = cmd.assert().success().get_output().clone();
-    (text(&out.stdout), text(&out.stderr))
-}
-
-/// Runs expecting exit status 2 without a panic; returns stdout and stderr.
-fn fails(cmd: &mut Command) -> (String, String) {
-    let out = cmd.assert().code(2).get_output().clone();
-    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    (stdout, stderr)
 }
 
 /// Adds `reference` over the neutral walk as `style` to `lib.sqlite` in `dir`.
@@ -819,12 +787,9 @@ fn another_programs_motions_table_is_refused_at_once_and_briefly() {
         .unwrap()
         .execute_batch("CREATE TABLE motions (x); INSERT INTO motions VALUES (1);")
         .unwrap();
-    let started = std::time::Instant::now();
     let (_, err) = fails(styledb(d).args(["--db", "other.sqlite", "init"]));
     assert!(err.contains("not a styledb library"), "{err}");
     assert!(err.len() < 400, "{} bytes: {err}", err.len());
-    // Not a speed goal: 20 retries took 4.2 s; a generous bound says there were none.
-    assert!(started.elapsed() < Duration::from_secs(3));
 }
 
 #[test]

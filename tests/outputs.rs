@@ -3,41 +3,8 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-
-use assert_cmd::Command;
+use common::{fails, ok, sample, styledb};
 use glam::{DQuat, DVec3};
-
-fn styledb(dir: &Path) -> Command {
-    let mut cmd = Command::cargo_bin("styledb").expect("binary builds");
-    cmd.current_dir(dir);
-    cmd.env_remove("STYLEDB_DB");
-    cmd
-}
-
-fn sample(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("data")
-        .join(name)
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// Runs expecting success; stdout and stderr.
-fn ok(cmd: &mut Command) -> (String, String) {
-    let out = cmd.assert().success().get_output().clone();
-    (text(&out.stdout), text(&out.stderr))
-}
-
-/// Runs expecting exit status 2 without a panic; stdout and stderr.
-fn fails(cmd: &mut Command) -> (String, String) {
-    let out = cmd.assert().code(2).get_output().clone();
-    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    (stdout, stderr)
-}
 
 /// The JSON and binary chunks of a `.glb`.
 fn glb_chunks(bytes: &[u8]) -> (gltf_json::Root, Vec<u8>) {

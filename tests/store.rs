@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::sample;
+use common::{fails, ok, sample, styledb, text};
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -16,31 +16,6 @@ use rusqlite::{Connection, OpenFlags};
 use styledb::body::analysis::AnalysedMotion;
 use styledb::features::{StyleFeatures, extract};
 use styledb::store::{self, MotionRecord, Store, StoreError, known_schema_version};
-
-/// The `styledb` binary, run in `dir` (with no `STYLEDB_DB` from the environment).
-fn styledb(dir: &Path) -> Command {
-    let mut cmd = Command::cargo_bin("styledb").expect("binary builds");
-    cmd.current_dir(dir).env_remove("STYLEDB_DB");
-    cmd
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("utf-8 output")
-}
-
-/// Runs to success; returns stdout and stderr.
-fn ok(cmd: &mut Command) -> (String, String) {
-    let out = cmd.assert().success().get_output().clone();
-    (text(&out.stdout), text(&out.stderr))
-}
-
-/// Runs expecting exit status 2 without a panic; returns stdout and stderr.
-fn fails(cmd: &mut Command) -> (String, String) {
-    let out = cmd.assert().code(2).get_output().clone();
-    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    (stdout, stderr)
-}
 
 /// A motion as `styledb add` records it (automatic keytimes), with its analysis.
 fn record(path: &Path, action: Option<&str>) -> (MotionRecord, AnalysedMotion) {

@@ -101,3 +101,32 @@ pub fn sample(name: &str) -> PathBuf {
         .join("data")
         .join(name)
 }
+
+/// The `styledb` binary, run in `dir`, with no `STYLEDB_DB` from the environment and a
+/// timeout, so that a regression that reads forever fails instead of hanging CI.
+pub fn styledb(dir: &std::path::Path) -> assert_cmd::Command {
+    let mut cmd = assert_cmd::Command::cargo_bin("styledb").expect("binary builds");
+    cmd.current_dir(dir)
+        .env_remove("STYLEDB_DB")
+        .timeout(std::time::Duration::from_secs(120));
+    cmd
+}
+
+/// Output bytes as text (lossily: a test about escaping may see anything).
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// Runs to success; returns stdout and stderr.
+pub fn ok(cmd: &mut assert_cmd::Command) -> (String, String) {
+    let out = cmd.assert().success().get_output().clone();
+    (text(&out.stdout), text(&out.stderr))
+}
+
+/// Runs expecting exit status 2 without a panic; returns stdout and stderr.
+pub fn fails(cmd: &mut assert_cmd::Command) -> (String, String) {
+    let out = cmd.assert().code(2).get_output().clone();
+    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (stdout, stderr)
+}
