@@ -410,6 +410,40 @@ pub struct BarGroup {
     pub values: Vec<f64>,
 }
 
+/// Round tick values covering `lo..=hi`: steps of 1, 2 or 5 times a power of ten, about
+/// `count` of them, with the decimals the step needs (0, 5, 10° rather than +12.66).
+pub fn nice_ticks(lo: f64, hi: f64, count: usize) -> (Vec<f64>, usize) {
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
+        return (vec![lo], 2);
+    }
+    let raw = (hi - lo) / count.max(1) as f64;
+    let power = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * power)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * power);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    let ticks = (first..=last).map(|k| k as f64 * step).collect();
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    (ticks, decimals)
+}
+
+/// A tick value as text: `decimals` places, and no "-0".
+fn tick_text(v: f64, decimals: usize) -> String {
+    let text = format!("{v:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
 /// A grouped bar chart with a zero line, value axis ticks and a legend. Returns PNG bytes.
 pub fn bar_chart(title: &str, series: &[&str], groups: &[BarGroup]) -> Vec<u8> {
     let palette = [
@@ -449,8 +483,8 @@ pub fn bar_chart(title: &str, series: &[&str], groups: &[BarGroup]) -> Vec<u8> {
         width: 1.0,
         ..Stroke::default()
     };
-    for t in 0..=4 {
-        let v = lo + span * t as f64 / 4.0;
+    let (ticks, decimals) = nice_ticks(lo, hi, 5);
+    for v in ticks {
         let y = y_of(v);
         let mut pb = PathBuilder::new();
         pb.move_to(left, y);
@@ -464,7 +498,14 @@ pub fn bar_chart(title: &str, series: &[&str], groups: &[BarGroup]) -> Vec<u8> {
                 None,
             );
         }
-        draw_text(&mut pixmap, &format!("{v:+.2}"), 5.0, y - 5.0, 1.5, &ink);
+        draw_text(
+            &mut pixmap,
+            &tick_text(v, decimals),
+            5.0,
+            y - 5.0,
+            1.5,
+            &ink,
+        );
     }
     let zero = y_of(0.0);
     let mut pb = PathBuilder::new();
@@ -508,9 +549,15 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
 }
 
-/// Curves over normalised time on shared axes, with vertical markers (keytimes) and a
-/// legend. Returns PNG bytes.
-pub fn line_chart(title: &str, y_label: &str, curves: &[Curve], markers: &[f64]) -> Vec<u8> {
+/// A named vertical line of a [`line_chart`]: a keytime at normalised time `at`.
+pub struct Marker {
+    pub at: f64,
+    pub name: String,
+}
+
+/// Curves over normalised time on shared axes, with dashed vertical markers (keytimes,
+/// named above the plot), round ticks on both axes and a legend. Returns PNG bytes.
+pub fn line_chart(title: &str, y_label: &str, curves: &[Curve], markers: &[Marker]) -> Vec<u8> {
     let palette = [
         (60, 120, 200),
         (220, 140, 40),
@@ -558,8 +605,8 @@ pub fn line_chart(title: &str, y_label: &str, curves: &[Curve], markers: &[f64])
         ..Stroke::default()
     };
     let grid = color(228, 228, 228);
-    for t in 0..=4 {
-        let v = lo + (hi - lo) * t as f64 / 4.0;
+    let (ticks, decimals) = nice_ticks(lo, hi, 5);
+    for v in ticks {
         let mut pb = PathBuilder::new();
         pb.move_to(left, sy(v));
         pb.line_to(left + plot_w, sy(v));
@@ -568,34 +615,57 @@ pub fn line_chart(title: &str, y_label: &str, curves: &[Curve], markers: &[f64])
         }
         draw_text(
             &mut pixmap,
-            &format!("{v:+.2}"),
+            &tick_text(v, decimals),
             5.0,
             sy(v) - 5.0,
             1.5,
             &ink,
         );
     }
-    let marker = color(170, 170, 170);
+    // The time axis: quarters of the keyed range.
+    for q in 0..=4 {
+        let x = q as f64 / 4.0;
+        let label = tick_text(x, 2);
+        draw_text(
+            &mut pixmap,
+            &label,
+            sx(x) - 0.5 * text_width(&label, 1.5),
+            top + plot_h + 4.0,
+            1.5,
+            &ink,
+        );
+    }
+    let marker = color(150, 150, 150);
     let dashed = Stroke {
         width: 1.5,
+        dash: tiny_skia::StrokeDash::new(vec![6.0, 4.0], 0.0),
         ..Stroke::default()
     };
-    for &m in markers {
+    for m in markers {
         let mut pb = PathBuilder::new();
-        pb.move_to(sx(m), top);
-        pb.line_to(sx(m), top + plot_h);
+        pb.move_to(sx(m.at), top);
+        pb.line_to(sx(m.at), top + plot_h);
         if let Some(p) = pb.finish() {
             pixmap.stroke_path(&p, &marker, &dashed, Transform::identity(), None);
         }
+        let w = text_width(&m.name, 1.0);
+        draw_text(
+            &mut pixmap,
+            &m.name,
+            (sx(m.at) - 0.5 * w).clamp(0.0, width as f32 - w),
+            top - 10.0,
+            1.0,
+            &ink,
+        );
     }
     let frame =
         PathBuilder::from_rect(Rect::from_xywh(left, top, plot_w, plot_h).expect("positive"));
     pixmap.stroke_path(&frame, &ink, &thin, Transform::identity(), None);
     draw_text(
         &mut pixmap,
-        "normalised time (keytimes dashed)",
+        "normalised time, first keytime to last (keytimes dashed, named above)",
         left,
-        top + plot_h + 12.0,
+        top + plot_h + 18.0,
         1.5,
         &ink,
     );
@@ -603,7 +673,7 @@ pub fn line_chart(title: &str, y_label: &str, curves: &[Curve], markers: &[f64])
         &mut pixmap,
         y_label,
         left + plot_w - text_width(y_label, 1.5),
-        top + plot_h + 30.0,
+        top + plot_h + 34.0,
         1.5,
         &ink,
     );
@@ -632,4 +702,25 @@ pub fn line_chart(title: &str, y_label: &str, curves: &[Curve], markers: &[f64])
         }
     }
     pixmap.encode_png().expect("a pixmap encodes")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_round_and_cover_the_range() {
+        let (t, d) = nice_ticks(-3.2, 12.66, 5);
+        assert_eq!(t, vec![0.0, 5.0, 10.0]);
+        assert_eq!(d, 0);
+        let (t, d) = nice_ticks(0.012, 0.087, 5);
+        assert_eq!(d, 2);
+        assert!(
+            t.iter()
+                .all(|v| ((v * 100.0).round() - v * 100.0).abs() < 1e-9),
+            "{t:?}"
+        );
+        assert_eq!(tick_text(-0.0, 1), "0.0");
+        assert_eq!(nice_ticks(1.0, 1.0, 5).0, vec![1.0]);
+    }
 }

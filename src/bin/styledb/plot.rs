@@ -1,7 +1,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use styledb::picture::{Curve, line_chart};
+use styledb::picture::{Curve, Marker, line_chart};
 
 use crate::common::{KeyList, prepare};
 
@@ -72,7 +72,23 @@ pub fn run(args: Args) -> Result<()> {
         let (start, end) = (keys[0], *keys.last().expect("keys"));
         let span = (end - start).max(1) as f64;
         if markers.is_empty() {
-            markers = keys.iter().map(|&k| (k - start) as f64 / span).collect();
+            let names: &[&str] = if a.cyclic && keys.len() == 3 {
+                &["left strike", "right strike", "left strike"]
+            } else if keys.len() == 5 {
+                &["rest", "onset", "peak", "release", "rest"]
+            } else {
+                &[]
+            };
+            markers = keys
+                .iter()
+                .enumerate()
+                .map(|(i, &k)| Marker {
+                    at: (k - start) as f64 / span,
+                    name: names
+                        .get(i)
+                        .map_or_else(|| format!("key {i}"), |n| n.to_string()),
+                })
+                .collect();
         }
         let body = &a.track.body;
         let points = (start..=end.min(a.poses.frame_count() - 1))
