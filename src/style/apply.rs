@@ -1032,6 +1032,16 @@ pub fn apply_clip(
     let mut out_keys: Vec<usize> = plan.out_keys.iter().map(|k| k.round() as usize).collect();
     let mut period = None;
     if let (Some(looping), Some(cycle)) = (looping, plan.cycle) {
+        // The frame one cycle on is the first again, moved on by the input's own travel over
+        // a period: styled on its own it could differ (the input's contacts near the end of
+        // its repeated clip are less certain), and the loop would not close.
+        let k = input.keys[0].min(input.clip.frame_count().saturating_sub(1 + looping.period));
+        let mut closing = frames[0].clone();
+        for r in roots(skeleton) {
+            closing.0[r] += input.clip.local_translations(k + looping.period)[r]
+                - input.clip.local_translations(k)[r];
+        }
+        frames[cycle] = closing;
         let (rephased, start) =
             rephase_loop(skeleton, frames, &plan.times, &plan.keys, looping, input);
         frames = rephased;
