@@ -30,9 +30,9 @@ use glam::DVec3;
 use serde::Serialize;
 
 use crate::body::contacts::{arm_length, mean_leg_length};
+use crate::body::measure::percentile;
 use crate::body::posture::body_frames;
 use crate::body::roles::Roles;
-use crate::evaluate::clean::quantile;
 use crate::motion::kinematics::ClipPoses;
 use crate::motion::skeleton::Skeleton;
 
@@ -101,7 +101,7 @@ pub fn body_stats(
             [gp[roles.legs[0].foot].y, gp[roles.legs[1].foot].y]
         })
         .collect();
-    let ankle_floor = quantile(&mut ankles, 0.05);
+    let ankle_floor = percentile(&mut ankles, 0.05);
     let mut s: [Vec<f64>; 13] = Default::default();
     let mut swing: [Vec<f64>; 2] = Default::default();
     let mut lift = [f64::NEG_INFINITY; 2];

@@ -15,21 +15,13 @@
 
 use crate::body::analysis::Analysis;
 use crate::body::contacts::mean_leg_length;
+use crate::body::measure::percentile;
 use crate::body::roles::Roles;
 use crate::motion::kinematics::ClipPoses;
 use crate::motion::skeleton::Skeleton;
 
 /// A stance foot further above its ground than this share of leg length hovers.
 pub const HOVER: f64 = 0.02;
-
-/// The `q` quantile (0..=1) of `values` (sorted in place); 0 for none.
-pub(crate) fn quantile(values: &mut [f64], q: f64) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    values[((values.len() - 1) as f64 * q).round() as usize]
-}
 
 /// The 99th percentile of joint acceleration magnitudes over `poses`, in leg lengths per
 /// second², over every joint and every frame that has both neighbours.
@@ -50,7 +42,7 @@ pub fn p99_acceleration(poses: &ClipPoses, frame_time: f64, leg_length: f64) -> 
             values.push((a[j] - 2.0 * b[j] + c[j]).length() * scale);
         }
     }
-    quantile(&mut values, 0.99)
+    percentile(&mut values, 0.99)
 }
 
 /// The points of a foot that touch the ground: the ankle, and the toe when there is one.
@@ -64,7 +56,7 @@ pub fn planted_height(a: &Analysis, j: usize) -> f64 {
     let mut ys: Vec<f64> = (0..a.poses.frame_count())
         .map(|f| a.poses.global_positions(f)[j].y)
         .collect();
-    quantile(&mut ys, 0.05)
+    percentile(&mut ys, 0.05)
 }
 
 /// The ground under each foot point of the input: `(joint, planted height)` per side.
@@ -141,11 +133,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_quantile_of_nothing_is_zero_and_of_one_value_that_value() {
-        assert_eq!(quantile(&mut [], 0.99), 0.0);
-        assert_eq!(quantile(&mut [3.0], 0.99), 3.0);
+    fn the_99th_percentile_of_nothing_is_zero_and_of_one_value_that_value() {
+        assert_eq!(percentile(&mut [], 0.99), 0.0);
+        assert_eq!(percentile(&mut [3.0], 0.99), 3.0);
         let mut v: Vec<f64> = (0..101).map(f64::from).collect();
         v.reverse();
-        assert_eq!(quantile(&mut v, 0.99), 99.0);
+        assert_eq!(percentile(&mut v, 0.99), 99.0);
     }
 }
