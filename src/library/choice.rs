@@ -25,7 +25,7 @@
 
 use crate::library::descriptors::Descriptors;
 use crate::library::store::{Ranked, Store, StoreError};
-use crate::style::apply::{Parts, Transfer};
+use crate::style::apply::{ApplyOptions, Parts, Transfer};
 use crate::style::features::StyleFeatures;
 
 /// Beyond this descriptor distance the input is far from every example of the style.
@@ -58,6 +58,17 @@ pub struct Choice {
     pub features: StyleFeatures,
     /// The nearest candidates, nearest first.
     pub ranked: Vec<Ranked>,
+}
+
+impl Choice {
+    /// How to apply the chosen set at `scale`: its parts and transfer as the rule chose them.
+    pub fn options(&self, scale: f64) -> ApplyOptions {
+        ApplyOptions {
+            scale,
+            parts: self.parts,
+            transfer: self.transfer,
+        }
+    }
 }
 
 /// Why nothing could be chosen.

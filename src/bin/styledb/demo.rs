@@ -131,11 +131,7 @@ pub fn run(args: Args) -> Result<()> {
             )?;
             let styled = input.styled(
                 &choice.features,
-                ApplyOptions {
-                    parts: choice.parts,
-                    transfer: choice.transfer,
-                    ..ApplyOptions::default()
-                },
+                choice.options(ApplyOptions::default().scale),
             )?;
             let stem = input
                 .name

@@ -2,7 +2,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use anyhow::{Context, Result, bail};
-use styledb::apply::{ApplyOptions, Parts};
+use styledb::apply::Parts;
 use styledb::library::choice::{ChoiceError, ChoiceRequest, choose};
 use styledb::library::validate::printable;
 use styledb::store::{Ranked, Store};
@@ -154,7 +154,7 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
         }
         e => e.into(),
     })?;
-    let (id, distance, parts) = (choice.id, choice.distance, choice.parts);
+    let (id, distance) = (choice.id, choice.distance);
     if show_ranking && args.explain {
         explain(
             &input.record.descriptors,
@@ -164,14 +164,7 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
     }
     let styled = input
         .prepared
-        .styled(
-            &choice.features,
-            ApplyOptions {
-                scale: args.scale,
-                parts,
-                transfer: choice.transfer,
-            },
-        )
+        .styled(&choice.features, choice.options(args.scale))
         .with_context(|| format!("applying feature set {id}"))?;
     write_motion(&input.prepared.skeleton, &styled.clip, None, &job.output)?;
     Ok(format!(

@@ -1,7 +1,6 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
-use styledb::apply::ApplyOptions;
 use styledb::body::analysis::AnalysedMotion;
 use styledb::kinematics::forward_clip;
 use styledb::library::choice::{ChoiceRequest, choose};
@@ -106,14 +105,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 continue;
             }
         };
-        let styled = match analysed.styled(
-            &choice.features,
-            ApplyOptions {
-                scale: args.scale,
-                parts: choice.parts,
-                transfer: choice.transfer,
-            },
-        ) {
+        let styled = match analysed.styled(&choice.features, choice.options(args.scale)) {
             Ok(s) => s,
             Err(e) => {
                 failed += 1;
