@@ -143,22 +143,90 @@ pub fn two_bone(
     let shortest = (l1 - l2).abs() + REACH_MARGIN * (l1 + l2);
     let longest = (l1 + l2) * (1.0 - REACH_MARGIN);
     let d = to_target.length().clamp(shortest, longest);
-    let (a, b) = (s - e, h - e);
-    let current = a.angle_between(b);
     let wanted = ((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2))
         .clamp(-1.0, 1.0)
         .acos();
-    let axis = a
-        .cross(b)
-        .try_normalize()
-        .or_else(|| bend_axis.try_normalize())
-        .unwrap_or(DVec3::X);
-    edit.rotate(mid, DQuat::from_axis_angle(axis, wanted - current));
+    bend(edit, mid, s, end, wanted, bend_axis);
     let reached = edit.global_positions[end] - s;
     if let (Some(from), Some(to)) = (reached.try_normalize(), to_target.try_normalize()) {
         edit.rotate(root, DQuat::from_rotation_arc(from, to));
     }
     (edit.global_positions[end] - target).length()
+}
+
+/// Below this sine of the angle between a limb's two bones, the plane they span is too
+/// poorly defined to bend in. A hanging arm is often straight to within a degree, where the
+/// plane's normal is noise and flips from frame to frame, and so would the elbow.
+const STRAIGHT_SINE: f64 = 0.1;
+
+/// A bent limb whose plane's normal points this far against the bend axis (a cosine) is
+/// bent the wrong way in its natural plane, hyperextended, rather than bent in another
+/// plane (an arm bending inwards across the chest has a normal at right angles to it).
+const HYPEREXTENDED: f64 = 0.5;
+
+/// Turns `mid` so that the angle at it between `root_position` and `end` is `wanted`.
+///
+/// A bent limb bends in its own plane (so the elbow or knee keeps its direction). A nearly
+/// straight one bends about an axis that blends from its plane's normal into `bend_axis` as
+/// it straightens, the normal taken with the sense of `bend_axis`, and the angle is measured
+/// through straight (a limb bent a little the wrong way is a little past 180°): the bend
+/// then changes smoothly as a target moves past full extension. A limb clearly bent the
+/// wrong way in its natural plane is measured through straight too, so that the two cases
+/// meet without a jump. A blended axis is not quite
+/// perpendicular to the bones, so a second turn corrects what the first left.
+fn bend(
+    edit: &mut PoseEdit,
+    mid: usize,
+    root_position: DVec3,
+    end: usize,
+    wanted: f64,
+    bend_axis: DVec3,
+) {
+    let natural = bend_axis.try_normalize().unwrap_or(DVec3::X);
+    for _ in 0..2 {
+        let e = edit.global_positions[mid];
+        let (a, b) = (root_position - e, edit.global_positions[end] - e);
+        let (la, lb) = (a.length(), b.length());
+        if la < 1e-12 || lb < 1e-12 {
+            return;
+        }
+        let cross = a.cross(b) / (la * lb);
+        let sine = cross.length();
+        let angle = a.angle_between(b);
+        let (axis, change) = if sine >= STRAIGHT_SINE {
+            let own = cross / sine;
+            if own.dot(natural) < -HYPEREXTENDED {
+                // Bent the wrong way in the limb's own plane: a knee or elbow a little past
+                // straight. It bends back through straight, as it would near straight.
+                (-own, wanted - (std::f64::consts::TAU - angle))
+            } else {
+                (own, wanted - angle)
+            }
+        } else {
+            let sense = if cross.dot(natural) < 0.0 { -1.0 } else { 1.0 };
+            let own = cross.try_normalize().map_or(natural, |c| c * sense);
+            let along = a / la;
+            let normal = (natural - along * natural.dot(along))
+                .try_normalize()
+                .unwrap_or(natural);
+            let t = sine / STRAIGHT_SINE;
+            let t = t * t * (3.0 - 2.0 * t);
+            // Both lie on `natural`'s side, so the blend cannot cancel.
+            let axis = (own * t + normal * (1.0 - t))
+                .try_normalize()
+                .unwrap_or(normal);
+            let through_straight = if sense > 0.0 {
+                angle
+            } else {
+                std::f64::consts::TAU - angle
+            };
+            (axis, wanted - through_straight)
+        };
+        if change.abs() < 1e-12 {
+            return;
+        }
+        edit.rotate(mid, DQuat::from_axis_angle(axis, change));
+    }
 }
 
 #[cfg(test)]
@@ -224,6 +292,38 @@ mod tests {
         // hand forwards; either way the limb now bends in the YZ plane.
         assert!(e.global_positions[1].x.abs() < 1e-9 && e.global_positions[2].x.abs() < 1e-9);
         assert!((e.global_positions[2] - DVec3::new(0.0, -4.0, 0.0)).length() < 1e-9);
+    }
+
+    /// Regression: a hanging arm straight to within a degree bent about its bones' cross
+    /// product, which is noise there; the elbow flipped between frames of a walk.
+    #[test]
+    fn a_nearly_straight_limb_bends_the_same_way_whatever_its_noise() {
+        let s = arm();
+        let target = DVec3::new(0.0, -4.5, 0.0);
+        let mut elbows = Vec::new();
+        for axis in [
+            DVec3::X,
+            -DVec3::X,
+            DVec3::Z,
+            -DVec3::Z,
+            DVec3::new(1.0, 0.0, 1.0),
+        ] {
+            let noise = DQuat::from_axis_angle(axis.normalize(), 0.3_f64.to_radians());
+            let start = [DQuat::IDENTITY, noise, DQuat::IDENTITY];
+            let mut e = PoseEdit::new(&s, s.offsets(), &start);
+            let miss = two_bone(&mut e, 0, 1, 2, target, DVec3::X);
+            assert!(miss < 1e-6, "missed by {miss} from noise about {axis}");
+            let gp = &e.global_positions;
+            let sense = (gp[0] - gp[1]).cross(gp[2] - gp[1]).dot(DVec3::X);
+            assert!(
+                sense > 0.0,
+                "bent against the bend axis from noise about {axis}"
+            );
+            elbows.push(gp[1]);
+        }
+        for e in &elbows {
+            assert!((*e - elbows[0]).length() < 0.1, "{e} against {}", elbows[0]);
+        }
     }
 
     #[test]
