@@ -55,6 +55,36 @@ fn output_analysis(input: &AnalysedMotion, s: &Styled) -> styledb::features::Ana
     )
 }
 
+/// Share of the output's frame steps inside an input contact (both ends' input times between
+/// two input frames in contact) in which that foot's ankle moves horizontally faster than a
+/// tenth of a leg length per second: where the input plants a foot, the output must too.
+fn sliding_where_input_plants(input: &AnalysedMotion, s: &Styled) -> f64 {
+    let poses = forward_clip(&input.skeleton, &s.clip);
+    let leg = styledb::contacts::mean_leg_length(&input.skeleton, &input.roles);
+    let contacts = &input.analysis.contacts;
+    let last = contacts.frame_count() - 1;
+    let planted = |side: usize, t: f64| {
+        let i = (t.floor().max(0.0) as usize).min(last);
+        contacts.feet[side][i] && contacts.feet[side][(i + 1).min(last)]
+    };
+    let (mut steps, mut sliding) = (0usize, 0usize);
+    for side in 0..2 {
+        let ankle = input.roles.legs[side].foot;
+        for f in 1..s.clip.frame_count() {
+            if !(planted(side, s.source_times[f - 1]) && planted(side, s.source_times[f])) {
+                continue;
+            }
+            steps += 1;
+            let d = poses.global_positions(f)[ankle] - poses.global_positions(f - 1)[ankle];
+            if DVec3::new(d.x, 0.0, d.z).length() / s.clip.frame_time() > 0.1 * leg {
+                sliding += 1;
+            }
+        }
+    }
+    assert!(steps > 0, "no output frame falls inside an input contact");
+    sliding as f64 / steps as f64
+}
+
 #[test]
 fn a_trunk_lean_style_leans_the_output_trunk_by_that_angle() {
     let walk = prepare(&sample("walk_neutral.bvh"));
@@ -153,13 +183,21 @@ fn outputs_are_finite_with_bones_unchanged_and_feet_planted_for_any_scale() {
             let a = output_analysis(&input, &out);
             let change = bone_length_change(&input.skeleton, &input.analysis, &a);
             assert!(change < 1e-9, "{what}: bone lengths changed by {change:e}");
-            // Planted feet stay where the input put them. At extreme scales a styled swing foot
-            // can be pushed down to skim the ground (it keeps half its clearance), which reads
-            // as a sliding contact, and a doubled time stretch plays the input's own settling
-            // of a landing foot twice as fast.
+            // Where the input plants a foot the output's stays put: the footprint is the
+            // input's, whatever the scale.
+            let planted = sliding_where_input_plants(&input, &out);
+            assert!(
+                planted < 0.02,
+                "{what}: planted feet slide in {planted:.3} of the input's contact steps"
+            );
+            // The output's own contacts, as its contact detector finds them, also hardly
+            // slide. They reach a frame or so past the input's at either end of a contact: a
+            // time stretch plays the input's landing and lift-off slowly enough to read as
+            // contact. At extreme scales a styled swing foot can be pushed down to skim the
+            // ground (it keeps half its clearance), which reads as a sliding contact too.
             let sliding = foot_sliding(&input.skeleton, &input.roles, &a);
             let allowed = if (-1.0..2.0).contains(&scale) {
-                0.05
+                0.08
             } else {
                 0.15
             };

@@ -61,6 +61,7 @@ use serde::Serialize;
 use crate::body::contacts::{Contacts, arm_length, mean_leg_length, percentile};
 use crate::body::roles::Roles;
 use crate::motion::kinematics::ClipPoses;
+use crate::motion::signal::gaussian;
 use crate::motion::skeleton::Skeleton;
 
 /// Numbers per posture.
@@ -520,13 +521,25 @@ fn horizontal(v: DVec3) -> DVec3 {
     DVec3::new(v.x, 0.0, v.z)
 }
 
-/// The absolute pelvis position per frame (§5.4).
+/// The absolute path is smoothed over this many seconds (a Gaussian's deviation).
+///
+/// The path runs straight between the ankles' midpoints at double support, so its velocity
+/// jumps at every step. The relative position is the pelvis's offset from it, kinks and all,
+/// and a style that scales the pelvis's movement about its mean scales the kinks too: the
+/// hips jolt at each step. A tenth of a second is short against a step (a run's is about a
+/// third of a second) and long against a frame at any rate.
+pub const ABSOLUTE_SMOOTHING_SECONDS: f64 = 0.1;
+
+/// The absolute pelvis position per frame (§5.4): the ankles' midpoint at double support
+/// (or a planted ankle mid-stance), in between and beyond as described above, smoothed over
+/// [`ABSOLUTE_SMOOTHING_SECONDS`].
 pub fn pelvis_absolute(
     roles: &Roles,
     poses: &ClipPoses,
     contacts: &Contacts,
     frames: &[BodyFrames],
     body: &Body,
+    frame_time: f64,
 ) -> Vec<DVec3> {
     let n = poses.frame_count();
     let ankle =
@@ -546,7 +559,7 @@ pub fn pelvis_absolute(
     }
     let height = body.standing_pelvis_height();
     let pelvis = |f: usize| horizontal(frames[f].pelvis_centre);
-    (0..n)
+    let path: Vec<DVec3> = (0..n)
         .map(|f| {
             let h = if anchors.is_empty() {
                 pelvis(f)
@@ -563,6 +576,18 @@ pub fn pelvis_absolute(
             };
             DVec3::new(h.x, height, h.z)
         })
+        .collect();
+    let sigma = if frame_time > 0.0 {
+        ABSOLUTE_SMOOTHING_SECONDS / frame_time
+    } else {
+        0.0
+    };
+    let xs: Vec<f64> = path.iter().map(|p| p.x).collect();
+    let zs: Vec<f64> = path.iter().map(|p| p.z).collect();
+    gaussian(&xs, sigma, None)
+        .into_iter()
+        .zip(gaussian(&zs, sigma, None))
+        .map(|(x, z)| DVec3::new(x, height, z))
         .collect()
 }
 
@@ -704,7 +729,7 @@ pub fn track(
     let frames: Vec<BodyFrames> = (0..n)
         .map(|f| body_frames(roles, poses.global_positions(f)))
         .collect();
-    let absolute = pelvis_absolute(roles, poses, contacts, &frames, &body);
+    let absolute = pelvis_absolute(roles, poses, contacts, &frames, &body, frame_time);
     let headings = headings(&absolute, &frames, keys, frame_time, &body);
     let postures = (0..n)
         .map(|f| {

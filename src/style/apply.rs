@@ -18,6 +18,7 @@ use crate::body::posture::{
 };
 use crate::body::roles::Roles;
 use crate::motion::ik::{PoseEdit, canonical, two_bone};
+use crate::motion::signal::gaussian;
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
     Analysis, EFFECTORS, StyleFeatures, convert_effectors, effector_frames, invert_curve,
@@ -449,6 +450,30 @@ impl<'a> FrameApplier<'a> {
         if drop > 0.0 {
             edit.translate(self.carrier, DVec3::new(0.0, -drop, 0.0));
         }
+        // A planted foot still out of reach (further off horizontally than the leg is long)
+        // pulls the hips towards it: lowering them cannot help, and reaching short would
+        // drag the foot off its footprint. The pull grows with the shortfall and with how
+        // planted the foot is, so it eases in and out with the contact.
+        let mut pull = DVec3::ZERO;
+        for (s, (target, _)) in foot_targets.iter().enumerate() {
+            let w = input.planted[s].clamp(0.0, 1.0);
+            if w <= 0.0 {
+                continue;
+            }
+            let leg = &roles.legs[s];
+            let hip = edit.global_positions[leg.thigh];
+            let reach = 0.995
+                * ((edit.global_positions[leg.knee] - hip).length()
+                    + (edit.global_positions[leg.foot] - edit.global_positions[leg.knee]).length());
+            let to = *target - hip;
+            let short = to.length() - reach;
+            if short > 0.0 {
+                pull += to.normalize_or_zero() * (short * w);
+            }
+        }
+        if pull != DVec3::ZERO {
+            edit.translate(self.carrier, pull);
+        }
         let f = body_frames(roles, &edit.global_positions);
         let (knee_axis, elbow_axis) = (-f.pelvis.x_axis, f.shoulders.x_axis);
         for (s, (target, rotation)) in foot_targets.iter().enumerate() {
@@ -630,43 +655,6 @@ fn scaled_warp(features: &StyleFeatures, feature: usize, options: ApplyOptions) 
     out
 }
 
-/// Gaussian smoothing of `values` (one per output frame) with a standard deviation of
-/// `sigma` frames. A loop's values continue past its ends by one `wrap` per cycle; other
-/// values are reflected about their end points, which keeps the end values and slopes.
-fn smooth(values: &[f64], sigma: f64, wrap: Option<f64>) -> Vec<f64> {
-    let n = values.len() as i64;
-    if n < 3 || sigma < 0.25 {
-        return values.to_vec();
-    }
-    let radius = (3.0 * sigma).ceil() as i64;
-    let weights: Vec<f64> = (-radius..=radius)
-        .map(|d| (-0.5 * (d as f64 / sigma).powi(2)).exp())
-        .collect();
-    let total: f64 = weights.iter().sum();
-    let at = |g: i64| -> f64 {
-        match wrap {
-            Some(w) => {
-                let cycles = g.div_euclid(n);
-                values[g.rem_euclid(n) as usize] + cycles as f64 * w
-            }
-            None if g < 0 => 2.0 * values[0] - values[(-g).min(n - 1) as usize],
-            None if g >= n => {
-                2.0 * values[(n - 1) as usize] - values[(2 * (n - 1) - g).max(0) as usize]
-            }
-            None => values[g as usize],
-        }
-    };
-    (0..n)
-        .map(|f| {
-            (-radius..=radius)
-                .zip(&weights)
-                .map(|(d, w)| w * at(f + d))
-                .sum::<f64>()
-                / total
-        })
-        .collect()
-}
-
 impl TimePlan {
     /// Plans the output: each input segment between `keys` stretched by its duration ratio
     /// (bounded by [`MAX_DURATION_RATIO`]) and paced inside by its time warp; the frames
@@ -773,11 +761,11 @@ impl TimePlan {
         let sigma = TIME_SMOOTHING / frame_time;
         let times = match cycle {
             Some(c) => {
-                let mut t = smooth(&raw[..c], sigma, Some(last - first));
+                let mut t = gaussian(&raw[..c], sigma, Some(last - first));
                 t.push(t[0] + (last - first));
                 t
             }
-            None => smooth(&raw, sigma, None),
+            None => gaussian(&raw, sigma, None),
         };
         let max_time = (input_frames - 1) as f64;
         let mut out_keys = vec![lead];
