@@ -159,7 +159,10 @@ pub fn foot_anchors(roles: &Roles) -> Vec<usize> {
 }
 
 /// The clip that `keys` index into: `clip` itself, or looped with `period` when the keys run
-/// past its end.
+/// past its end. A looped clip runs one period past the last key: smoothing (the absolute
+/// pelvis path, the time plan) and contact detection look a little beyond a frame, and at
+/// the clip's end they see only one side, so a cycle ending at the end would not join its
+/// own start when a styled loop closes.
 pub fn covering_clip(
     skeleton: &Skeleton,
     roles: &Roles,
@@ -170,7 +173,7 @@ pub fn covering_clip(
     let last = keys.last().copied().unwrap_or(0);
     match period {
         Some(p) if last >= clip.frame_count() => {
-            unroll(skeleton, clip, p, last / p + 1, &foot_anchors(roles))
+            unroll(skeleton, clip, p, last / p + 2, &foot_anchors(roles))
         }
         _ => clip.clone(),
     }
@@ -188,7 +191,7 @@ pub fn covering_clip_with_poses(
     let last = keys.last().copied().unwrap_or(0);
     match period {
         Some(p) if last >= clip.frame_count() => {
-            unroll_with_poses(skeleton, clip, poses, p, last / p + 1, &foot_anchors(roles))
+            unroll_with_poses(skeleton, clip, poses, p, last / p + 2, &foot_anchors(roles))
         }
         _ => (clip.clone(), poses.clone()),
     }
