@@ -3,7 +3,12 @@
 //!
 //! - **cyclic**: locomotion (alternating foot strikes) or not;
 //! - **primary effector**: the hand, foot or trunk that moves most (its activity: the RMS of
-//!   its movement about its mean over the keyed range, in limb lengths, the trunk in radians);
+//!   its movement about its mean over the keyed range, in limb lengths, the trunk in radians).
+//!   For cyclic locomotion it is derived from the legs: the more active foot. Locomotion is
+//!   what the legs do; which of the four limbs happens to move most in a walk is a near tie
+//!   between an arm swing and a stride (the two Bandai neutral walks read left hand and right
+//!   foot, a run right hand), and a descriptor that flips on a near tie makes the distance
+//!   between two walks as large as between a walk and a wave;
 //! - **direction**: the pelvis's travel over the keyed range in the body's own frame
 //!   (`(x, z)`: +z forward, +x to the left; a backward walk is about `(0, −1)`), a unit vector,
 //!   or zero when it travels less than a tenth of a leg length per second;
@@ -15,7 +20,13 @@
 //! `100·[cyclic differs] + 3·[primary effector differs] + (1 − cos angle between the
 //! directions) + |ln((speed_a + 0.1)/(speed_b + 0.1))| + 0.5·[both labelled, labels differ]`:
 //! a cyclic mismatch outweighs everything, then what moves, then where it goes, then how fast.
-//! A zero direction counts as perpendicular to any other.
+//! A zero direction counts as perpendicular to any other. [`distance_terms`] gives each term
+//! ([`Terms`]) and [`distance`] is their sum.
+//!
+//! Two cyclic motions never differ in their effector: both are the legs' (see above), and
+//! which foot leads is a matter of where the take starts, not of what moves. Comparing them
+//! side-free this way also holds for feature sets stored before the rule, whose cyclic rows
+//! may name a hand.
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -58,7 +69,15 @@ pub fn describe(a: &Analysis, action: Option<&str>) -> Descriptors {
             / frames as f64;
         *slot = var.sqrt();
     }
-    let primary_effector = (0..Mover::ALL.len())
+    // Locomotion's primary movers are the legs (see the module documentation).
+    let movers: &[Mover] = if a.cyclic {
+        &[Mover::LeftFoot, Mover::RightFoot]
+    } else {
+        &Mover::ALL
+    };
+    let primary_effector = movers
+        .iter()
+        .map(|m| m.index())
         .max_by(|&x, &y| activity[x].total_cmp(&activity[y]))
         .filter(|&e| activity[e] > 1e-6);
     let seconds = (end - start).max(1) as f64 * a.clip.frame_time();
@@ -87,14 +106,34 @@ pub fn describe(a: &Analysis, action: Option<&str>) -> Descriptors {
     }
 }
 
-/// The distance between two descriptor sets (see the module documentation).
-pub fn distance(a: &Descriptors, b: &Descriptors) -> f64 {
+/// The terms of the distance between two descriptor sets (see the module documentation);
+/// [`Terms::total`] is the distance.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Terms {
+    /// 100 when one is cyclic and the other not.
+    pub cyclic: f64,
+    /// 3 when the primary effectors differ (never between two cyclic motions).
+    pub effector: f64,
+    /// `1 − cos` of the angle between the travel directions.
+    pub direction: f64,
+    /// `|ln((speed_a + 0.1)/(speed_b + 0.1))|`.
+    pub speed: f64,
+    /// 0.5 when both are labelled and the labels differ.
+    pub action: f64,
+}
+
+impl Terms {
+    /// The distance: the sum of the terms.
+    pub fn total(&self) -> f64 {
+        self.cyclic + self.effector + self.direction + self.speed + self.action
+    }
+}
+
+/// Each term of the distance between two descriptor sets.
+pub fn distance_terms(a: &Descriptors, b: &Descriptors) -> Terms {
     let cyclic = if a.cyclic == b.cyclic { 0.0 } else { 100.0 };
-    let effector = if a.primary_effector == b.primary_effector {
-        0.0
-    } else {
-        3.0
-    };
+    let same_effector = (a.cyclic && b.cyclic) || a.primary_effector == b.primary_effector;
+    let effector = if same_effector { 0.0 } else { 3.0 };
     let cos = a.direction[0] * b.direction[0] + a.direction[1] * b.direction[1];
     let direction = (1.0 - cos).max(0.0);
     let speed = ((a.speed + 0.1) / (b.speed + 0.1)).ln().abs();
@@ -102,5 +141,59 @@ pub fn distance(a: &Descriptors, b: &Descriptors) -> f64 {
         (Some(x), Some(y)) if x != y => 0.5,
         _ => 0.0,
     };
-    cyclic + effector + direction + speed + action
+    Terms {
+        cyclic,
+        effector,
+        direction,
+        speed,
+        action,
+    }
+}
+
+/// The distance between two descriptor sets: the sum of [`distance_terms`].
+pub fn distance(a: &Descriptors, b: &Descriptors) -> f64 {
+    distance_terms(a, b).total()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walk(effector: usize, speed: f64) -> Descriptors {
+        Descriptors {
+            cyclic: true,
+            primary_effector: Some(effector),
+            activity: [0.0; 5],
+            direction: [0.0, 1.0],
+            speed,
+            action: None,
+        }
+    }
+
+    #[test]
+    fn two_cyclic_motions_share_their_effector_whatever_was_stored() {
+        // A set stored before the legs rule may name a hand for a walk.
+        let t = distance_terms(&walk(Mover::LeftHand.index(), 1.0), &walk(3, 1.0));
+        assert_eq!(t.effector, 0.0);
+        let mut bow = walk(Mover::Trunk.index(), 0.0);
+        bow.cyclic = false;
+        let mut wave = bow.clone();
+        wave.primary_effector = Some(Mover::RightHand.index());
+        assert_eq!(distance_terms(&bow, &wave).effector, 3.0);
+    }
+
+    #[test]
+    fn the_distance_is_the_sum_of_its_terms() {
+        let mut back = walk(2, 2.0);
+        back.direction = [0.0, -1.0];
+        back.action = Some("walk-back".into());
+        let mut a = walk(3, 1.0);
+        a.action = Some("walk".into());
+        let t = distance_terms(&a, &back);
+        assert_eq!(t.direction, 2.0);
+        assert_eq!(t.action, 0.5);
+        assert!((t.speed - (2.1f64 / 1.1).ln()).abs() < 1e-12);
+        assert_eq!(distance(&a, &back), t.total());
+        assert_eq!(distance(&a, &a), 0.0);
+    }
 }

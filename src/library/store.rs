@@ -22,7 +22,7 @@ use serde::Serialize;
 use sha2::{Digest, Sha256};
 
 use crate::body::keytimes::EFFECTOR_NAMES;
-use crate::library::descriptors::{Descriptors, distance};
+use crate::library::descriptors::{Descriptors, Terms, distance_terms};
 use crate::library::validate;
 use crate::motion::skeleton::Skeleton;
 use crate::style::codec::{self, CodecError};
@@ -397,6 +397,8 @@ pub struct Added {
 pub struct Ranked {
     pub id: i64,
     pub distance: f64,
+    /// The distance's terms ([`Terms::total`] is `distance`).
+    pub terms: Terms,
     pub descriptors: Descriptors,
     pub base: String,
 }
@@ -822,9 +824,11 @@ impl Store {
                     direction: [r.get(4)?, r.get(5)?],
                     action: r.get(6)?,
                 };
+                let terms = distance_terms(input, &descriptors);
                 Ok(Ranked {
                     id: r.get(0)?,
-                    distance: distance(input, &descriptors),
+                    distance: terms.total(),
+                    terms,
                     descriptors,
                     base: String::new(),
                 })

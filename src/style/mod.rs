@@ -1,7 +1,9 @@
-//! Style features: time warps, extraction, application to a new motion and their bytes.
+//! Style features: time warps, extraction, application to a new motion, blending several
+//! sets into one ([`blend`]) and their bytes.
 //! Depends on [`crate::body`] and [`crate::motion`].
 
 pub mod apply;
+pub mod blend;
 pub mod codec;
 pub mod features;
 pub mod statistics;
