@@ -377,8 +377,40 @@ pub fn run_case(
     let started = std::time::Instant::now();
     let features = base.features_to(reference)?;
     let extract_seconds = started.elapsed().as_secs_f64();
+    let (result, styled) = score_features(
+        case,
+        style,
+        base,
+        reference,
+        input,
+        truth,
+        &features,
+        options,
+        extract_seconds,
+    )?;
+    Ok((result, features, styled))
+}
+
+/// Applies `features` (extracted, chosen from a library or blended) to the input and
+/// measures the case; `base` and `reference` feed only the naive baseline and the body
+/// statistics' agreement. `extract_seconds` is reported as the time the features took.
+///
+/// # Errors
+/// [`EvalError`] if application fails, or the truth's segments do not match.
+#[allow(clippy::too_many_arguments)]
+pub fn score_features(
+    case: &str,
+    style: &str,
+    base: &AnalysedMotion,
+    reference: &AnalysedMotion,
+    input: &AnalysedMotion,
+    truth: Option<&AnalysedMotion>,
+    features: &StyleFeatures,
+    options: ApplyOptions,
+    extract_seconds: f64,
+) -> Result<(CaseResult, Styled), EvalError> {
     let started = std::time::Instant::now();
-    let styled = input.styled(&features, options)?;
+    let styled = input.styled(features, options)?;
     let apply_seconds = started.elapsed().as_secs_f64();
     let output = analyse_output(input, &styled);
     if let Some(truth) = truth
@@ -500,7 +532,7 @@ pub fn run_case(
         extract_seconds,
         apply_seconds,
     };
-    Ok((result, features, styled))
+    Ok((result, styled))
 }
 
 /// The mean signature distance of the other steady cycles of `truth`'s take from its keyed

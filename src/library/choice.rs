@@ -1,35 +1,71 @@
-//! Choosing what to apply to an input: the feature set of a style nearest the input by the
-//! descriptor distance ([`crate::library::descriptors::distance`]), and which of its parts.
+//! Choosing what to apply to an input: the feature sets of a style nearest the input by the
+//! descriptor distance ([`crate::library::descriptors::distance`]), blended, and which of
+//! their parts.
 //!
 //! # The rule
 //!
-//! - The nearest stored feature set of the style is applied, or the one pinned by id (it must
-//!   be of the style asked for).
-//! - When even the nearest is *far* ([`FAR`]: more than a mismatched primary effector's
-//!   worth of distance on top of small differences), the paper's key-pose and trajectory
+//! - **Which sets**: the `k` nearest stored feature sets of the style ([`DEFAULT_BLEND`]
+//!   unless asked otherwise), or the one pinned by id (it must be of the style asked for; a
+//!   pinned set is applied alone, the paper's way). Of those, only sets with the nearest's
+//!   segment structure (keytimes and segments) join: key `j` of a walk and of a bow are
+//!   different events, so they cannot be blended key by key, and a set of another structure
+//!   is skipped (it is also a cyclic mismatch, 100 away, so its weight would be nil anyway).
+//! - **Weights**: `wᵢ ∝ exp(−(dᵢ − d₀))`, `d₀` the nearest's distance, normalised to sum to
+//!   one: each unit of descriptor distance (a reversed direction is two, a speed ratio of e
+//!   is one) costs a factor e. The nearest always weighs most.
+//! - **Shrink**: each posture number of the blend is multiplied by the agreement of the
+//!   blended sets on the sign of their mean change of it
+//!   ([`crate::style::blend::agreement`], weighted the same way): a number the style's
+//!   examples change the same way in every action (a lower head in the walk, the run and the
+//!   dash) is the style's and is kept; one they change in opposite ways (the stride, longer
+//!   in one action and shorter in another) belongs to the actions and shrinks toward zero.
+//!   One set agrees with itself, so `k = 1` is the nearest set as stored.
+//! - **Far**: when even the nearest is *far* ([`FAR`]), the paper's key-pose and trajectory
 //!   deltas are replaced by the change of the posture statistics
 //!   ([`crate::style::statistics`]): time-varying deltas carry the example's own timing and
 //!   path, which mean little for a different movement (the paper, §8, suggests leaving them
-//!   out), while "this much lower, swinging this much less" carries over. On the 28 Bandai
-//!   walk → run and walk → backward-walk cases the statistics give −0.020 mean improvement
-//!   against the paper's −0.065; on the example's own action (the identity) the paper's
-//!   +0.873 against +0.488, so near inputs keep the paper's. A far input also keeps its own
-//!   timing: a walk's change of tempo says little about a run's (on those cases the cycle
-//!   duration's error to the truth grows from 0.139 to 0.184 with it, and both quality
-//!   measures are a little better without: +0.005 against −0.006 on the signature, +0.074
-//!   against +0.065 on the body statistics). A pinned feature set has no distance and is
-//!   applied the paper's way.
+//!   out), while "this much lower, swinging this much less" carries over. A far input also
+//!   keeps its own timing: a walk's change of tempo says little about a run's. Far is one
+//!   unit of distance: a speed ratio of e (a walk against a run), a direction turned by 90°,
+//!   or any mismatch of effector or cyclicity. It was two when the effector flipped between
+//!   walks and runs (three of distance on its own); with the effector stable the same inputs
+//!   are told apart by the terms that remain, and one unit is where the descriptor says the
+//!   movement differs in kind rather than in degree.
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
-//! `query`, `preview` and `demo` all choose through [`choose`], so they agree.
+//! Style mixing ([`choose_mix`]) chooses each style by this rule, then blends the styles'
+//! choices with the user's weights ([`crate::style::blend::blend`], nothing shrunk: a mix is
+//! meant to carry both). The weights must be finite; they are used as given, not normalised,
+//! so weights summing to 2 apply twice the mean change (as `--scale 2` would) and the scale
+//! of application still multiplies on top. The mix is far when any of its styles' choices
+//! is.
+//!
+//! # Where cross-effector use joins
+//!
+//! [`candidates`] is where the sets a choice may use are gathered. A mirrored (left ↔ right)
+//! or remapped (hand → foot) version of a stored set, where the input's primary effector
+//! differs from the set's, would be offered there as one more candidate with its own
+//! distance; the weights, the shrink and the far rule then apply to it unchanged.
+//!
+//! # Measured
+//!
+//! `styledb eval --library` reports, for each query, which single stored set applied alone
+//! would have scored best, and how often the first choice is that one.
+//!
+//! `query`, `preview`, `demo` and `sheet` all choose through [`choose`] (with
+//! [`DEFAULT_BLEND`]), so they agree.
 
-use crate::library::descriptors::Descriptors;
+use crate::library::descriptors::{Descriptors, Terms};
 use crate::library::store::{Ranked, Store, StoreError};
 use crate::style::apply::{ApplyOptions, Parts, Transfer};
+use crate::style::blend::{self, BlendError};
 use crate::style::features::StyleFeatures;
 
 /// Beyond this descriptor distance the input is far from every example of the style.
-pub const FAR: f64 = 2.0;
+pub const FAR: f64 = 1.0;
+
+/// How many of the nearest sets are blended by default.
+pub const DEFAULT_BLEND: usize = 2;
 
 /// What to choose for.
 #[derive(Clone, Debug)]
@@ -45,17 +81,35 @@ pub struct ChoiceRequest<'a> {
     pub top: usize,
 }
 
+/// One feature set that went into a choice.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Used {
+    pub id: i64,
+    pub style: String,
+    /// Its descriptor distance from the input (none when pinned).
+    pub distance: Option<f64>,
+    pub terms: Option<Terms>,
+    /// Its weight in the blend (1 for a set applied alone).
+    pub weight: f64,
+}
+
 /// What [`choose`] chose.
 #[derive(Clone, Debug)]
 pub struct Choice {
+    /// The nearest (or pinned) set: the one the others are blended with.
     pub id: i64,
-    /// The chosen set's descriptor distance from the input (none when pinned).
+    /// The nearest set's descriptor distance from the input (none when pinned).
     pub distance: Option<f64>,
     pub parts: Parts,
     pub transfer: Transfer,
     /// Whether the input is far from the chosen set (so the statistics are transferred).
     pub far: bool,
+    /// What is applied: the blend of `used`.
     pub features: StyleFeatures,
+    /// The sets blended, nearest first, with their weights.
+    pub used: Vec<Used>,
+    /// Sets among the `k` nearest left out of the blend for their different segments.
+    pub skipped: Vec<i64>,
     /// The nearest candidates, nearest first.
     pub ranked: Vec<Ranked>,
 }
@@ -82,6 +136,10 @@ pub enum ChoiceError {
         found: String,
         wanted: String,
     },
+    #[error("blending: {0}")]
+    Blend(#[from] BlendError),
+    #[error("--blend must be at least 1")]
+    NoBlend,
 }
 
 /// How to apply a set at descriptor `distance` from the input (see the module
@@ -104,35 +162,213 @@ pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer,
     }
 }
 
-/// Chooses a feature set of `request.style` for the input and decodes it.
+/// The weights of sets at `distances` (nearest first): `exp(−(dᵢ − d₀))`, normalised.
+pub fn weights(distances: &[f64]) -> Vec<f64> {
+    let nearest = distances.iter().copied().fold(f64::INFINITY, f64::min);
+    let raw: Vec<f64> = distances.iter().map(|d| (-(d - nearest)).exp()).collect();
+    let sum: f64 = raw.iter().sum();
+    raw.iter().map(|w| w / sum).collect()
+}
+
+/// The candidate sets of `style` for the input, nearest first, at least `count` of them when
+/// the style has that many (see "Where cross-effector use joins").
+///
+/// # Errors
+/// [`StoreError::NoStyle`] when the library has no set of the style.
+pub fn candidates(
+    store: &Store,
+    style: &str,
+    input: &Descriptors,
+    count: usize,
+) -> Result<Vec<Ranked>, StoreError> {
+    store.rank(style, input, count.max(1))
+}
+
+/// The blend of decoded candidates (nearest first) by the rule: which join, their weights
+/// and the shrink. Returns the blend, the sets used with their weights, and those skipped.
+///
+/// # Errors
+/// [`ChoiceError::Blend`] (not expected: the sets are filtered to one structure first).
+pub fn blend_nearest(
+    candidates: &[(&Ranked, StyleFeatures)],
+    style: &str,
+) -> Result<(StyleFeatures, Vec<Used>, Vec<i64>), ChoiceError> {
+    let Some((_, nearest)) = candidates.first() else {
+        return Err(BlendError::Empty.into());
+    };
+    let (joined, skipped): (Vec<_>, Vec<_>) = candidates
+        .iter()
+        .partition(|(_, f)| blend::same_structure(nearest, f));
+    let distances: Vec<f64> = joined.iter().map(|(r, _)| r.distance).collect();
+    let w = weights(&distances);
+    let sets: Vec<(&StyleFeatures, f64)> =
+        joined.iter().zip(&w).map(|((_, f), &w)| (f, w)).collect();
+    let keep = blend::agreement(&sets);
+    let features = if sets.len() == 1 {
+        nearest.clone()
+    } else {
+        blend::blend(&sets, &keep)?
+    };
+    let used = joined
+        .iter()
+        .zip(&w)
+        .map(|((r, _), &weight)| Used {
+            id: r.id,
+            style: style.to_string(),
+            distance: Some(r.distance),
+            terms: Some(r.terms),
+            weight,
+        })
+        .collect();
+    Ok((features, used, skipped.iter().map(|(r, _)| r.id).collect()))
+}
+
+/// Chooses for the input with the [`DEFAULT_BLEND`] nearest sets (see [`choose_blended`]).
+///
+/// # Errors
+/// As [`choose_blended`].
+pub fn choose(store: &Store, request: &ChoiceRequest) -> Result<Choice, ChoiceError> {
+    choose_blended(store, request, DEFAULT_BLEND)
+}
+
+/// Chooses feature sets of `request.style` for the input by the rule, blending the `k`
+/// nearest, and decodes them.
 ///
 /// # Errors
 /// [`ChoiceError::Store`] when the style has no feature sets or the library cannot be read;
-/// [`ChoiceError::WrongStyle`] when the pinned set is of another style.
-pub fn choose(store: &Store, request: &ChoiceRequest) -> Result<Choice, ChoiceError> {
-    let ranked = store.rank(request.style, request.input, request.top.max(1))?;
-    let (id, distance) = match request.pinned {
-        Some(id) => {
-            let row = store.row(id)?;
-            if row.style != request.style {
-                return Err(ChoiceError::WrongStyle {
-                    id,
-                    found: row.style,
-                    wanted: request.style.to_string(),
-                });
-            }
-            (id, None)
+/// [`ChoiceError::WrongStyle`] when the pinned set is of another style;
+/// [`ChoiceError::NoBlend`] for `k = 0`.
+pub fn choose_blended(
+    store: &Store,
+    request: &ChoiceRequest,
+    k: usize,
+) -> Result<Choice, ChoiceError> {
+    if k == 0 {
+        return Err(ChoiceError::NoBlend);
+    }
+    let ranked = candidates(store, request.style, request.input, request.top.max(k))?;
+    if let Some(id) = request.pinned {
+        let row = store.row(id)?;
+        if row.style != request.style {
+            return Err(ChoiceError::WrongStyle {
+                id,
+                found: row.style,
+                wanted: request.style.to_string(),
+            });
         }
-        None => (ranked[0].id, Some(ranked[0].distance)),
-    };
-    let (parts, transfer, far) = plan_for(distance, request.only);
+        let (parts, transfer, far) = plan_for(None, request.only);
+        return Ok(Choice {
+            id,
+            distance: None,
+            parts,
+            transfer,
+            far,
+            features: store.features(id)?,
+            used: vec![Used {
+                id,
+                style: row.style,
+                distance: None,
+                terms: None,
+                weight: 1.0,
+            }],
+            skipped: Vec::new(),
+            ranked: ranked.into_iter().take(request.top.max(1)).collect(),
+        });
+    }
+    let decoded: Vec<(&Ranked, StyleFeatures)> = ranked
+        .iter()
+        .take(k)
+        .map(|r| Ok((r, store.features(r.id)?)))
+        .collect::<Result<_, StoreError>>()?;
+    let (features, used, skipped) = blend_nearest(&decoded, request.style)?;
+    let (id, distance) = (ranked[0].id, ranked[0].distance);
+    let (parts, transfer, far) = plan_for(Some(distance), request.only);
     Ok(Choice {
         id,
-        distance,
+        distance: Some(distance),
         parts,
         transfer,
         far,
-        features: store.features(id)?,
+        features,
+        used,
+        skipped,
+        ranked: ranked.into_iter().take(request.top.max(1)).collect(),
+    })
+}
+
+/// Chooses for a mix of styles (`(style, weight)` pairs): each style by the rule with `k`
+/// nearest, then their choices blended with the weights as given (see the module
+/// documentation). The choice's `id` and `distance` are the heaviest style's.
+///
+/// # Errors
+/// [`ChoiceError::Blend`] for a weight that is not finite or styles whose chosen sets differ
+/// in segments; as [`choose_blended`] for each style.
+pub fn choose_mix(
+    store: &Store,
+    mix: &[(&str, f64)],
+    request: &ChoiceRequest,
+    k: usize,
+) -> Result<Choice, ChoiceError> {
+    if let Some(&(_, w)) = mix.iter().find(|(_, w)| !w.is_finite()) {
+        return Err(BlendError::Weight(w).into());
+    }
+    let choices: Vec<(Choice, f64)> = mix
+        .iter()
+        .map(|&(style, weight)| {
+            let one = ChoiceRequest {
+                style,
+                ..request.clone()
+            };
+            Ok((choose_blended(store, &one, k)?, weight))
+        })
+        .collect::<Result<_, ChoiceError>>()?;
+    let Some(heaviest) = choices
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.1.abs().total_cmp(&b.1.1.abs()))
+        .map(|(i, _)| i)
+    else {
+        return Err(BlendError::Empty.into());
+    };
+    if choices.len() == 1 && choices[0].1 == 1.0 {
+        return Ok(choices
+            .into_iter()
+            .next()
+            .map(|(c, _)| c)
+            .expect("one choice"));
+    }
+    let sets: Vec<(&StyleFeatures, f64)> = choices.iter().map(|(c, w)| (&c.features, *w)).collect();
+    let features = blend::blend(&sets, &[1.0; crate::body::posture::POSTURE_LEN])?;
+    // Far when any style's choice is: one transfer carries the whole mix.
+    let any_far = request.only.is_none() && choices.iter().any(|(c, _)| c.far);
+    let (parts, transfer, far) = if any_far {
+        plan_for(Some(f64::INFINITY), None)
+    } else {
+        plan_for(None, request.only)
+    };
+    let used = choices
+        .iter()
+        .flat_map(|(c, w)| {
+            c.used.iter().map(move |u| Used {
+                weight: u.weight * w,
+                ..u.clone()
+            })
+        })
+        .collect();
+    let skipped = choices
+        .iter()
+        .flat_map(|(c, _)| c.skipped.clone())
+        .collect();
+    let (id, ranked) = (choices[heaviest].0.id, choices[heaviest].0.ranked.clone());
+    Ok(Choice {
+        id,
+        distance: choices[heaviest].0.distance,
+        parts,
+        transfer,
+        far,
+        features,
+        used,
+        skipped,
         ranked,
     })
 }

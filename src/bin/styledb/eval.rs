@@ -8,8 +8,10 @@ use styledb::library::choice::plan_for;
 
 #[derive(clap::Args)]
 #[command(after_help = "\
-Example:
-  styledb eval examples/bandai-cases.tsv --data ../shared/data/bandai-namco-1 --plot eval.png")]
+Examples:
+  styledb eval examples/bandai-cases.tsv --data ../shared/data/bandai-namco-1 --plot eval.png
+  styledb eval --library examples/bandai-library-without-run.tsv examples/bandai-cases-run.tsv \\
+      --data ../shared/data/bandai-namco-1 --plot sizes.png")]
 pub struct Args {
     /// Tab-separated cases: a header row, then case, style, base, reference, input, truth.
     cases: PathBuf,
@@ -31,21 +33,38 @@ pub struct Args {
     /// and the ratio of its spread).
     #[arg(long, default_value = "auto", value_name = "HOW")]
     transfer: String,
-    /// Also draw a bar chart of the improvement per case, ours against the naive baseline.
+    /// Also draw a bar chart of the improvement per case, ours against the naive baseline
+    /// (with --library: the mean improvements against the library's size).
     #[arg(long, value_name = "PNG")]
     plot: Option<PathBuf>,
+    /// Query each case's input against a library built from this manifest (tab-separated:
+    /// style, base, reference, action; paths as for the cases) instead of applying the
+    /// case's own pair, which then feeds only the naive baseline. Also reports which stored
+    /// set, applied alone, would have scored best, and the means for libraries of the first
+    /// 1, 2, 3 and 5 rows of each style.
+    #[arg(long, value_name = "MANIFEST")]
+    library: Option<PathBuf>,
+    /// With --library: how many of the nearest sets are blended [default: 2, as query].
+    #[arg(long, value_name = "K", requires = "library")]
+    blend: Option<usize>,
 }
 
-struct Case {
-    case: String,
-    style: String,
+pub(crate) struct Case {
+    pub case: String,
+    pub style: String,
     /// Base, reference, input and truth; the truth is `None` for a `-` cell.
-    files: [Option<PathBuf>; 4],
+    pub files: [Option<PathBuf>; 4],
 }
 
-fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+/// The rows of a tab-separated file with a header naming at least the columns `want`: each
+/// row's cells in `want`'s order, with its line number, and the folder relative paths in it
+/// are resolved against.
+pub(crate) type Table = (Vec<(usize, Vec<String>)>, PathBuf);
+
+pub(crate) fn read_table(path: &Path, data: Option<&Path>, want: &[&str]) -> Result<Table> {
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut styledb::bvh::open_checked(path)?, &mut text)
+        .with_context(|| format!("reading {}", path.display()))?;
     let folder = data
         .map(Path::to_path_buf)
         .unwrap_or_else(|| path.parent().map(Path::to_path_buf).unwrap_or_default());
@@ -55,9 +74,8 @@ fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
         .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
     let (_, header) = lines
         .next()
-        .with_context(|| format!("{}: empty cases file", path.display()))?;
+        .with_context(|| format!("{}: empty file", path.display()))?;
     let columns: Vec<&str> = header.split('\t').map(str::trim).collect();
-    let want = ["case", "style", "base", "reference", "input", "truth"];
     let index: Vec<usize> = want
         .iter()
         .map(|w| {
@@ -69,7 +87,7 @@ fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
             })
         })
         .collect::<Result<_>>()?;
-    let mut cases = Vec::new();
+    let mut rows = Vec::new();
     for (n, line) in lines {
         let cells: Vec<&str> = line.split('\t').map(str::trim).collect();
         if cells.len() < columns.len() {
@@ -81,24 +99,34 @@ fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
                 cells.len()
             );
         }
-        let file = |k: usize| {
-            let cell = cells[index[k]];
-            if cell == "-" {
-                return None;
-            }
-            let p = PathBuf::from(cell);
-            Some(if p.is_absolute() { p } else { folder.join(p) })
-        };
-        cases.push(Case {
-            case: cells[index[0]].to_string(),
-            style: cells[index[1]].to_string(),
-            files: [file(2), file(3), file(4), file(5)],
-        });
+        rows.push((n + 1, index.iter().map(|&i| cells[i].to_string()).collect()));
     }
-    Ok(cases)
+    Ok((rows, folder))
 }
 
-fn prepared(cache: &mut Vec<(PathBuf, AnalysedMotion)>, path: &Path) -> Result<usize> {
+/// A path of a table, relative to its folder unless absolute.
+pub(crate) fn resolve(folder: &Path, cell: &str) -> PathBuf {
+    let p = PathBuf::from(cell);
+    if p.is_absolute() { p } else { folder.join(p) }
+}
+
+fn read_cases(path: &Path, data: Option<&Path>) -> Result<Vec<Case>> {
+    let want = ["case", "style", "base", "reference", "input", "truth"];
+    let (rows, folder) = read_table(path, data, &want)?;
+    Ok(rows
+        .into_iter()
+        .map(|(_, cells)| {
+            let file = |k: usize| (cells[k] != "-").then(|| resolve(&folder, &cells[k]));
+            Case {
+                case: cells[0].clone(),
+                style: cells[1].clone(),
+                files: [file(2), file(3), file(4), file(5)],
+            }
+        })
+        .collect())
+}
+
+pub(crate) fn prepared(cache: &mut Vec<(PathBuf, AnalysedMotion)>, path: &Path) -> Result<usize> {
     if let Some(i) = cache.iter().position(|(p, _)| p == path) {
         return Ok(i);
     }
@@ -108,7 +136,7 @@ fn prepared(cache: &mut Vec<(PathBuf, AnalysedMotion)>, path: &Path) -> Result<u
     Ok(cache.len() - 1)
 }
 
-fn mean(values: impl Iterator<Item = f64>) -> f64 {
+pub(crate) fn mean(values: impl Iterator<Item = f64>) -> f64 {
     let v: Vec<f64> = values.collect();
     if v.is_empty() {
         0.0
@@ -117,7 +145,7 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-fn opt(v: Option<f64>, width: usize, precision: usize, signed: bool) -> String {
+pub(crate) fn opt(v: Option<f64>, width: usize, precision: usize, signed: bool) -> String {
     match v {
         Some(x) if signed => format!("{x:>+width$.precision$}"),
         Some(x) => format!("{x:>width$.precision$}"),
@@ -166,7 +194,7 @@ fn mean_of(results: &[CaseResult], f: impl Fn(&CaseResult) -> Option<f64>) -> Op
 /// statistics (ours and naive), timing error (|ln cycle-duration ratio| to the truth), the
 /// clean-motion measures, and extract+apply time; then the means and the share of cases
 /// where ours beats the naive baseline; then each posture field's share of the distance.
-pub fn print_table(results: &[CaseResult]) -> Result<()> {
+pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
     outln!(
         "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
         "case",
@@ -253,6 +281,25 @@ pub fn print_table(results: &[CaseResult]) -> Result<()> {
 
 pub fn run(args: Args) -> Result<()> {
     let cases = read_cases(&args.cases, args.data.as_deref())?;
+    if let Some(manifest) = &args.library {
+        if args.transfer != "auto" {
+            bail!("--transfer is for the cases' own pairs; --library chooses as query does");
+        }
+        return crate::eval_library::run(
+            &cases,
+            &crate::eval_library::Request {
+                manifest,
+                data: args.data.as_deref(),
+                scale: args.scale,
+                only: args.only,
+                blend: args
+                    .blend
+                    .unwrap_or(styledb::library::choice::DEFAULT_BLEND),
+                json: args.json,
+                plot: args.plot.as_deref(),
+            },
+        );
+    }
     let fixed: Option<styledb::apply::Transfer> = match args.transfer.as_str() {
         "auto" => None,
         other => Some(

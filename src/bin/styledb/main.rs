@@ -13,6 +13,7 @@ mod common;
 mod convert;
 mod demo;
 mod eval;
+mod eval_library;
 mod export;
 mod extract;
 mod hints;
