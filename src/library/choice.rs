@@ -62,10 +62,10 @@ use crate::style::blend::{self, BlendError};
 use crate::style::features::StyleFeatures;
 
 /// Beyond this descriptor distance the input is far from every example of the style.
-pub const FAR: f64 = 1.0;
+pub const FAR: f64 = 0.5;
 
 /// How many of the nearest sets are blended by default.
-pub const DEFAULT_BLEND: usize = 2;
+pub const DEFAULT_BLEND: usize = 3;
 
 /// What to choose for.
 #[derive(Clone, Debug)]

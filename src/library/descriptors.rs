@@ -51,6 +51,37 @@ pub struct Descriptors {
     pub action: Option<String>,
 }
 
+/// The name of a stored effector index (`left hand`, …, `trunk`), none for none or an index
+/// that is no effector.
+pub fn effector_name(index: Option<usize>) -> Option<&'static str> {
+    index.and_then(Mover::from_index).map(Mover::name)
+}
+
+/// Descriptors as reports show them: the primary effector by name. The stored form keeps
+/// the index, so that libraries written before stay readable.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DescriptorsView<'a> {
+    pub cyclic: bool,
+    pub primary_effector: Option<&'static str>,
+    pub activity: [f64; 5],
+    pub direction: [f64; 2],
+    pub speed: f64,
+    pub action: Option<&'a str>,
+}
+
+impl Descriptors {
+    pub fn view(&self) -> DescriptorsView<'_> {
+        DescriptorsView {
+            cyclic: self.cyclic,
+            primary_effector: effector_name(self.primary_effector),
+            activity: self.activity,
+            direction: self.direction,
+            speed: self.speed,
+            action: self.action.as_deref(),
+        }
+    }
+}
+
 /// Describes an analysed motion over its keyed range.
 pub fn describe(a: &Analysis, action: Option<&str>) -> Descriptors {
     let n = a.track.postures.len();

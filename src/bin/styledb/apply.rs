@@ -12,12 +12,16 @@ use crate::output::{MotionFormat, shown, write_motion};
 #[command(after_help = "\
 Examples:
   styledb apply --feature tired.sfeat run.bvh -o tired_run.bvh
+  styledb apply --feature tired.sfeat:0.7 --feature happy.sfeat:0.3 run.bvh -o mixed.bvh
   styledb apply --feature tired.sfeat run.bvh -o tired_run.glb
   styledb apply --feature tired.sfeat clips/ more.bvh -o styled/ --format glb")]
 pub struct Args {
-    /// The style features (from `styledb extract`).
-    #[arg(long)]
-    feature: PathBuf,
+    /// The style features (from `styledb extract`), optionally with a weight (`FILE:W`).
+    /// Several are blended: their changes summed with the weights as given, so weights that
+    /// sum to 2 apply twice the mean change, as --scale 2 would; --scale still multiplies on
+    /// top. A file without a weight weighs 1. Only sets of the same segments blend.
+    #[arg(long, required = true, value_name = "FILE[:W]")]
+    feature: Vec<WeightedFeature>,
     /// The motions to style: BVH files, or folders of them.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
@@ -57,6 +61,71 @@ pub struct Args {
     talk: crate::common::Quiet,
 }
 
+/// A `--feature FILE[:W]` value.
+#[derive(Clone, Debug)]
+pub struct WeightedFeature {
+    pub path: PathBuf,
+    pub weight: f64,
+}
+
+impl std::str::FromStr for WeightedFeature {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        // The weight is what follows the last ':' when it reads as a number; anything else
+        // is part of the file's name.
+        if let Some((path, weight)) = text.rsplit_once(':')
+            && !path.is_empty()
+            && weight.trim().parse::<f64>().is_ok()
+        {
+            let weight = styledb::style::validate::parse_scale(weight).map_err(|e| {
+                format!(
+                    "the weight of {}: {e}",
+                    styledb::library::validate::printable(path)
+                )
+            })?;
+            return Ok(WeightedFeature {
+                path: PathBuf::from(path),
+                weight,
+            });
+        }
+        Ok(WeightedFeature {
+            path: PathBuf::from(text),
+            weight: 1.0,
+        })
+    }
+}
+
+/// The features to apply: one file as it is, or several blended with their weights.
+fn features_of(args: &Args) -> Result<StyleFeatures> {
+    let sets: Vec<(StyleFeatures, f64)> = args
+        .feature
+        .iter()
+        .map(|f| Ok((styledb::codec::read_file(&f.path)?, f.weight)))
+        .collect::<Result<_>>()?;
+    if let [(one, w)] = sets.as_slice()
+        && *w == 1.0
+    {
+        return Ok(one.clone());
+    }
+    let weighted: Vec<(&StyleFeatures, f64)> = sets.iter().map(|(f, w)| (f, *w)).collect();
+    styledb::style::blend::blend(&weighted, &[1.0; styledb::posture::POSTURE_LEN])
+        .context("blending the feature files")
+}
+
+/// A label naming the features: the file stems joined by '+'.
+fn label(args: &Args) -> String {
+    args.feature
+        .iter()
+        .map(|f| {
+            f.path
+                .file_stem()
+                .map_or_else(|| "styled".into(), |s| s.to_string_lossy().into_owned())
+        })
+        .collect::<Vec<_>>()
+        .join("+")
+}
+
 /// Styles one file; the note says what was written.
 fn style_file(args: &Args, features: &StyleFeatures, job: &Job, quiet: bool) -> Result<String> {
     let input = prepare_quietly(&job.input, args.keys.as_ref(), args.rig.as_ref(), quiet)?;
@@ -65,13 +134,9 @@ fn style_file(args: &Args, features: &StyleFeatures, job: &Job, quiet: bool) -> 
         parts: args.only.unwrap_or_default(),
         transfer: args.transfer,
     };
-    let styled = input.styled(features, options).with_context(|| {
-        format!(
-            "applying {} to {}",
-            args.feature.display(),
-            job.input.display()
-        )
-    })?;
+    let styled = input
+        .styled(features, options)
+        .with_context(|| format!("applying {} to {}", label(args), job.input.display()))?;
     write_motion(&input.skeleton, &styled.clip, None, &job.output)?;
     if args.write_keys && job.output != Path::new("-") {
         let count = input.keys().len();
@@ -79,7 +144,7 @@ fn style_file(args: &Args, features: &StyleFeatures, job: &Job, quiet: bool) -> 
         let comment = format!(
             "keytimes of {} styled by {} (the input's {:?})",
             job.output.display(),
-            args.feature.display(),
+            label(args),
             input.keys()
         );
         styledb::keytimes::write_sidecar(&job.output, keys, &comment)?;
@@ -97,12 +162,14 @@ pub fn run(args: Args) -> Result<()> {
     if !args.scale.is_finite() {
         bail!("--scale must be a finite number");
     }
-    let label = args
-        .feature
-        .file_stem()
-        .map_or_else(|| "styled".into(), |s| s.to_string_lossy().into_owned());
-    let plan = batch::plan(&args.inputs, &args.output, &label, args.format, args.force)?;
-    let features = styledb::codec::read_file(&args.feature)?;
+    let plan = batch::plan(
+        &args.inputs,
+        &args.output,
+        &label(&args),
+        args.format,
+        args.force,
+    )?;
+    let features = features_of(&args)?;
     match plan {
         Plan::One(job) => {
             let note = style_file(&args, &features, &job, args.talk.quiet)?;

@@ -192,3 +192,14 @@ pub fn shell_words(words: &[&str]) -> String {
         .collect::<Vec<_>>()
         .join(" ")
 }
+
+/// A `--blend K` value: how many nearest feature sets to blend, at least 1.
+pub fn parse_blend(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(k) if k >= 1 => Ok(k),
+        _ => Err(format!(
+            "'{}' is not a count of feature sets (1 or more)",
+            styledb::library::validate::printable(text)
+        )),
+    }
+}

@@ -44,8 +44,8 @@ pub struct Args {
     /// 1, 2, 3 and 5 rows of each style.
     #[arg(long, value_name = "MANIFEST")]
     library: Option<PathBuf>,
-    /// With --library: how many of the nearest sets are blended [default: 2, as query].
-    #[arg(long, value_name = "K", requires = "library")]
+    /// With --library: how many of the nearest sets are blended [default: 3, as query].
+    #[arg(long, value_name = "K", requires = "library", value_parser = crate::common::parse_blend)]
     blend: Option<usize>,
 }
 

@@ -3,9 +3,11 @@ use std::sync::Mutex;
 
 use anyhow::{Context, Result, bail};
 use styledb::apply::Parts;
-use styledb::library::choice::{ChoiceError, ChoiceRequest, choose};
+use styledb::library::choice::{
+    Choice, ChoiceError, ChoiceRequest, DEFAULT_BLEND, choose_blended, choose_mix,
+};
 use styledb::library::validate::printable;
-use styledb::store::{Ranked, Store};
+use styledb::store::Store;
 
 use crate::batch::{self, Job, Plan};
 use crate::common::{KeyList, record};
@@ -15,11 +17,22 @@ use crate::output::{MotionFormat, is_stdout, shown, write_motion};
 #[command(after_help = "\
 Examples:
   styledb query --style tired run.bvh -o tired_run.bvh --explain
-  styledb query --style happy clips/ -o happy/ --format glb")]
+  styledb query --style happy clips/ -o happy/ --format glb
+  styledb query --style tired:0.7,happy:0.3 run.bvh -o mixed.bvh --json
+  styledb query --style tired --blend 1 run.bvh -o nearest_only.bvh")]
 pub struct Args {
-    /// The style to apply.
+    /// The style to apply, or a mix of styles with weights (`tired:0.7,happy:0.3`). Weights
+    /// are used as given: a mix whose weights sum to 2 applies twice the mean change, as
+    /// --scale 2 would, and --scale still multiplies on top.
+    #[arg(long, value_name = "STYLE[:W],…")]
+    style: StyleMix,
+    /// Blend this many of the style's nearest feature sets (1: the nearest alone).
+    #[arg(long, default_value_t = DEFAULT_BLEND, value_name = "K",
+          value_parser = crate::common::parse_blend)]
+    blend: usize,
+    /// Print what was chosen and done as JSON (one input, written to a file).
     #[arg(long)]
-    style: String,
+    json: bool,
     /// The motions to style: BVH files, or folders of them.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
@@ -63,6 +76,62 @@ pub struct Args {
     pub library: crate::common::Library,
 }
 
+/// A `--style` value: one style, or styles with weights.
+#[derive(Clone, Debug)]
+pub struct StyleMix(pub Vec<(String, f64)>);
+
+impl std::str::FromStr for StyleMix {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        if !text.contains(':') && !text.contains(',') {
+            return Ok(StyleMix(vec![(text.to_string(), 1.0)]));
+        }
+        let mut mix = Vec::new();
+        for item in text.split(',') {
+            let (name, weight) = item.split_once(':').ok_or_else(|| {
+                format!(
+                    "'{}': give each style of a mix a weight, e.g. tired:0.7,happy:0.3",
+                    printable(item)
+                )
+            })?;
+            let name = name.trim();
+            styledb::library::validate::check_name("style", name)?;
+            let weight = styledb::style::validate::parse_scale(weight)
+                .map_err(|e| format!("the weight of '{}': {e}", printable(name)))?;
+            if mix.iter().any(|(n, _)| n == name) {
+                return Err(format!("style '{}' is twice in the mix", printable(name)));
+            }
+            mix.push((name.to_string(), weight));
+        }
+        Ok(StyleMix(mix))
+    }
+}
+
+impl StyleMix {
+    /// The mix as a file label: the style names joined by '+'.
+    fn label(&self) -> String {
+        self.0
+            .iter()
+            .map(|(n, _)| n.as_str())
+            .collect::<Vec<_>>()
+            .join("+")
+    }
+
+    /// The mix as the user would write it.
+    fn shown(&self) -> String {
+        match self.0.as_slice() {
+            [(name, w)] if *w == 1.0 => name.clone(),
+            _ => self
+                .0
+                .iter()
+                .map(|(n, w)| format!("{n}:{w}"))
+                .collect::<Vec<_>>()
+                .join(","),
+        }
+    }
+}
+
 /// The library, shared by the parallel jobs (each chooses under the lock).
 struct Shared {
     store: Mutex<Store>,
@@ -88,17 +157,16 @@ fn say(to_stderr: bool, line: &str) -> Result<()> {
 
 fn explain(
     input: &styledb::descriptors::Descriptors,
-    ranked: &[Ranked],
+    choice: &Choice,
     to_stderr: bool,
 ) -> Result<()> {
-    let d = input;
+    let d = input.view();
     say(
         to_stderr,
         &format!(
             "input: {}, primary effector {}, direction ({:+.2}, {:+.2}), speed {:.2}",
             if d.cyclic { "cyclic" } else { "non-cyclic" },
-            d.primary_effector
-                .map_or("none", |e| styledb::keytimes::EFFECTOR_NAMES[e]),
+            d.primary_effector.unwrap_or("none"),
             d.direction[0],
             d.direction[1],
             d.speed
@@ -106,27 +174,109 @@ fn explain(
     )?;
     say(
         to_stderr,
-        "distance = 100·cyclic differs + 3·effector differs + (1 − cos direction) + |ln speed ratio| + 0.5·action differs",
+        "distance = cyclic (100 if it differs) + effector (3 if it differs; never between two cyclic motions) + direction (1 − cos) + speed (|ln ratio|) + action (0.5 if labels differ)",
     )?;
-    for r in ranked {
-        let c = &r.descriptors;
+    say(
+        to_stderr,
+        &format!(
+            "  {:>5}  {:>8} = {:>6} {:>6} {:>6} {:>6} {:>6}  {:<10} {:<10} {:<16} {:>5}  {:>6}  from",
+            "id",
+            "distance",
+            "cyclic",
+            "effect",
+            "direct",
+            "speed",
+            "action",
+            "kind",
+            "effector",
+            "direction",
+            "speed",
+            "weight"
+        ),
+    )?;
+    for r in &choice.ranked {
+        let c = r.descriptors.view();
+        let t = &r.terms;
+        let weight = choice
+            .used
+            .iter()
+            .find(|u| u.id == r.id)
+            .map_or_else(|| "-".to_string(), |u| format!("{:.3}", u.weight));
         say(
             to_stderr,
             &format!(
-                "  {:>5}  d {:>7.3}  {:<10} effector {:<10} direction ({:+.2}, {:+.2}) speed {:.2}  from {}",
+                "  {:>5}  {:>8.3} = {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3}  {:<10} {:<10} ({:+.2}, {:+.2})   {:>5.2}  {:>6}  {}",
                 r.id,
                 r.distance,
+                t.cyclic,
+                t.effector,
+                t.direction,
+                t.speed,
+                t.action,
                 if c.cyclic { "cyclic" } else { "non-cyclic" },
-                c.primary_effector
-                    .map_or("none", |e| styledb::keytimes::EFFECTOR_NAMES[e]),
+                c.primary_effector.unwrap_or("none"),
                 c.direction[0],
                 c.direction[1],
                 c.speed,
+                weight,
                 printable(&r.base)
             ),
         )?;
     }
+    if !choice.skipped.is_empty() {
+        say(
+            to_stderr,
+            &format!(
+                "  not blended (other segments than the nearest's): {:?}",
+                choice.skipped
+            ),
+        )?;
+    }
     Ok(())
+}
+
+/// The JSON report of one query.
+fn report(
+    input: &styledb::descriptors::Descriptors,
+    choice: &Choice,
+    args: &Args,
+    output: &Path,
+    frames: usize,
+) -> serde_json::Value {
+    let ranked: Vec<serde_json::Value> = choice
+        .ranked
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "id": r.id,
+                "distance": r.distance,
+                "terms": r.terms,
+                "descriptors": r.descriptors.view(),
+                "base": r.base,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "style": args.style.0.iter().map(|(s, w)| serde_json::json!({"style": s, "weight": w})).collect::<Vec<_>>(),
+        "input": input.view(),
+        "choice": {
+            "nearest": choice.id,
+            "distance": choice.distance,
+            "far": choice.far,
+            "used": choice.used,
+            "skipped": choice.skipped,
+            "blend": args.blend,
+        },
+        "applied": {
+            "scale": args.scale,
+            "temporal": choice.parts.temporal,
+            "keyposes": choice.parts.keyposes,
+            "trajectories": choice.parts.trajectories,
+            "transfer": format!("{:?}", choice.transfer).to_lowercase(),
+        },
+        "ranked": ranked,
+        "output": {"path": output.display().to_string(), "frames": frames},
+    })
 }
 
 /// Queries, applies and writes one input; the note says what was done.
@@ -138,17 +288,21 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
         None,
         !show_ranking,
     )?;
-    let choice = choose(
-        &shared.lock_store(),
-        &ChoiceRequest {
-            style: &args.style,
-            input: &input.record.descriptors,
-            pinned: args.feature,
-            only: args.only,
-            top: args.top.unwrap_or(5),
-        },
-    )
-    .map_err(|e| match e {
+    let request = ChoiceRequest {
+        style: &args.style.0[0].0,
+        input: &input.record.descriptors,
+        pinned: args.feature,
+        only: args.only,
+        top: args.top.unwrap_or(5),
+    };
+    let chosen = match args.style.0.as_slice() {
+        [(_, w)] if *w == 1.0 => choose_blended(&shared.lock_store(), &request, args.blend),
+        mix => {
+            let mix: Vec<(&str, f64)> = mix.iter().map(|(s, w)| (s.as_str(), *w)).collect();
+            choose_mix(&shared.lock_store(), &mix, &request, args.blend)
+        }
+    };
+    let choice = chosen.map_err(|e| match e {
         ChoiceError::WrongStyle { ref found, .. } => {
             anyhow::anyhow!("{e}: drop --feature or ask for --style {found}")
         }
@@ -156,20 +310,36 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
     })?;
     let (id, distance) = (choice.id, choice.distance);
     if show_ranking && args.explain {
-        explain(
-            &input.record.descriptors,
-            &choice.ranked,
-            is_stdout(&job.output),
-        )?;
+        explain(&input.record.descriptors, &choice, is_stdout(&job.output))?;
     }
     let styled = input
         .prepared
         .styled(&choice.features, choice.options(args.scale))
         .with_context(|| format!("applying feature set {id}"))?;
     write_motion(&input.prepared.skeleton, &styled.clip, None, &job.output)?;
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&report(
+            &input.record.descriptors,
+            &choice,
+            args,
+            &job.output,
+            styled.clip.frame_count(),
+        ))?);
+    }
+    let blended = match choice.used.as_slice() {
+        [_] => String::new(),
+        used => format!(
+            ", blended with {}",
+            used.iter()
+                .skip(1)
+                .map(|u| format!("{} ({:.2})", u.id, u.weight))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
     Ok(format!(
-        "applied feature set {id} (style '{}'{}{}) to {}: wrote {} ({} frames)",
-        args.style,
+        "applied feature set {id}{blended} (style '{}'{}{}) to {}: wrote {} ({} frames)",
+        printable(&args.style.shown()),
         distance
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
@@ -192,10 +362,13 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
     let plan = batch::plan(
         &args.inputs,
         &args.output,
-        &args.style,
+        &args.style.label(),
         args.format,
         args.force,
     )?;
+    if args.json && (matches!(plan, Plan::Many(_)) || args.output == Path::new("-")) {
+        bail!("--json is for one input written to a file (the report goes to standard output)");
+    }
     if args.keys.is_some() && matches!(plan, Plan::Many(_)) {
         bail!("--keys is for one input; give each file a .keys sidecar instead");
     }
