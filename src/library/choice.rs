@@ -25,12 +25,13 @@
 //!   ([`crate::style::statistics`]): time-varying deltas carry the example's own timing and
 //!   path, which mean little for a different movement (the paper, §8, suggests leaving them
 //!   out), while "this much lower, swinging this much less" carries over. A far input also
-//!   keeps its own timing: a walk's change of tempo says little about a run's. Far is one
-//!   unit of distance: a speed ratio of e (a walk against a run), a direction turned by 90°,
-//!   or any mismatch of effector or cyclicity. It was two when the effector flipped between
-//!   walks and runs (three of distance on its own); with the effector stable the same inputs
-//!   are told apart by the terms that remain, and one unit is where the descriptor says the
-//!   movement differs in kind rather than in degree.
+//!   keeps its own timing: a walk's change of tempo says little about a run's. Far is half a
+//!   unit of distance: a speed ratio of e^0.5 ≈ 1.65 or a direction turned by 60°, the size
+//!   of a change of gait (a run is 2.1 times as fast as a walk, a dash only 1.55 times a
+//!   run), and any mismatch of effector or cyclicity. The threshold was two when the effector
+//!   flipped between walks and runs (three of distance on its own, so every walk → run was
+//!   far); at half a unit the same walk → run inputs stay far and the single walk pair's
+//!   scores on the 28 Bandai cases are unchanged (+0.005 signature, +0.074 body statistics).
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
 //! Style mixing ([`choose_mix`]) chooses each style by this rule, then blends the styles'
@@ -47,10 +48,31 @@
 //! differs from the set's, would be offered there as one more candidate with its own
 //! distance; the weights, the shrink and the far rule then apply to it unchanged.
 //!
-//! # Measured
+//! # Measured: the default `k`
 //!
 //! `styledb eval --library` reports, for each query, which single stored set applied alone
-//! would have scored best, and how often the first choice is that one.
+//! would have scored best, and how often the first choice is that one. On the Bandai
+//! leave-one-action-out libraries (`examples/bandai-library-without-run.tsv` queried with the
+//! 14 neutral-run cases, `…-without-walk-back.tsv` with the 14 walk-back cases; five actions
+//! per style), mean improvement on the posture signature / the body statistics:
+//!
+//! | | run | walk-back |
+//! | --- | --- | --- |
+//! | the walk pair alone (library of one action) | +0.135 / +0.051 | −0.126 / +0.095 |
+//! | `k = 1` (the nearest: the dash for a run) | +0.030 / −0.176 | −0.126 / +0.095 |
+//! | `k = 2` | +0.174 / +0.131 | −0.135 / +0.104 |
+//! | `k = 3` | +0.139 / +0.117 | −0.121 / +0.115 |
+//! | `k = 3` without the shrink | +0.164 / +0.140 | −0.117 / +0.111 |
+//!
+//! `k = 3` is the default: the only `k` at which the full library scores at least the walk
+//! pair alone on both measures for both left-out actions (`k = 2` is better on the run and
+//! loses 0.009 of signature on the walk-back; sets beyond the third are non-cyclic here and
+//! skipped, so larger `k` gives the same). The nearest set is the best single one in 3 of
+//! 14 run cases and 4 (signature) or 9 (body) of 14 walk-back cases: the descriptors alone
+//! do not predict quality well, which is why the blend, not the nearest, is applied. The
+//! shrink as defined costs a little on these cases (last row); it is kept because it is
+//! what keeps a style's action-specific changes from stacking up when the examples are many
+//! and disagree, which two or three examples rarely show.
 //!
 //! `query`, `preview`, `demo` and `sheet` all choose through [`choose`] (with
 //! [`DEFAULT_BLEND`]), so they agree.

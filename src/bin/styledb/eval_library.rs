@@ -77,7 +77,20 @@ struct Report<'a> {
     /// Share of cases whose nearest set is the best alone, per measure.
     first_is_best_signature: Option<f64>,
     first_is_best_body: Option<f64>,
+    /// The mean over cases of the best single set's improvement: what a perfect choice of
+    /// one set would score.
+    best_alone_signature: Option<f64>,
+    best_alone_body: Option<f64>,
     sizes: &'a [SizeMeans],
+}
+
+/// The mean over outcomes of the best candidate's score on `measure`.
+fn best_alone(outcomes: &[Outcome], measure: fn(&Candidate) -> Option<f64>) -> Option<f64> {
+    let v: Vec<f64> = outcomes
+        .iter()
+        .filter_map(|o| o.candidates.iter().filter_map(measure).reduce(f64::max))
+        .collect();
+    (!v.is_empty()).then(|| mean(v.into_iter()))
 }
 
 fn read_entries(manifest: &Path, data: Option<&Path>) -> Result<Vec<Entry>> {
@@ -378,6 +391,8 @@ fn evaluate(cases: &[Case], request: &Request, entries: &[Entry], dir: &Path) ->
             choices: &outcomes,
             first_is_best_signature: first_signature,
             first_is_best_body: first_body,
+            best_alone_signature: best_alone(&outcomes, |c| c.improvement),
+            best_alone_body: best_alone(&outcomes, |c| c.body_improvement),
             sizes: &size_means,
         };
         outln!("{}", serde_json::to_string_pretty(&report)?)?;
@@ -395,11 +410,7 @@ fn evaluate(cases: &[Case], request: &Request, entries: &[Entry], dir: &Path) ->
         let groups: Vec<styledb::picture::BarGroup> = size_means
             .iter()
             .map(|s| styledb::picture::BarGroup {
-                label: format!(
-                    "{} action{} per style",
-                    s.actions,
-                    if s.actions == 1 { "" } else { "s" }
-                ),
+                label: s.actions.to_string(),
                 values: vec![
                     s.improvement.unwrap_or(0.0),
                     s.body_improvement.unwrap_or(0.0),
@@ -407,12 +418,8 @@ fn evaluate(cases: &[Case], request: &Request, entries: &[Entry], dir: &Path) ->
             })
             .collect();
         let png = styledb::picture::bar_chart(
-            &format!(
-                "mean improvement against library size ({} cases, {} nearest blended)",
-                results.len(),
-                request.blend
-            ),
-            &["posture signature", "body statistics"],
+            "improvement by library size",
+            &["signature", "   body"],
             &groups,
         );
         std::fs::write(path, png).with_context(|| format!("writing {}", path.display()))?;
@@ -483,6 +490,11 @@ fn print_choices(
         "the nearest set is the best alone in {} of cases on the signature, {} on the body statistics",
         opt(first_signature, 4, 2, false),
         opt(first_body, 4, 2, false)
+    )?;
+    outln!(
+        "a perfect choice of one set would score {} on the signature, {} on the body statistics",
+        opt(best_alone(outcomes, |c| c.improvement), 6, 3, true),
+        opt(best_alone(outcomes, |c| c.body_improvement), 6, 3, true)
     )?;
     outln!("\nmean improvement by library size (the first N rows of each style):")?;
     outln!("{:<10} {:>9} {:>9}", "actions", "signature", "body")?;
