@@ -174,12 +174,12 @@ fn explain(
     )?;
     say(
         to_stderr,
-        "distance = cyclic (100 if it differs) + effector (3 if it differs; never between two cyclic motions) + direction (1 − cos) + speed (|ln ratio|) + action (0.5 if labels differ)",
+        "distance = 100·cyclic differs + 3·effector differs (never between two cyclic motions) + (1 − cos direction) + |ln speed ratio| + 0.5·action differs",
     )?;
     say(
         to_stderr,
         &format!(
-            "  {:>5}  {:>8} = {:>6} {:>6} {:>6} {:>6} {:>6}  {:<10} {:<10} {:<16} {:>5}  {:>6}  from",
+            "  {:>5}  {:>9} = {:>6} {:>6} {:>6} {:>6} {:>6}  {:<10} {:<10} {:<16} {:>5}  {:>6}  from",
             "id",
             "distance",
             "cyclic",
@@ -205,7 +205,7 @@ fn explain(
         say(
             to_stderr,
             &format!(
-                "  {:>5}  {:>8.3} = {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3}  {:<10} {:<10} ({:+.2}, {:+.2})   {:>5.2}  {:>6}  {}",
+                "  {:>5}  d {:>7.3} = {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3}  {:<10} {:<10} ({:+.2}, {:+.2})   {:>5.2}  {:>6}  {}",
                 r.id,
                 r.distance,
                 t.cyclic,
@@ -329,7 +329,7 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
     let blended = match choice.used.as_slice() {
         [_] => String::new(),
         used => format!(
-            ", blended with {}",
+            " blended with {}",
             used.iter()
                 .skip(1)
                 .map(|u| format!("{} ({:.2})", u.id, u.weight))
