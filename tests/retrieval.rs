@@ -324,3 +324,50 @@ fn eval_library_reports_the_choice_against_each_set_and_the_sizes() {
     let one = report["sizes"][0]["improvement"].as_f64().unwrap();
     assert!((one - plain[0]["improvement"].as_f64().unwrap()).abs() < 1e-9);
 }
+
+#[test]
+fn eval_library_and_query_json_refuse_what_they_cannot_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases = format!(
+        "case\tstyle\tbase\treference\tinput\ttruth\nsad-run\tsad\t{}\t{}\t{}\t-\n",
+        sample("walk_neutral.bvh").display(),
+        sample("walk_sad.bvh").display(),
+        sample("run_neutral.bvh").display()
+    );
+    std::fs::write(d.join("cases.tsv"), cases).unwrap();
+    let (_, err) = fails(styledb(d).args(["eval", "cases.tsv", "--library", "missing.tsv"]));
+    assert!(err.contains("missing.tsv"), "{err}");
+    std::fs::write(
+        d.join("bad.tsv"),
+        "style\tbase\treference\taction\nsad\tnowhere.bvh\tnowhere.bvh\twalk\n",
+    )
+    .unwrap();
+    let (_, err) = fails(styledb(d).args(["eval", "cases.tsv", "--library", "bad.tsv"]));
+    assert!(err.contains("bad.tsv:2"), "names the row: {err}");
+    fails(styledb(d).args([
+        "eval",
+        "cases.tsv",
+        "--library",
+        "bad.tsv",
+        "--transfer",
+        "paper",
+    ]));
+    fails(styledb(d).args(["eval", "cases.tsv", "--blend", "2"]));
+    let manifest = format!(
+        "style\tbase\treference\taction\nsad\t{}\t{}\twalk\n",
+        sample("walk_neutral.bvh").display(),
+        sample("walk_sad.bvh").display()
+    );
+    std::fs::write(d.join("library.tsv"), manifest).unwrap();
+    let (out, _) = ok(styledb(d).args(["eval", "cases.tsv", "--library", "library.tsv"]));
+    assert!(out.contains("by library size"), "{out}");
+
+    library(d);
+    fails(
+        styledb(d)
+            .args(["--db", "lib.sqlite", "query", "--style", "tired", "--json"])
+            .arg(sample("run_neutral.bvh"))
+            .args(["-o", "-"]),
+    );
+}
