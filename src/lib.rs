@@ -48,17 +48,19 @@
 //! - [`bvh`]: BVH text ↔ [`Bvh`], the file-format type (a reader and a writer).
 //! - [`motion`]: the working types, with no humanoid knowledge: [`skeleton`] (flat skeleton
 //!   and clip), [`kinematics`] (forward kinematics), [`euler`] (BVH angles ↔ quaternions),
-//!   [`edit`] (trimming, resampling, rotation-order changes) and [`ik`] (joint rotations back
-//!   from positions).
+//!   [`edit`] (trimming, resampling, rotation-order changes), [`ik`] (joint rotations back
+//!   from positions) and [`motion::signal`] (smoothing, widths in seconds at the caller).
 //! - [`body`]: the body model: [`roles`] (which joint is the pelvis, a hand, a knee…) with
 //!   [`body::rig`] (rig files that override them), [`body::measure`] (limb lengths),
 //!   [`contacts`] (foot contacts), [`keytimes`] (segment boundaries) with [`body::sidecar`]
 //!   (keytime files) and [`body::loops`] (looping clips), [`posture`] (the 39-number abstract
 //!   posture) and [`body::analysis`] (all of it computed once for a motion).
-//! - [`style`]: [`features`] (time warps and style features), [`apply`] (features onto a new
-//!   motion, back through [`ik`] to a BVH file) and [`codec`] (their bytes).
+//! - [`style`]: [`features`] (time warps and style features), [`style::statistics`] (the
+//!   posture statistics and their change), [`style::blend`] (several feature sets as one),
+//!   [`apply`] (features onto a new motion, back through [`ik`] to a BVH file) and [`codec`]
+//!   (their bytes).
 //! - [`library`]: [`store`] (the SQLite style library), [`descriptors`] (what a query
-//!   compares) and [`library::choice`] (the nearest match).
+//!   compares) and [`library::choice`] (the nearest matches, blended, or a mix of styles).
 //!
 //! - [`gltf`]: a writer stage beside [`bvh`]: a clip → a skinned, animated glTF document
 //!   (`.glb` or `.gltf`).
