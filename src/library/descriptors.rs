@@ -20,7 +20,8 @@
 //! `100·[cyclic differs] + 3·[primary effector differs] + (1 − cos angle between the
 //! directions) + |ln((speed_a + 0.1)/(speed_b + 0.1))| + 0.5·[both labelled, labels differ]`:
 //! a cyclic mismatch outweighs everything, then what moves, then where it goes, then how fast.
-//! A zero direction counts as perpendicular to any other. [`distance_terms`] gives each term
+//! A zero direction counts as perpendicular to any other but zero: two motions that stay in
+//! place agree on their direction. [`distance_terms`] gives each term
 //! ([`Terms`]) and [`distance`] is their sum.
 //!
 //! Two cyclic motions never differ in their effector: both are the legs' (see above), and
@@ -166,7 +167,13 @@ pub fn distance_terms(a: &Descriptors, b: &Descriptors) -> Terms {
     let same_effector = (a.cyclic && b.cyclic) || a.primary_effector == b.primary_effector;
     let effector = if same_effector { 0.0 } else { 3.0 };
     let cos = a.direction[0] * b.direction[0] + a.direction[1] * b.direction[1];
-    let direction = (1.0 - cos).max(0.0);
+    let still = |d: &[f64; 2]| d[0] == 0.0 && d[1] == 0.0;
+    // Two motions that both stay where they are go the same way: nowhere.
+    let direction = if still(&a.direction) && still(&b.direction) {
+        0.0
+    } else {
+        (1.0 - cos).max(0.0)
+    };
     let speed = ((a.speed + 0.1) / (b.speed + 0.1)).ln().abs();
     let action = match (&a.action, &b.action) {
         (Some(x), Some(y)) if x != y => 0.5,
@@ -211,6 +218,19 @@ mod tests {
         let mut wave = bow.clone();
         wave.primary_effector = Some(Mover::RightHand.index());
         assert_eq!(distance_terms(&bow, &wave).effector, 3.0);
+    }
+
+    /// Regression: two bows (no travel, so no direction) were a whole unit apart, beyond
+    /// the far threshold, so a bow's features applied to the bow itself were treated as far.
+    #[test]
+    fn motions_that_stay_in_place_agree_on_their_direction() {
+        let mut bow = walk(Mover::Trunk.index(), 0.0);
+        bow.cyclic = false;
+        bow.direction = [0.0, 0.0];
+        assert_eq!(distance(&bow, &bow), 0.0);
+        let mut step = bow.clone();
+        step.direction = [0.0, 1.0];
+        assert_eq!(distance_terms(&bow, &step).direction, 1.0);
     }
 
     #[test]
