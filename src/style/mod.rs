@@ -1,9 +1,11 @@
-//! Style features: time warps, extraction, application to a new motion and their bytes.
+//! Style features: time warps, extraction, application to a new motion, their bytes, and
+//! their use on another effector ([`remap`]).
 //! Depends on [`crate::body`] and [`crate::motion`].
 
 pub mod apply;
 pub mod codec;
 pub mod features;
+pub mod remap;
 pub mod statistics;
 pub mod validate;
 
