@@ -5,7 +5,8 @@
 //! The skeleton is a 170 cm adult in centimetres, Y up, facing +Z, with CMU-style joint names.
 //! Gaits are driven by joint angles over a gait phase; the pelvis is then placed so that the
 //! stance foot stays planted and its sole touches the ground, which gives real foot contacts
-//! (and a real travel speed) without inverse kinematics. Punches are keyframed arm motions.
+//! (and a real travel speed) without inverse kinematics. Punches and kicks are keyframed limb
+//! motions, either side.
 
 use std::f64::consts::{PI, TAU};
 
@@ -412,12 +413,66 @@ pub fn reversed(clip: &Clip) -> Clip {
 /// Which punch [`punch`] makes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PunchKind {
-    /// The right hand driven straight forward at shoulder height.
+    /// The hand driven straight forward at shoulder height.
     Straight,
     /// The same line with a wind-up, a trunk twist and a longer reach.
     Strong,
-    /// The right hand driven upward from the waist.
+    /// The hand driven upward from the waist.
     Uppercut,
+}
+
+/// Which side of the body strikes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl Side {
+    /// The index of the side in the generator's and the roles' pairs (0 left, 1 right).
+    fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
+        }
+    }
+
+    /// The sign that mirrors a turn about Y or Z for this side: the generator's right-side
+    /// angles are its reference, and on this skeleton (symmetric about x = 0, every joint's
+    /// axes along the world's at rest) a mirror keeps turns about X and negates the others.
+    fn sign(self) -> f64 {
+        match self {
+            Side::Left => -1.0,
+            Side::Right => 1.0,
+        }
+    }
+}
+
+/// The smooth weights of a strike over normalised time `t`: the guard (raised from the start
+/// by `onset`, lowered after `release`) and the strike itself (from `onset` to `peak_at`, held,
+/// retracted over 0.2 after `release`).
+fn strike_weights(t: f64, onset: f64, peak_at: f64, release: f64) -> (f64, f64) {
+    let guard = smoothstep(t / onset) * (1.0 - smoothstep((t - release) / (1.0 - release - 0.1)));
+    let strike =
+        smoothstep((t - onset) / (peak_at - onset)) * (1.0 - smoothstep((t - release) / 0.2));
+    (guard, strike)
+}
+
+/// Lowers the pelvis of every frame by whatever the knee bend lifted the soles of `feet`
+/// (the planted ones) off the ground.
+fn plant(skeleton: &Skeleton, rig: &Rig, clip: &mut Clip, feet: &[usize]) {
+    let n = skeleton.joint_count();
+    let mut gp = vec![DVec3::ZERO; n];
+    let mut gr = vec![DQuat::IDENTITY; n];
+    for f in 0..clip.frame_count() {
+        let (t, q) = clip.frame_mut(f);
+        forward_frame(skeleton, t, q, &mut gp, &mut gr);
+        let sole = feet
+            .iter()
+            .map(|&s| sole_height(rig, &gp, s))
+            .fold(f64::INFINITY, f64::min);
+        t[rig.hips].y -= sole;
+    }
 }
 
 /// A right-hand punch from a guard stance: rest → onset → peak → release → rest, 2 s at `fps`.
@@ -425,17 +480,27 @@ pub enum PunchKind {
 /// # Panics
 /// If the skeleton lacks one of the humanoid's joint names or `fps` is not positive.
 pub fn punch(skeleton: &Skeleton, kind: PunchKind, fps: f64) -> Clip {
+    punch_with(skeleton, kind, Side::Right, fps)
+}
+
+/// A punch with the hand of `side`: the left one is the right one's exact mirror image.
+///
+/// # Panics
+/// As [`punch`].
+pub fn punch_with(skeleton: &Skeleton, kind: PunchKind, side: Side, fps: f64) -> Clip {
     assert!(fps > 0.0, "fps must be positive");
     let rig = Rig::of(skeleton);
     let n = skeleton.joint_count();
     let frames = (2.0 * fps).round() as usize + 1;
-    // (shoulder flexion, shoulder abduction, elbow, trunk twist bringing the right shoulder
-    // forward) at the guard and at the peak, and the peak's share of the clip.
+    // (shoulder flexion, shoulder abduction, elbow, trunk twist bringing the striking
+    // shoulder forward) at the guard and at the peak, and the peak's share of the clip.
     let (guard, peak, peak_at) = match kind {
         PunchKind::Straight => ([40.0, 10.0, 110.0, 0.0], [85.0, 8.0, 5.0, 10.0], 0.45),
         PunchKind::Strong => ([30.0, 14.0, 120.0, -12.0], [92.0, 6.0, 0.0, 28.0], 0.5),
         PunchKind::Uppercut => ([30.0, 10.0, 110.0, 0.0], [105.0, 5.0, 95.0, 15.0], 0.45),
     };
+    let (hit, hold) = (side.index(), 1 - side.index());
+    let sign = side.sign();
     let onset = 0.25;
     let release = peak_at + 0.2;
     let mut translations = Vec::with_capacity(frames * n);
@@ -443,46 +508,97 @@ pub fn punch(skeleton: &Skeleton, kind: PunchKind, fps: f64) -> Clip {
     for f in 0..frames {
         let t = f as f64 / (frames - 1) as f64;
         // Raise the guard, strike, hold briefly, return.
-        let w_guard =
-            smoothstep(t / onset) * (1.0 - smoothstep((t - release) / (1.0 - release - 0.1)));
-        let w_strike =
-            smoothstep((t - onset) / (peak_at - onset)) * (1.0 - smoothstep((t - release) / 0.2));
+        let (w_guard, w_strike) = strike_weights(t, onset, peak_at, release);
         let mix = |k: usize| guard[k] * w_guard + (peak[k] - guard[k]) * w_strike;
         let mut r = vec![DQuat::IDENTITY; n];
-        r[rig.arm[1]] = rx(-mix(0)) * rz(-mix(1));
-        r[rig.forearm[1]] = rx(-mix(2));
-        // The left arm holds a guard throughout.
-        r[rig.arm[0]] =
-            rx(-40.0 * smoothstep(t / onset) * (1.0 - smoothstep((t - 0.8) / 0.2))) * rz(10.0);
-        r[rig.forearm[0]] =
-            rx(-110.0 * smoothstep(t / onset) * (1.0 - smoothstep((t - 0.8) / 0.2)));
+        r[rig.arm[hit]] = rx(-mix(0)) * rz(-sign * mix(1));
+        r[rig.forearm[hit]] = rx(-mix(2));
+        // The other arm holds a guard throughout.
+        let up = smoothstep(t / onset) * (1.0 - smoothstep((t - 0.8) / 0.2));
+        r[rig.arm[hold]] = rx(-40.0 * up) * rz(sign * 10.0);
+        r[rig.forearm[hold]] = rx(-110.0 * up);
         for leg in 0..2 {
             r[rig.shin[leg]] = rx(6.0 * w_guard);
             r[rig.thigh[leg]] = rx(-3.0 * w_guard);
             r[rig.foot[leg]] = rx(-3.0 * w_guard);
         }
         // The twist is in the spine so that the planted feet stay put.
-        r[rig.spine[0]] = ry(0.6 * mix(3)) * rx(4.0 * w_strike);
-        r[rig.spine[1]] = ry(0.4 * mix(3));
+        r[rig.spine[0]] = ry(sign * 0.6 * mix(3)) * rx(4.0 * w_strike);
+        r[rig.spine[1]] = ry(sign * 0.4 * mix(3));
         translations.extend_from_slice(skeleton.offsets());
         rotations.extend(r);
     }
-    // Plant the feet: lower the pelvis by whatever the knee bend lifted the soles.
     let mut clip = Clip::new(1.0 / fps, n, translations, rotations).expect("whole frames");
-    let mut gp = vec![DVec3::ZERO; n];
-    let mut gr = vec![DQuat::IDENTITY; n];
+    plant(skeleton, &rig, &mut clip, &[0, 1]);
+    clip
+}
+
+/// Which kick [`kick`] makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KickKind {
+    /// A front kick: the knee chambered, the leg snapped out forward at hip height.
+    Front,
+    /// The kick's counterpart of [`PunchKind::Strong`]: a deeper wind-up (the thigh lower,
+    /// the knee more bent), a trunk leaning back into it, and a higher, fully straight leg.
+    Strong,
+}
+
+/// A front kick with the foot of `side`, standing on the other: rest → onset → peak →
+/// release → rest, 2 s at `fps`, timed as [`punch`] is. The arms keep a low guard, small
+/// enough that the kicking foot is what moves most.
+///
+/// # Panics
+/// If the skeleton lacks one of the humanoid's joint names or `fps` is not positive.
+pub fn kick(skeleton: &Skeleton, kind: KickKind, side: Side, fps: f64) -> Clip {
+    assert!(fps > 0.0, "fps must be positive");
+    let rig = Rig::of(skeleton);
+    let n = skeleton.joint_count();
+    let frames = (2.0 * fps).round() as usize + 1;
+    // (hip flexion, hip abduction, knee, trunk lean back) chambered and at the peak, and the
+    // peak's share of the clip: the same shape as the punches' table.
+    let (chamber, peak, peak_at) = match kind {
+        KickKind::Front => ([70.0, 4.0, 100.0, 0.0], [80.0, 3.0, 5.0, 6.0], 0.45),
+        KickKind::Strong => ([60.0, 6.0, 110.0, -4.0], [88.0, 2.0, 0.0, 14.0], 0.5),
+    };
+    let (hit, stand) = (side.index(), 1 - side.index());
+    let sign = side.sign();
+    let onset = 0.25;
+    let release = peak_at + 0.2;
+    let mut translations = Vec::with_capacity(frames * n);
+    let mut rotations = Vec::with_capacity(frames * n);
     for f in 0..frames {
-        let (t, q) = clip.frame_mut(f);
-        forward_frame(skeleton, t, q, &mut gp, &mut gr);
-        let sole = sole_height(&rig, &gp, 0).min(sole_height(&rig, &gp, 1));
-        t[rig.hips].y -= sole;
+        let t = f as f64 / (frames - 1) as f64;
+        let (w_chamber, w_strike) = strike_weights(t, onset, peak_at, release);
+        let mix = |k: usize| chamber[k] * w_chamber + (peak[k] - chamber[k]) * w_strike;
+        let mut r = vec![DQuat::IDENTITY; n];
+        // The knee bends backwards, the opposite way to an elbow.
+        r[rig.thigh[hit]] = rx(-mix(0)) * rz(sign * mix(1));
+        r[rig.shin[hit]] = rx(mix(2));
+        r[rig.foot[hit]] = rx(25.0 * w_strike);
+        r[rig.shin[stand]] = rx(8.0 * w_chamber);
+        r[rig.thigh[stand]] = rx(-4.0 * w_chamber);
+        r[rig.foot[stand]] = rx(-4.0 * w_chamber);
+        let up = smoothstep(t / onset) * (1.0 - smoothstep((t - 0.8) / 0.2));
+        for arm in 0..2 {
+            let s = if arm == 0 { 1.0 } else { -1.0 };
+            r[rig.arm[arm]] = rx(-15.0 * up) * rz(s * 12.0 * up);
+            r[rig.forearm[arm]] = rx(-45.0 * up);
+        }
+        // The trunk leans back against the kick, in the spine so that the stance foot stays.
+        r[rig.spine[0]] = rx(-0.6 * mix(3));
+        r[rig.spine[1]] = rx(-0.4 * mix(3));
+        translations.extend_from_slice(skeleton.offsets());
+        rotations.extend(r);
     }
+    let mut clip = Clip::new(1.0 / fps, n, translations, rotations).expect("whole frames");
+    plant(skeleton, &rig, &mut clip, &[stand]);
     clip
 }
 
 /// Every sample motion in `data/`, by file stem: neutral, tired, happy, proud and sad walks,
-/// a neutral run, a backward walk, a trunk-lean-only walk (the known-answer style), and the
-/// three punches. All at 30 fps on [`humanoid`].
+/// a neutral run, a backward walk, a trunk-lean-only walk (the known-answer style), the three
+/// right-hand punches, the straight and strong punches with the left hand (the right ones'
+/// mirror images), and right-foot front and strong kicks. All at 30 fps on [`humanoid`].
 pub fn samples() -> Vec<(&'static str, Clip)> {
     let skeleton = humanoid();
     let fps = 30.0;
@@ -508,5 +624,21 @@ pub fn samples() -> Vec<(&'static str, Clip)> {
         ("punch_straight", punch(&skeleton, PunchKind::Straight, fps)),
         ("punch_strong", punch(&skeleton, PunchKind::Strong, fps)),
         ("punch_uppercut", punch(&skeleton, PunchKind::Uppercut, fps)),
+        (
+            "punch_left_straight",
+            punch_with(&skeleton, PunchKind::Straight, Side::Left, fps),
+        ),
+        (
+            "punch_left_strong",
+            punch_with(&skeleton, PunchKind::Strong, Side::Left, fps),
+        ),
+        (
+            "kick_front",
+            kick(&skeleton, KickKind::Front, Side::Right, fps),
+        ),
+        (
+            "kick_strong",
+            kick(&skeleton, KickKind::Strong, Side::Right, fps),
+        ),
     ]
 }

@@ -5,9 +5,11 @@
 //! - [`euler`]: BVH rotation channels ↔ quaternions.
 //! - [`edit`]: trimming, resampling, rotation-order changes.
 //! - [`ik`]: inverse kinematics, joint rotations back from positions.
+//! - [`mirror`]: clips mirrored across the skeleton's sagittal plane.
 
 pub mod edit;
 pub mod euler;
 pub mod ik;
 pub mod kinematics;
+pub mod mirror;
 pub mod skeleton;
