@@ -1,0 +1,524 @@
+//! Cross-effector use of features (`style::remap`) and mirrored clips (`motion::mirror`):
+//! properties of the geometry, and known answers on the generated punches and kicks.
+
+mod common;
+
+use common::{assert_close, sample};
+use glam::{DMat3, DVec3};
+use ndarray::Array2;
+use proptest::prelude::*;
+use styledb::apply::{ApplyOptions, Styled};
+use styledb::body::analysis::AnalysedMotion;
+use styledb::evaluate::{distance, signature};
+use styledb::features::{Analysis, MotionInfo, RESOLUTION, StyleFeatures, analyse};
+use styledb::kinematics::forward_clip;
+use styledb::motion::mirror::{Mirror, MirrorError};
+use styledb::posture::{Field, Mover, POSTURE_LEN};
+use styledb::style::remap::{RemapError, mirrored, remapped, remapped_mover};
+use styledb::style::statistics::Statistics;
+use styledb::synth::{self, KickKind, PunchKind, Side};
+use styledb::{Clip, Skeleton};
+
+fn prepare(path: &std::path::Path) -> AnalysedMotion {
+    let m = styledb::read_motion(path).unwrap_or_else(|e| panic!("{e}"));
+    AnalysedMotion::automatic(&path.display().to_string(), m.skeleton, &m.clip).unwrap()
+}
+
+fn analysed(name: &str, skeleton: &Skeleton, clip: &Clip) -> AnalysedMotion {
+    AnalysedMotion::automatic(name, skeleton.clone(), clip).unwrap()
+}
+
+fn features(base: &str, reference: &str) -> StyleFeatures {
+    prepare(&sample(base))
+        .features_to(&prepare(&sample(reference)))
+        .unwrap()
+}
+
+fn styled(f: &StyleFeatures, input: &AnalysedMotion) -> Styled {
+    input.styled(f, ApplyOptions::default()).unwrap()
+}
+
+fn output_analysis(input: &AnalysedMotion, s: &Styled) -> Analysis {
+    let count = input.analysis.keys.len();
+    let keys = s.keys[s.own_keys..s.own_keys + count].to_vec();
+    analyse(
+        &input.skeleton,
+        &input.roles,
+        &s.clip,
+        &keys,
+        s.is_loop.then(|| s.clip.frame_count()),
+        input.analysis.cyclic,
+    )
+}
+
+/// The posture distance (`evaluate::distance`, keytime-aligned) of a motion to a truth.
+fn to_truth(a: &Analysis, truth: &AnalysedMotion) -> f64 {
+    distance(
+        &signature(a, &a.keys),
+        &signature(&truth.analysis, truth.keys()),
+    )
+}
+
+fn hip_mirror(skeleton: &Skeleton) -> Mirror {
+    let (l, r) = (
+        skeleton.find("LeftUpLeg").unwrap(),
+        skeleton.find("RightUpLeg").unwrap(),
+    );
+    Mirror::of(skeleton, l, r).unwrap()
+}
+
+/// The worst distance between `b`'s joints and `a`'s mirrored counterparts, over all frames.
+fn worst_mirror_error(skeleton: &Skeleton, mirror: &Mirror, a: &Clip, b: &Clip) -> f64 {
+    assert_eq!(a.frame_count(), b.frame_count());
+    let (pa, pb) = (forward_clip(skeleton, a), forward_clip(skeleton, b));
+    let s = mirror.reflection();
+    let mut worst: f64 = 0.0;
+    for f in 0..a.frame_count() {
+        for (j, &k) in mirror.counterparts.iter().enumerate() {
+            let want = s * pa.global_positions(f)[k];
+            worst = worst.max((pb.global_positions(f)[j] - want).length());
+        }
+    }
+    worst
+}
+
+// ----- mirrored clips ------------------------------------------------------------------------
+
+#[test]
+fn the_humanoid_pairs_left_with_right_across_the_hip_plane() {
+    let s = synth::humanoid();
+    let m = hip_mirror(&s);
+    assert!((m.normal - DVec3::X).length() < 1e-12, "{}", m.normal);
+    let name = |j: usize| s.names()[j].clone();
+    for (j, &k) in m.counterparts.iter().enumerate() {
+        let expected = name(j)
+            .replace("Left", "\u{0}")
+            .replace("Right", "Left")
+            .replace('\u{0}', "Right");
+        assert_eq!(name(k), expected, "counterpart of {}", name(j));
+    }
+}
+
+#[test]
+fn the_mirrored_right_punch_is_the_generated_left_punch() {
+    let s = synth::humanoid();
+    let m = hip_mirror(&s);
+    for kind in [PunchKind::Straight, PunchKind::Strong, PunchKind::Uppercut] {
+        let right = synth::punch(&s, kind, 30.0);
+        let left = synth::punch_with(&s, kind, Side::Left, 30.0);
+        let worst = worst_mirror_error(&s, &m, &right, &left);
+        println!("{kind:?}: generated left punch vs mirrored right, worst {worst:.2e} cm");
+        assert!(worst < 1e-9, "{kind:?}: {worst}");
+        // And the mirror's own clip is that punch too, rotations included.
+        let mirrored = m.clip(&s, &right);
+        for (a, b) in mirrored
+            .all_local_rotations()
+            .iter()
+            .zip(left.all_local_rotations())
+        {
+            assert!(a.dot(*b).abs() > 1.0 - 1e-12, "{a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn mirroring_a_clip_twice_gives_it_back_and_once_mirrors_every_joint() {
+    let s = synth::humanoid();
+    let m = hip_mirror(&s);
+    let clips = [
+        synth::gait(&s, &synth::GaitStyle::happy_walk(), 1.5, 30.0),
+        synth::kick(&s, KickKind::Strong, Side::Right, 30.0),
+    ];
+    for clip in &clips {
+        let once = m.clip(&s, clip);
+        assert!(worst_mirror_error(&s, &m, clip, &once) < 1e-9);
+        let twice = m.clip(&s, &once);
+        for (a, b) in twice
+            .all_local_translations()
+            .iter()
+            .zip(clip.all_local_translations())
+        {
+            assert!((*a - *b).length() < 1e-12);
+        }
+        for (a, b) in twice
+            .all_local_rotations()
+            .iter()
+            .zip(clip.all_local_rotations())
+        {
+            assert!(a.dot(*b).abs() > 1.0 - 1e-12);
+        }
+    }
+}
+
+#[test]
+fn a_skeleton_that_is_not_symmetric_does_not_mirror() {
+    let s = synth::humanoid();
+    let (l, r) = (s.find("LeftUpLeg").unwrap(), s.find("RightUpLeg").unwrap());
+    assert!(matches!(
+        Mirror::of(&s, l, l),
+        Err(MirrorError::NoPlane { .. })
+    ));
+    assert_eq!(Mirror::of(&s, l, 99), Err(MirrorError::NoJoint(99)));
+    // A left forearm a third longer than the right has no mirror image.
+    let mut specs = s.to_joint_specs();
+    let forearm = s.find("LeftForeArm").unwrap();
+    specs[forearm + 1].offset *= 1.33;
+    let lopsided = Skeleton::new(specs).unwrap();
+    let e = Mirror::of(&lopsided, l, r).unwrap_err();
+    assert!(e.to_string().contains("LeftHand"), "{e}");
+    // A clip of another skeleton is not misread.
+    let m = hip_mirror(&s);
+    let tiny = Clip::new(0.1, 2, vec![DVec3::ZERO; 2], vec![glam::DQuat::IDENTITY; 2]).unwrap();
+    assert_eq!(m.clip(&s, &tiny), tiny);
+}
+
+// ----- mirrored and remapped features: properties ------------------------------------------------
+
+fn info(cyclic: bool, keytimes: Vec<usize>) -> MotionInfo {
+    let segment_seconds = keytimes
+        .windows(2)
+        .map(|w| (w[1] - w[0]) as f64 / 30.0)
+        .collect();
+    MotionInfo {
+        name: "x".into(),
+        keytimes,
+        frame_time: 1.0 / 30.0,
+        frames: 100,
+        cyclic,
+        leg_length: 90.0,
+        arm_length: 55.0,
+        segment_seconds,
+    }
+}
+
+/// Random features: an action of five keys, or a gait cycle of three whose last key delta is
+/// its first (as extraction makes it).
+fn any_features() -> impl Strategy<Value = StyleFeatures> {
+    let numbers = || prop::collection::vec(-1.0..1.0f64, POSTURE_LEN);
+    (
+        any::<bool>(),
+        prop::collection::vec(numbers(), 5),
+        prop::collection::vec(-1.0..1.0f64, 4 * RESOLUTION * POSTURE_LEN),
+        prop::collection::vec(0.5..2.0f64, 4),
+        prop::collection::vec(numbers(), 4),
+    )
+        .prop_map(|(cyclic, keys, trajectories, ratios, stats)| {
+            let segments = if cyclic { 2 } else { 4 };
+            let mut key_deltas: Vec<Vec<f64>> = keys[..segments + 1].to_vec();
+            if cyclic {
+                key_deltas[2] = key_deltas[0].clone();
+            }
+            let trajectory_deltas = (0..segments)
+                .map(|i| {
+                    let chunk = RESOLUTION * POSTURE_LEN;
+                    Array2::from_shape_vec(
+                        (RESOLUTION, POSTURE_LEN),
+                        trajectories[i * chunk..(i + 1) * chunk].to_vec(),
+                    )
+                    .unwrap()
+                })
+                .collect();
+            let warp: Vec<f64> = (0..RESOLUTION)
+                .map(|k| (k as f64 / (RESOLUTION - 1) as f64).powi(2))
+                .collect();
+            let keytimes = if cyclic {
+                vec![3, 18, 36]
+            } else {
+                vec![0, 15, 28, 40, 54]
+            };
+            let spread = |v: &Vec<f64>| v.iter().map(|x| x.abs()).collect();
+            StyleFeatures {
+                resolution: RESOLUTION,
+                key_deltas,
+                time_warps: (0..segments)
+                    .map(|i| warp.iter().map(|w| w.powf(1.0 + i as f64 * 0.3)).collect())
+                    .collect(),
+                duration_ratios: ratios[..segments].to_vec(),
+                trajectory_deltas,
+                base: info(cyclic, keytimes.clone()),
+                reference: info(cyclic, keytimes),
+                statistics: Some((
+                    Statistics {
+                        mean: stats[0].clone(),
+                        spread: spread(&stats[1]),
+                    },
+                    Statistics {
+                        mean: stats[2].clone(),
+                        spread: spread(&stats[3]),
+                    },
+                )),
+            }
+        })
+}
+
+const EFFECTORS: [Mover; 4] = [
+    Mover::LeftHand,
+    Mover::RightHand,
+    Mover::LeftFoot,
+    Mover::RightFoot,
+];
+
+fn is_effector_orientation(field: Field) -> bool {
+    matches!(
+        field,
+        Field::LeftHandOrientation
+            | Field::RightHandOrientation
+            | Field::LeftFootOrientation
+            | Field::RightFootOrientation
+    )
+}
+
+/// The 39 numbers of `v` with the hand and foot orientations zeroed.
+fn without_effector_orientations(v: &[f64]) -> Vec<f64> {
+    let mut out = v.to_vec();
+    for f in Field::ALL
+        .into_iter()
+        .filter(|&f| is_effector_orientation(f))
+    {
+        out[f.range()].fill(0.0);
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn mirroring_features_twice_gives_them_back(f in any_features()) {
+        let once = mirrored(&f);
+        prop_assert_ne!(&once, &f);
+        prop_assert_eq!(mirrored(&once), f);
+    }
+
+    #[test]
+    fn remapping_there_and_back_is_the_identity_but_for_orientations(
+        f in any_features(),
+        from in 0..4usize,
+        to in 0..4usize,
+    ) {
+        let (from, to) = (EFFECTORS[from], EFFECTORS[to]);
+        let there = remapped(&f, from, to).unwrap();
+        let back = remapped(&there, to, from).unwrap();
+        let limbs_exchanged = remapped_mover(from, from, to).unwrap() == to
+            && matches!(from, Mover::LeftHand | Mover::RightHand)
+                != matches!(to, Mover::LeftHand | Mover::RightHand);
+        if !limbs_exchanged {
+            prop_assert_eq!(&back, &f);
+        } else {
+            for (a, b) in back.key_deltas.iter().zip(&f.key_deltas) {
+                prop_assert_eq!(a, &without_effector_orientations(b));
+            }
+            for (a, b) in back.trajectory_deltas.iter().zip(&f.trajectory_deltas) {
+                for (ra, rb) in a.rows().into_iter().zip(b.rows()) {
+                    prop_assert_eq!(ra.to_vec(), without_effector_orientations(&rb.to_vec()));
+                }
+            }
+            prop_assert_eq!(&back.time_warps, &f.time_warps);
+            prop_assert_eq!(&back.base, &f.base);
+        }
+        // The remapped set drives `to` with what `from` did.
+        let (fp, tp) = (from.field(), to.field());
+        let got = &there.key_deltas[1][tp.range()];
+        let had = &f.key_deltas[1][fp.range()];
+        let lateral = if remapped_mover(Mover::LeftHand, from, to).unwrap()
+            == Mover::RightHand
+            || remapped_mover(Mover::LeftHand, from, to).unwrap() == Mover::RightFoot
+        {
+            -1.0
+        } else {
+            1.0
+        };
+        // With a gait's mirror the keys also move round the cycle; the action's do not.
+        if !f.base.cyclic || lateral > 0.0 {
+            prop_assert_eq!(got[0], lateral * had[0]);
+            prop_assert_eq!(&got[1..], &had[1..]);
+        }
+    }
+}
+
+#[test]
+fn the_trunk_is_not_remapped() {
+    let f = features("punch_straight.bvh", "punch_strong.bvh");
+    let e = remapped(&f, Mover::Trunk, Mover::LeftFoot).unwrap_err();
+    assert!(matches!(e, RemapError::Trunk { .. }), "{e}");
+    assert_eq!(remapped(&f, Mover::RightHand, Mover::RightHand).unwrap(), f);
+}
+
+// ----- on generated motions ------------------------------------------------------------------
+
+#[test]
+fn a_mirrored_style_on_a_mirrored_input_is_the_mirrored_output() {
+    let s = synth::humanoid();
+    let m = hip_mirror(&s);
+    let f = features("punch_straight.bvh", "punch_strong.bvh");
+    let inputs = [
+        ("uppercut", synth::punch(&s, PunchKind::Uppercut, 30.0)),
+        ("kick", synth::kick(&s, KickKind::Front, Side::Right, 30.0)),
+    ];
+    for (name, clip) in inputs {
+        let input = analysed(name, &s, &clip);
+        let mirror_input = analysed(name, &s, &m.clip(&s, &clip));
+        assert_eq!(input.keys(), mirror_input.keys(), "{name}");
+        let out = styled(&f, &input);
+        let mirror_out = styled(&mirrored(&f), &mirror_input);
+        let worst = worst_mirror_error(&s, &m, &out.clip, &mirror_out.clip);
+        println!("{name}: mirrored output vs output of the mirrored, worst {worst:.2e} cm");
+        assert!(worst < 1e-6, "{name}: {worst}");
+        // Not trivially: the unmirrored style on the mirrored input is something else.
+        let wrong = styled(&f, &mirror_input);
+        assert!(worst_mirror_error(&s, &m, &out.clip, &wrong.clip) > 1.0);
+    }
+}
+
+#[test]
+fn mirroring_a_symmetric_gait_style_hardly_changes_it_and_moves_its_keys_round_the_cycle() {
+    // The generated gaits are symmetric: a mirrored walk is the walk half a cycle on, so
+    // the mirrored features of a walk pair are the features themselves, nearly.
+    let f = features("walk_neutral.bvh", "walk_happy.bvh");
+    let g = mirrored(&f);
+    let gap = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let size: f64 = f
+        .key_deltas
+        .iter()
+        .map(|k| gap(k, &[0.0; POSTURE_LEN]))
+        .sum();
+    let mirrored_gap: f64 = f
+        .key_deltas
+        .iter()
+        .zip(&g.key_deltas)
+        .map(|(a, b)| gap(a, b))
+        .sum();
+    // Without moving the keys round, the left strike's delta would be compared with the
+    // mirrored left strike's, which is a right strike's.
+    let unrotated: f64 = f
+        .key_deltas
+        .iter()
+        .zip([&g.key_deltas[1], &g.key_deltas[0], &g.key_deltas[1]])
+        .map(|(a, b)| gap(a, b))
+        .sum();
+    println!(
+        "key deltas: size {size:.3}, mirrored gap {mirrored_gap:.3}, unrotated {unrotated:.3}"
+    );
+    assert!(mirrored_gap < 0.25 * size, "{mirrored_gap} vs {size}");
+    assert!(
+        unrotated > 2.0 * mirrored_gap,
+        "{unrotated} vs {mirrored_gap}"
+    );
+    assert_close(
+        g.duration_ratios[0],
+        f.duration_ratios[1],
+        1e-12,
+        "ratios swap",
+    );
+}
+
+#[test]
+fn a_right_hand_style_mirrored_onto_the_left_punch_gives_the_strong_left_punch() {
+    let f = features("punch_straight.bvh", "punch_strong.bvh");
+    let (right, right_truth) = (
+        prepare(&sample("punch_straight.bvh")),
+        prepare(&sample("punch_strong.bvh")),
+    );
+    let (left, left_truth) = (
+        prepare(&sample("punch_left_straight.bvh")),
+        prepare(&sample("punch_left_strong.bvh")),
+    );
+    assert_eq!(left.primary_mover, Some(Mover::LeftHand));
+    let same_side = to_truth(&output_analysis(&right, &styled(&f, &right)), &right_truth);
+    let mirrored_out = to_truth(
+        &output_analysis(&left, &styled(&mirrored(&f), &left)),
+        &left_truth,
+    );
+    let unmirrored = to_truth(&output_analysis(&left, &styled(&f, &left)), &left_truth);
+    let untouched = to_truth(&left.analysis, &left_truth);
+    println!(
+        "distance to the strong left punch: input {untouched:.4}, right style as it is \
+         {unmirrored:.4}, mirrored {mirrored_out:.4} (right on right: {same_side:.4})"
+    );
+    assert_close(mirrored_out, same_side, 1e-6, "the mirror is exact");
+    assert!(
+        mirrored_out < 0.5 * untouched,
+        "{mirrored_out} vs {untouched}"
+    );
+    assert!(
+        mirrored_out < 0.5 * unmirrored,
+        "{mirrored_out} vs {unmirrored}"
+    );
+}
+
+/// The kicking foot's position at each keytime in the pelvis frame, in leg lengths.
+fn foot_at_keys(a: &Analysis) -> Vec<DVec3> {
+    a.keys
+        .iter()
+        .map(|&k| a.track.postures[k].get(Field::RightFootPosition))
+        .collect()
+}
+
+#[test]
+fn a_punch_style_remapped_onto_a_kick_changes_the_kick_the_way_it_changed_the_punch() {
+    let f = features("punch_straight.bvh", "punch_strong.bvh");
+    let kick = prepare(&sample("kick_front.bvh"));
+    let strong_kick = prepare(&sample("kick_strong.bvh"));
+    assert_eq!(kick.primary_mover, Some(Mover::RightFoot));
+    let onto = remapped(&f, Mover::RightHand, Mover::RightFoot).unwrap();
+    let out = output_analysis(&kick, &styled(&onto, &kick));
+    let (before, after, truth) = (
+        foot_at_keys(&kick.analysis),
+        foot_at_keys(&out),
+        foot_at_keys(&strong_kick.analysis),
+    );
+    // In the kick's own motion-direction frames the foot moves as the punch style moved the
+    // hand in the punch's: the key deltas, limb-normalised, carried over.
+    let frames = styledb::features::motion_frames(&kick.analysis.track, &kick.analysis.keys);
+    for j in 1..4 {
+        let m: DMat3 = frames[j.min(frames.len() - 1)][3];
+        let moved = m.transpose() * (after[j] - before[j]);
+        let wanted = DVec3::from_slice(&f.key_deltas[j][Field::RightHandPosition.range()]);
+        println!("key {j}: foot moved {moved:.3} (motion frame), punch hand delta {wanted:.3}");
+        // The same way, and by about as much: the IK and the ground take their share (the
+        // retracting foot is lower, and nearer the ground, at the release).
+        let cos = moved.dot(wanted) / (moved.length() * wanted.length()).max(1e-12);
+        let ratio = moved.length() / wanted.length().max(1e-12);
+        assert!(
+            cos > 0.95 && (0.6..1.4).contains(&ratio),
+            "key {j}: {moved} vs {wanted} (cos {cos:.3}, ratio {ratio:.2})"
+        );
+    }
+    // And the same way the strong kick differs from the front kick: at the wind-up (onset)
+    // the foot is lower and further back, at the peak higher.
+    for (j, what) in [(1, "onset"), (2, "peak")] {
+        let (styled, wanted) = (after[j] - before[j], truth[j] - before[j]);
+        println!("{what}: remapped style moved the foot {styled:.3}, strong kick is {wanted:.3}");
+        assert!(
+            styled.dot(wanted) > 0.0,
+            "{what}: {styled} against {wanted}"
+        );
+    }
+    // Over the whole keyed range, the kicking foot comes nearer the strong kick's.
+    let foot_gap = |a: &Analysis| {
+        let (x, y) = (
+            signature(a, &a.keys),
+            signature(&strong_kick.analysis, strong_kick.keys()),
+        );
+        x.iter()
+            .zip(&y)
+            .map(|(p, q)| {
+                (p.get(Field::RightFootPosition) - q.get(Field::RightFootPosition)).length_squared()
+            })
+            .sum::<f64>()
+            / x.len() as f64
+    };
+    let (d_in, d_out) = (foot_gap(&kick.analysis), foot_gap(&out));
+    println!("kicking foot to the strong kick's, mean square: input {d_in:.4}, styled {d_out:.4}");
+    assert!(d_out < d_in, "{d_out} vs {d_in}");
+}
