@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_close, sample};
+use common::{assert_close, fails, ok, sample, styledb};
 use glam::{DMat3, DVec3};
 use ndarray::Array2;
 use proptest::prelude::*;
@@ -521,4 +521,92 @@ fn a_punch_style_remapped_onto_a_kick_changes_the_kick_the_way_it_changed_the_pu
     let (d_in, d_out) = (foot_gap(&kick.analysis), foot_gap(&out));
     println!("kicking foot to the strong kick's, mean square: input {d_in:.4}, styled {d_out:.4}");
     assert!(d_out < d_in, "{d_out} vs {d_in}");
+}
+
+#[test]
+fn the_strongest_effector_of_a_punch_style_is_its_hand_and_of_a_kick_style_its_foot() {
+    use styledb::style::remap::strongest_effector;
+    let punch = features("punch_straight.bvh", "punch_strong.bvh");
+    assert_eq!(strongest_effector(&punch), Some(Mover::RightHand));
+    assert_eq!(strongest_effector(&mirrored(&punch)), Some(Mover::LeftHand));
+    let kick = features("kick_front.bvh", "kick_strong.bvh");
+    assert_eq!(strongest_effector(&kick), Some(Mover::RightFoot));
+    // A style that moves no hand or foot names none.
+    let mut still = punch.clone();
+    still.key_deltas.iter_mut().for_each(|k| k.fill(0.0));
+    still.trajectory_deltas.iter_mut().for_each(|q| q.fill(0.0));
+    assert_eq!(strongest_effector(&still), None);
+}
+
+// ----- the command line ----------------------------------------------------------------------
+
+#[test]
+fn styledb_remap_writes_the_mirrored_and_the_remapped_features() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(styledb(d)
+        .arg("extract")
+        .arg("--base")
+        .arg(sample("punch_straight.bvh"))
+        .arg("--reference")
+        .arg(sample("punch_strong.bvh"))
+        .args(["-o", "punch.sfeat", "-q"]));
+    let punch = styledb::codec::read_file(d.join("punch.sfeat")).unwrap();
+    let (out, _) = ok(styledb(d).args(["remap", "punch.sfeat", "--mirror", "-o", "left.sfeat"]));
+    assert!(out.contains("right hand deltas (the most moved)"), "{out}");
+    assert!(out.contains("onto the left hand"), "{out}");
+    let left = styledb::codec::read_file(d.join("left.sfeat")).unwrap();
+    assert_eq!(left, mirrored(&punch));
+    let (json, _) = ok(styledb(d).args([
+        "remap",
+        "punch.sfeat",
+        "--from",
+        "right-hand",
+        "--onto",
+        "left-foot",
+        "-o",
+        "kick.sfeat",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["from"], "right hand");
+    assert_eq!(v["from_guessed"], false);
+    assert_eq!(v["to"], "left foot");
+    let kick = styledb::codec::read_file(d.join("kick.sfeat")).unwrap();
+    assert_eq!(
+        kick,
+        remapped(&punch, Mover::RightHand, Mover::LeftFoot).unwrap()
+    );
+    // The remapped set applies to the kick.
+    ok(styledb(d)
+        .args(["apply", "--feature", "kick.sfeat", "-q"])
+        .arg(sample("kick_front.bvh"))
+        .args(["-o", "kick.bvh"]));
+    assert!(d.join("kick.bvh").is_file());
+}
+
+#[test]
+fn styledb_remap_refuses_what_it_cannot_do_with_status_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (_, err) = fails(styledb(d).args(["remap", "missing.sfeat", "--mirror", "-o", "x.sfeat"]));
+    assert!(err.contains("missing.sfeat"), "{err}");
+    std::fs::write(d.join("junk.sfeat"), b"not features").unwrap();
+    let (_, err) = fails(styledb(d).args(["remap", "junk.sfeat", "--mirror", "-o", "x.sfeat"]));
+    assert!(err.contains("junk.sfeat"), "{err}");
+    let (_, err) = fails(styledb(d).args(["remap", "junk.sfeat", "-o", "x.sfeat"]));
+    assert!(err.contains("--mirror"), "{err}");
+    fails(styledb(d).args([
+        "remap",
+        "junk.sfeat",
+        "--mirror",
+        "--onto",
+        "left-foot",
+        "-o",
+        "x.sfeat",
+    ]));
+    fails(styledb(d).args(["remap", "junk.sfeat", "--onto", "trunk", "-o", "x.sfeat"]));
+    let (_, err) = fails(styledb(d).args(["remap", "junk.sfeat", "--mirror", "-o", "junk.sfeat"]));
+    assert!(err.contains("that is an input"), "{err}");
+    assert!(!d.join("x.sfeat").exists());
 }

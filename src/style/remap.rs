@@ -348,6 +348,33 @@ pub fn remapped(
     Ok(out)
 }
 
+/// The hand or foot whose position deltas are largest (the sum of squares over the key and
+/// trajectory deltas): the effector a feature set's style mostly moves, which is what
+/// [`remapped`] needs as its `from` when the example's primary effector is not at hand (a
+/// feature file does not record it). `None` when no hand or foot moves at all.
+pub fn strongest_effector(features: &StyleFeatures) -> Option<Mover> {
+    let energy = |field: Field| -> f64 {
+        let of = |row: &[f64]| -> f64 {
+            row.get(field.range())
+                .map_or(0.0, |v| v.iter().map(|x| x * x).sum())
+        };
+        let keys: f64 = features.key_deltas.iter().map(|k| of(k)).sum();
+        let paths: f64 = features
+            .trajectory_deltas
+            .iter()
+            .flat_map(|q| q.rows().into_iter().map(|r| of(&r.to_vec())))
+            .sum();
+        keys + paths
+    };
+    Mover::ALL
+        .into_iter()
+        .filter(|&m| m != Mover::Trunk)
+        .map(|m| (m, energy(m.field())))
+        .filter(|&(_, e)| e.is_finite() && e > 0.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(m, _)| m)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,6 +27,7 @@ mod positions;
 mod posture;
 mod preview;
 mod query;
+mod remap;
 mod remove;
 mod render;
 mod rig;
@@ -73,6 +74,8 @@ enum Command {
     Extract(extract::Args),
     /// Apply style features to a motion.
     Apply(apply::Args),
+    /// Make a feature set drive another effector: mirrored left ↔ right, or hands onto feet.
+    Remap(remap::Args),
     /// Score style transfers against ground truth: extract, apply, measure.
     Eval(eval::Args),
     /// Run the whole pipeline on the built-in sample motions and write the results.
@@ -147,6 +150,7 @@ fn main() -> ExitCode {
         Command::Posture(args) => posture::run(args),
         Command::Extract(args) => extract::run(args),
         Command::Apply(args) => apply::run(args),
+        Command::Remap(args) => remap::run(args),
         Command::Eval(args) => eval::run(args),
         Command::Demo(args) => demo::run(args),
         Command::Init(args) => {
