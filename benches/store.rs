@@ -6,7 +6,8 @@
 //!
 //! Also measured on their own, to say where the time goes: `rank` alone, `features` alone, and
 //! the bare descriptor scan that `rank` runs (with the query plan SQLite picks for it printed
-//! once at setup).
+//! once at setup). And `rank` for the three nearest with all three decoded, which is what a
+//! choice that blends the k = 3 nearest examples reads before it blends.
 //!
 //! Run: `cargo bench --bench store`.
 
@@ -195,6 +196,19 @@ fn bench(c: &mut Criterion) {
             k += 1;
             let ranked = store.rank(style, d, 5).unwrap();
             black_box(store.features(ranked[0].id).unwrap())
+        })
+    });
+    let mut k = 0;
+    group.bench_function("rank_top3_then_decode_all_three", |b| {
+        b.iter(|| {
+            let (style, d) = &inputs[k % inputs.len()];
+            k += 1;
+            let ranked = store.rank(style, d, 3).unwrap();
+            let decoded: Vec<_> = ranked
+                .iter()
+                .map(|r| store.features(r.id).unwrap())
+                .collect();
+            black_box(decoded)
         })
     });
     let mut k = 0;
