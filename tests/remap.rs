@@ -67,13 +67,13 @@ fn hip_mirror(skeleton: &Skeleton) -> Mirror {
     Mirror::of(skeleton, l, r).unwrap()
 }
 
-/// The worst distance between `b`'s joints and `a`'s mirrored counterparts, over all frames.
+/// The worst distance between `b`'s joints and `a`'s mirrored counterparts, over the frames
+/// both have.
 fn worst_mirror_error(skeleton: &Skeleton, mirror: &Mirror, a: &Clip, b: &Clip) -> f64 {
-    assert_eq!(a.frame_count(), b.frame_count());
     let (pa, pb) = (forward_clip(skeleton, a), forward_clip(skeleton, b));
     let s = mirror.reflection();
     let mut worst: f64 = 0.0;
-    for f in 0..a.frame_count() {
+    for f in 0..a.frame_count().min(b.frame_count()) {
         for (j, &k) in mirror.counterparts.iter().enumerate() {
             let want = s * pa.global_positions(f)[k];
             worst = worst.max((pb.global_positions(f)[j] - want).length());
@@ -110,6 +110,7 @@ fn the_mirrored_right_punch_is_the_generated_left_punch() {
         println!("{kind:?}: generated left punch vs mirrored right, worst {worst:.2e} cm");
         assert!(worst < 1e-9, "{kind:?}: {worst}");
         // And the mirror's own clip is that punch too, rotations included.
+        assert_eq!(right.frame_count(), left.frame_count());
         let mirrored = m.clip(&s, &right);
         for (a, b) in mirrored
             .all_local_rotations()
@@ -365,6 +366,7 @@ fn a_mirrored_style_on_a_mirrored_input_is_the_mirrored_output() {
         assert_eq!(input.keys(), mirror_input.keys(), "{name}");
         let out = styled(&f, &input);
         let mirror_out = styled(&mirrored(&f), &mirror_input);
+        assert_eq!(out.clip.frame_count(), mirror_out.clip.frame_count());
         let worst = worst_mirror_error(&s, &m, &out.clip, &mirror_out.clip);
         println!("{name}: mirrored output vs output of the mirrored, worst {worst:.2e} cm");
         assert!(worst < 1e-6, "{name}: {worst}");
@@ -609,4 +611,62 @@ fn styledb_remap_refuses_what_it_cannot_do_with_status_2() {
     let (_, err) = fails(styledb(d).args(["remap", "junk.sfeat", "--mirror", "-o", "junk.sfeat"]));
     assert!(err.contains("that is an input"), "{err}");
     assert!(!d.join("x.sfeat").exists());
+}
+
+/// [`worst_mirror_error`] over the frames `range` only.
+fn worst_mirror_error_in(
+    skeleton: &Skeleton,
+    mirror: &Mirror,
+    a: &Clip,
+    b: &Clip,
+    range: std::ops::RangeInclusive<usize>,
+) -> f64 {
+    let (pa, pb) = (forward_clip(skeleton, a), forward_clip(skeleton, b));
+    let s = mirror.reflection();
+    let mut worst: f64 = 0.0;
+    for f in range.filter(|&f| f < a.frame_count().min(b.frame_count())) {
+        for (j, &k) in mirror.counterparts.iter().enumerate() {
+            let want = s * pa.global_positions(f)[k];
+            worst = worst.max((pb.global_positions(f)[j] - want).length());
+        }
+    }
+    worst
+}
+
+#[test]
+fn a_mirrored_gait_style_on_a_mirrored_walk_is_the_mirrored_styled_walk() {
+    // A mirrored walk's cycle starts at what was the right strike: the features' cycle moves
+    // round with it, and every styled cycle is the mirror image of the styled walk's. (Before
+    // the first strike and after the last, where the styling runs out of strikes to tile,
+    // the two takes start from different feet and are not compared.)
+    let s = synth::humanoid();
+    let m = hip_mirror(&s);
+    let f = features("walk_neutral.bvh", "walk_tired.bvh");
+    let clip = synth::gait(&s, &synth::GaitStyle::sad_walk(), 3.0, 30.0);
+    let input = analysed("sad", &s, &clip);
+    let mirror_input = analysed("sad mirrored", &s, &m.clip(&s, &clip));
+    assert_ne!(
+        input.keys(),
+        mirror_input.keys(),
+        "the cycle starts at the other foot"
+    );
+    let out = styled(&f, &input);
+    let mirror_out = styled(&mirrored(&f), &mirror_input);
+    assert_eq!(out.keys, mirror_out.keys);
+    // From just after the first tiled strike: at that frame itself the take before it ends.
+    let cycles = out.keys[0] + 1..=*out.keys.last().unwrap();
+    assert!(
+        cycles.clone().count() > out.clip.frame_count() / 2,
+        "{:?}",
+        out.keys
+    );
+    let worst = worst_mirror_error_in(&s, &m, &out.clip, &mirror_out.clip, cycles.clone());
+    let wrong = styled(&f, &mirror_input);
+    let unmirrored = worst_mirror_error_in(&s, &m, &out.clip, &wrong.clip, cycles.clone());
+    println!(
+        "walk, frames {cycles:?}: mirrored output vs output of the mirrored, worst {worst:.2e} \
+         cm (the style as it is: {unmirrored:.2} cm)"
+    );
+    assert!(worst < 1e-6, "{worst}");
+    assert!(unmirrored > 1.0, "{unmirrored}");
 }

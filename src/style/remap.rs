@@ -124,6 +124,44 @@ pub fn mirrored_activity(activity: [f64; 5]) -> [f64; 5] {
     Mover::ALL.map(|m| activity[mirrored_mover(m).index()])
 }
 
+/// Per-mover values in [`Mover::ALL`] order (as descriptors store activities) of an example
+/// remapped from `from` to `to`: each mover's value goes where [`remapped_mover`] takes it.
+/// Hands are measured in arm lengths and feet in leg lengths, so the values carry over as
+/// they are.
+///
+/// # Errors
+/// [`RemapError::Trunk`] if `from` or `to` is the trunk.
+pub fn remapped_activity(
+    activity: [f64; 5],
+    from: Mover,
+    to: Mover,
+) -> Result<[f64; 5], RemapError> {
+    let mut out = [0.0; 5];
+    for m in Mover::ALL {
+        out[remapped_mover(m, from, to)?.index()] = activity[m.index()];
+    }
+    Ok(out)
+}
+
+/// A travel direction `(x, z)` in the body frame of an example remapped from `from` to `to`:
+/// mirrored when the sides differ, as it is otherwise (exchanging limbs does not move the
+/// body).
+///
+/// # Errors
+/// [`RemapError::Trunk`] if `from` or `to` is the trunk.
+pub fn remapped_direction(
+    direction: [f64; 2],
+    from: Mover,
+    to: Mover,
+) -> Result<[f64; 2], RemapError> {
+    let (mirror, _) = remap_steps(from, to)?;
+    Ok(if mirror {
+        mirrored_direction(direction)
+    } else {
+        direction
+    })
+}
+
 /// Whether going from `from` to `to` mirrors and whether it exchanges arms and legs.
 fn remap_steps(from: Mover, to: Mover) -> Result<(bool, bool), RemapError> {
     match (side(from), side(to)) {
@@ -394,6 +432,23 @@ mod tests {
         let a = [1.0, 2.0, 3.0, 4.0, 5.0];
         assert_eq!(mirrored_activity(a), [2.0, 1.0, 4.0, 3.0, 5.0]);
         assert_eq!(mirrored_direction([0.5, 0.8]), [-0.5, 0.8]);
+        // A right-hand example onto a left foot: its right hand's activity is the left
+        // foot's, its left foot's the right hand's; the trunk keeps its own.
+        let r = remapped_activity(a, RightHand, LeftFoot).unwrap();
+        assert_eq!(r, [4.0, 3.0, 2.0, 1.0, 5.0]);
+        assert_eq!(
+            remapped_activity(a, LeftHand, LeftFoot).unwrap(),
+            [3.0, 4.0, 1.0, 2.0, 5.0]
+        );
+        assert_eq!(
+            remapped_direction([0.5, 0.8], RightHand, LeftFoot),
+            Ok([-0.5, 0.8])
+        );
+        assert_eq!(
+            remapped_direction([0.5, 0.8], RightHand, RightFoot),
+            Ok([0.5, 0.8])
+        );
+        assert!(remapped_activity(a, Trunk, LeftFoot).is_err());
     }
 
     #[test]
