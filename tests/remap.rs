@@ -12,7 +12,7 @@ use styledb::body::analysis::AnalysedMotion;
 use styledb::evaluate::{distance, signature};
 use styledb::features::{Analysis, MotionInfo, RESOLUTION, StyleFeatures, analyse};
 use styledb::kinematics::forward_clip;
-use styledb::motion::mirror::{Mirror, MirrorError};
+use styledb::motion::mirror::{Mirror, MirrorError, Plane};
 use styledb::posture::{Field, Mover, POSTURE_LEN};
 use styledb::style::remap::{RemapError, mirrored, remapped, remapped_mover};
 use styledb::style::statistics::Statistics;
@@ -67,15 +67,28 @@ fn hip_mirror(skeleton: &Skeleton) -> Mirror {
     Mirror::of(skeleton, l, r).unwrap()
 }
 
-/// The worst distance between `b`'s joints and `a`'s mirrored counterparts, over the frames
-/// both have.
+/// The worst distance between `b`'s joints and `a`'s mirrored counterparts (across `a`'s own
+/// plane), over the frames both have.
 fn worst_mirror_error(skeleton: &Skeleton, mirror: &Mirror, a: &Clip, b: &Clip) -> f64 {
+    let plane = mirror.plane(&forward_clip(skeleton, a));
+    worst_mirror_error_in(skeleton, plane, mirror, a, b, 0..=usize::MAX)
+}
+
+/// As [`worst_mirror_error`] across `plane`, over the frames `range` only.
+fn worst_mirror_error_in(
+    skeleton: &Skeleton,
+    plane: Plane,
+    mirror: &Mirror,
+    a: &Clip,
+    b: &Clip,
+    range: std::ops::RangeInclusive<usize>,
+) -> f64 {
     let (pa, pb) = (forward_clip(skeleton, a), forward_clip(skeleton, b));
-    let s = mirror.reflection();
     let mut worst: f64 = 0.0;
-    for f in 0..a.frame_count().min(b.frame_count()) {
+    let frames = a.frame_count().min(b.frame_count());
+    for f in range.take_while(|&f| f < frames) {
         for (j, &k) in mirror.counterparts.iter().enumerate() {
-            let want = s * pa.global_positions(f)[k];
+            let want = plane.reflect(pa.global_positions(f)[k]);
             worst = worst.max((pb.global_positions(f)[j] - want).length());
         }
     }
@@ -88,7 +101,15 @@ fn worst_mirror_error(skeleton: &Skeleton, mirror: &Mirror, a: &Clip, b: &Clip) 
 fn the_humanoid_pairs_left_with_right_across_the_hip_plane() {
     let s = synth::humanoid();
     let m = hip_mirror(&s);
-    assert!((m.normal - DVec3::X).length() < 1e-12, "{}", m.normal);
+    let plane = m.plane(&forward_clip(
+        &s,
+        &synth::punch(&s, PunchKind::Straight, 30.0),
+    ));
+    assert!(
+        (plane.normal - DVec3::X).length() < 1e-12,
+        "{}",
+        plane.normal
+    );
     let name = |j: usize| s.names()[j].clone();
     for (j, &k) in m.counterparts.iter().enumerate() {
         let expected = name(j)
@@ -367,12 +388,15 @@ fn a_mirrored_style_on_a_mirrored_input_is_the_mirrored_output() {
         let out = styled(&f, &input);
         let mirror_out = styled(&mirrored(&f), &mirror_input);
         assert_eq!(out.clip.frame_count(), mirror_out.clip.frame_count());
-        let worst = worst_mirror_error(&s, &m, &out.clip, &mirror_out.clip);
+        // Across the plane the input was mirrored in, not one the style may have moved.
+        let plane = m.plane(&forward_clip(&s, &clip));
+        let all = 0..=usize::MAX;
+        let worst = worst_mirror_error_in(&s, plane, &m, &out.clip, &mirror_out.clip, all.clone());
         println!("{name}: mirrored output vs output of the mirrored, worst {worst:.2e} cm");
         assert!(worst < 1e-6, "{name}: {worst}");
         // Not trivially: the unmirrored style on the mirrored input is something else.
         let wrong = styled(&f, &mirror_input);
-        assert!(worst_mirror_error(&s, &m, &out.clip, &wrong.clip) > 1.0);
+        assert!(worst_mirror_error_in(&s, plane, &m, &out.clip, &wrong.clip, all) > 1.0);
     }
 }
 
@@ -613,26 +637,6 @@ fn styledb_remap_refuses_what_it_cannot_do_with_status_2() {
     assert!(!d.join("x.sfeat").exists());
 }
 
-/// [`worst_mirror_error`] over the frames `range` only.
-fn worst_mirror_error_in(
-    skeleton: &Skeleton,
-    mirror: &Mirror,
-    a: &Clip,
-    b: &Clip,
-    range: std::ops::RangeInclusive<usize>,
-) -> f64 {
-    let (pa, pb) = (forward_clip(skeleton, a), forward_clip(skeleton, b));
-    let s = mirror.reflection();
-    let mut worst: f64 = 0.0;
-    for f in range.filter(|&f| f < a.frame_count().min(b.frame_count())) {
-        for (j, &k) in mirror.counterparts.iter().enumerate() {
-            let want = s * pa.global_positions(f)[k];
-            worst = worst.max((pb.global_positions(f)[j] - want).length());
-        }
-    }
-    worst
-}
-
 #[test]
 fn a_mirrored_gait_style_on_a_mirrored_walk_is_the_mirrored_styled_walk() {
     // A mirrored walk's cycle starts at what was the right strike: the features' cycle moves
@@ -660,13 +664,79 @@ fn a_mirrored_gait_style_on_a_mirrored_walk_is_the_mirrored_styled_walk() {
         "{:?}",
         out.keys
     );
-    let worst = worst_mirror_error_in(&s, &m, &out.clip, &mirror_out.clip, cycles.clone());
+    let plane = m.plane(&forward_clip(&s, &clip));
+    let worst = worst_mirror_error_in(&s, plane, &m, &out.clip, &mirror_out.clip, cycles.clone());
     let wrong = styled(&f, &mirror_input);
-    let unmirrored = worst_mirror_error_in(&s, &m, &out.clip, &wrong.clip, cycles.clone());
+    let unmirrored = worst_mirror_error_in(&s, plane, &m, &out.clip, &wrong.clip, cycles.clone());
     println!(
         "walk, frames {cycles:?}: mirrored output vs output of the mirrored, worst {worst:.2e} \
          cm (the style as it is: {unmirrored:.2} cm)"
     );
     assert!(worst < 1e-6, "{worst}");
     assert!(unmirrored > 1.0, "{unmirrored}");
+}
+
+#[test]
+fn real_capture_rigs_mirror_across_the_plane_their_hips_give() {
+    let Some(dir) =
+        common::shared_data("real_capture_rigs_mirror_across_the_plane_their_hips_give")
+    else {
+        return;
+    };
+    for file in [
+        "bandai-namco-1/dataset-1_punch_normal_001.bvh",
+        "xia/angry_13_000.bvh",
+    ] {
+        let input = prepare(&dir.join(file));
+        let s = &input.skeleton;
+        let (l, r) = (input.roles.legs[0].thigh, input.roles.legs[1].thigh);
+        let m = Mirror::of(s, l, r).unwrap_or_else(|e| panic!("{file}: {e}"));
+        // Left and right limbs are each other's counterparts.
+        for side in 0..2 {
+            let (arm, other) = (&input.roles.arms[side], &input.roles.arms[1 - side]);
+            assert_eq!(m.counterparts[arm.hand], other.hand, "{file}");
+            let (leg, other) = (&input.roles.legs[side], &input.roles.legs[1 - side]);
+            assert_eq!(m.counterparts[leg.foot], other.foot, "{file}");
+        }
+        let mirrored_clip = m.clip(s, &input.source_clip);
+        let height = input.analysis.track.body.leg_length * 2.0;
+        let worst = worst_mirror_error(s, &m, &input.source_clip, &mirrored_clip);
+        println!(
+            "{file}: mirrored clip vs mirrored positions, worst {:.2} % of twice the leg",
+            100.0 * worst / height
+        );
+        // Captured rigs are symmetric to within the tolerance, not exactly: the mirror keeps
+        // the rig's own bones, so positions are mirrored to about that much.
+        assert!(worst < 0.05 * height, "{file}: {worst}");
+        // The mirrored action is analysed as the other hand's (or foot's).
+        let again = analysed(file, s, &mirrored_clip);
+        assert_eq!(again.is_cyclic(), input.is_cyclic(), "{file}");
+        let (before, after) = (
+            styledb::descriptors::describe(&input.analysis, None).activity,
+            styledb::descriptors::describe(&again.analysis, None).activity,
+        );
+        println!(
+            "{file}: primary {:?} → {:?}; activity {before:.3?} → {after:.3?}",
+            input.primary_mover, again.primary_mover
+        );
+        // Where one effector clearly moves most, the mirrored take's is its counterpart, and
+        // the activities swap sides. (Where two nearly tie, as the hands of Xia's angry take,
+        // the keytimes placed on the mirrored take can differ and tip it.)
+        let mut sorted = before;
+        sorted.sort_by(|a, b| b.total_cmp(a));
+        if input.is_cyclic() || sorted[0] < 1.5 * sorted[1] {
+            continue;
+        }
+        assert_eq!(
+            again.primary_mover,
+            input
+                .primary_mover
+                .map(styledb::style::remap::mirrored_mover),
+            "{file}"
+        );
+        let swapped = styledb::style::remap::mirrored_activity(before);
+        for (a, b) in after.iter().zip(swapped) {
+            assert_close(*a, b, 1e-3 * sorted[0], file);
+        }
+    }
 }
