@@ -1,11 +1,12 @@
 //! Style features: time warps, extraction, application to a new motion, blending several
-//! sets into one ([`blend`]) and their bytes.
+//! sets into one ([`blend`]), their use on another effector ([`remap`]) and their bytes.
 //! Depends on [`crate::body`] and [`crate::motion`].
 
 pub mod apply;
 pub mod blend;
 pub mod codec;
 pub mod features;
+pub mod remap;
 pub mod statistics;
 pub mod validate;
 
