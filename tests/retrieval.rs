@@ -371,3 +371,63 @@ fn eval_library_and_query_json_refuse_what_they_cannot_do() {
             .args(["-o", "-"]),
     );
 }
+
+/// A library holding only a right-hand punch style serves a left-hand punch (mirrored) and a
+/// kick (remapped onto the foot): the choice offers the remapped set, says so, and applies
+/// exactly what `styledb remap` would write.
+#[test]
+fn a_right_hand_example_serves_a_left_hand_punch_and_a_kick() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(styledb(d)
+        .args(["--db", "lib.sqlite", "add", "--style", "strong", "--base"])
+        .arg(sample("punch_straight.bvh"))
+        .arg("--reference")
+        .arg(sample("punch_strong.bvh")));
+    ok(styledb(d)
+        .args(["extract", "-o", "punch.sfeat", "--base"])
+        .arg(sample("punch_straight.bvh"))
+        .arg("--reference")
+        .arg(sample("punch_strong.bvh")));
+    for (input, how, onto) in [
+        ("punch_left_straight.bvh", "mirrored", "--mirror"),
+        ("kick_front.bvh", "remapped", "--onto=right-foot"),
+    ] {
+        let (out, _) = ok(styledb(d)
+            .args([
+                "--db",
+                "lib.sqlite",
+                "query",
+                "--style",
+                "strong",
+                "--explain",
+            ])
+            .arg(sample(input))
+            .args(["-o", "queried.bvh"]));
+        assert!(out.contains(&format!("{how} from right hand")), "{out}");
+        let (json, _) = ok(styledb(d)
+            .args(["--db", "lib.sqlite", "query", "--style", "strong", "--json"])
+            .arg(sample(input))
+            .args(["-o", "queried.bvh", "--force"]));
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let remap = &v["choice"]["used"][0]["remap"];
+        assert_eq!(remap["from"], "right hand", "{json}");
+        assert_eq!(v["choice"]["used"][0]["terms"]["effector"], 0.0, "{json}");
+        // The same set remapped by hand and applied gives the same motion.
+        ok(styledb(d).args([
+            "remap",
+            "punch.sfeat",
+            onto,
+            "-o",
+            "remapped.sfeat",
+            "--force",
+        ]));
+        ok(styledb(d)
+            .args(["apply", "--feature", "remapped.sfeat"])
+            .arg(sample(input))
+            .args(["-o", "applied.bvh", "--force"]));
+        let queried = std::fs::read_to_string(d.join("queried.bvh")).unwrap();
+        let applied = std::fs::read_to_string(d.join("applied.bvh")).unwrap();
+        assert_eq!(queried, applied, "{input}: query and remap + apply differ");
+    }
+}

@@ -41,12 +41,18 @@
 //! of application still multiplies on top. The mix is far when any of its styles' choices
 //! is.
 //!
-//! # Where cross-effector use joins
+//! # Cross-effector use
 //!
-//! [`candidates`] is where the sets a choice may use are gathered. A mirrored (left ↔ right)
-//! or remapped (hand → foot) version of a stored set, where the input's primary effector
-//! differs from the set's, would be offered there as one more candidate with its own
-//! distance; the weights, the shrink and the far rule then apply to it unchanged.
+//! [`candidates`] gathers the sets a choice may use. For a non-cyclic input whose primary
+//! effector is a hand or a foot, a stored non-cyclic set of another hand or foot is also
+//! offered for the input's: mirrored (a right-hand punch for a left-hand one), remapped
+//! (a punch for a kick) or both ([`crate::style::remap`]). It is compared with the input as
+//! it would be after the remapping (primary effector the input's, travel direction mirrored
+//! when the sides differ), so it loses the three of an effector mismatch and competes on
+//! the rest; each stored set is offered once, in whichever version is nearer. The weights,
+//! the shrink and the far rule then apply to it unchanged, and `query --explain` and
+//! `--json` say which sets were remapped. Cyclic motions all move their legs the same way
+//! (the primary effector of a gait is its legs'), so nothing is remapped for them.
 //!
 //! # Measured: the default `k`
 //!
@@ -77,11 +83,13 @@
 //! `query`, `preview`, `demo` and `sheet` all choose through [`choose`] (with
 //! [`DEFAULT_BLEND`]), so they agree.
 
-use crate::library::descriptors::{Descriptors, Terms};
+use crate::body::posture::Mover;
+use crate::library::descriptors::{Descriptors, Terms, distance_terms};
 use crate::library::store::{Ranked, Store, StoreError};
 use crate::style::apply::{ApplyOptions, Parts, Transfer};
 use crate::style::blend::{self, BlendError};
 use crate::style::features::StyleFeatures;
+use crate::style::remap::{self, RemapError, Remapping, remapped_direction};
 
 /// Beyond this descriptor distance the input is far from every example of the style.
 pub const FAR: f64 = 0.5;
@@ -113,6 +121,8 @@ pub struct Used {
     pub terms: Option<Terms>,
     /// Its weight in the blend (1 for a set applied alone).
     pub weight: f64,
+    /// Whether it was used for another effector than its own.
+    pub remap: Option<Remapping>,
 }
 
 /// What [`choose`] chose.
@@ -160,8 +170,10 @@ pub enum ChoiceError {
     },
     #[error("blending: {0}")]
     Blend(#[from] BlendError),
-    #[error("--blend must be at least 1")]
+    #[error("a blend needs at least one feature set")]
     NoBlend,
+    #[error("remapping a stored set: {0}")]
+    Remap(#[from] RemapError),
 }
 
 /// How to apply a set at descriptor `distance` from the input (see the module
@@ -193,7 +205,7 @@ pub fn weights(distances: &[f64]) -> Vec<f64> {
 }
 
 /// The candidate sets of `style` for the input, nearest first, at least `count` of them when
-/// the style has that many (see "Where cross-effector use joins").
+/// the style has that many (see "Cross-effector use").
 ///
 /// # Errors
 /// [`StoreError::NoStyle`] when the library has no set of the style.
@@ -203,7 +215,53 @@ pub fn candidates(
     input: &Descriptors,
     count: usize,
 ) -> Result<Vec<Ranked>, StoreError> {
-    store.rank(style, input, count.max(1))
+    let count = count.max(1);
+    let mut ranked = store.rank(style, input, count)?;
+    let limb = |m: &Mover| *m != Mover::Trunk;
+    let own = input.primary_effector.and_then(Mover::from_index);
+    let Some(to) = own.filter(|m| !input.cyclic && limb(m)) else {
+        return Ok(ranked);
+    };
+    for from in Mover::ALL.iter().copied().filter(|m| limb(m) && *m != to) {
+        let remapping = Remapping { from, to };
+        // A set of `from` remapped onto `to` is as far from the input as the set is from
+        // the input taken back the other way.
+        let mut back = input.clone();
+        back.primary_effector = Some(from.index());
+        back.direction = remapped_direction(input.direction, to, from).unwrap_or(input.direction);
+        for mut r in store.rank(style, &back, count)? {
+            if r.descriptors.primary_effector != Some(from.index()) || r.descriptors.cyclic {
+                continue;
+            }
+            r.descriptors.primary_effector = Some(to.index());
+            r.descriptors.direction = remapped_direction(r.descriptors.direction, from, to)
+                .unwrap_or(r.descriptors.direction);
+            r.terms = distance_terms(input, &r.descriptors);
+            r.distance = r.terms.total();
+            r.remap = Some(remapping);
+            ranked.push(r);
+        }
+    }
+    // Each stored set once, in whichever version is nearer.
+    ranked.sort_by(|a, b| a.distance.total_cmp(&b.distance).then(a.id.cmp(&b.id)));
+    let mut seen = std::collections::HashSet::new();
+    ranked.retain(|r| seen.insert(r.id));
+    ranked.truncate(count);
+    Ok(ranked)
+}
+
+/// A candidate's feature set as the choice uses it: decoded, and remapped onto the input's
+/// effector when the candidate says so.
+///
+/// # Errors
+/// [`ChoiceError::Store`] when the set cannot be read; [`ChoiceError::Remap`] when its
+/// remapping involves the trunk (candidates never ask that).
+pub fn features_of(store: &Store, candidate: &Ranked) -> Result<StyleFeatures, ChoiceError> {
+    let features = store.features(candidate.id)?;
+    Ok(match candidate.remap {
+        Some(m) => remap::remapped(&features, m.from, m.to)?,
+        None => features,
+    })
 }
 
 /// The blend of decoded candidates (nearest first) by the rule: which join, their weights
@@ -240,6 +298,7 @@ pub fn blend_nearest(
             distance: Some(r.distance),
             terms: Some(r.terms),
             weight,
+            remap: r.remap,
         })
         .collect();
     Ok((features, used, skipped.iter().map(|(r, _)| r.id).collect()))
@@ -292,6 +351,7 @@ pub fn choose_blended(
                 distance: None,
                 terms: None,
                 weight: 1.0,
+                remap: None,
             }],
             skipped: Vec::new(),
             ranked: ranked.into_iter().take(request.top.max(1)).collect(),
@@ -300,8 +360,8 @@ pub fn choose_blended(
     let decoded: Vec<(&Ranked, StyleFeatures)> = ranked
         .iter()
         .take(k)
-        .map(|r| Ok((r, store.features(r.id)?)))
-        .collect::<Result<_, StoreError>>()?;
+        .map(|r| Ok((r, features_of(store, r)?)))
+        .collect::<Result<_, ChoiceError>>()?;
     let (features, used, skipped) = blend_nearest(&decoded, request.style)?;
     let (id, distance) = (ranked[0].id, ranked[0].distance);
     let (parts, transfer, far) = plan_for(Some(distance), request.only);

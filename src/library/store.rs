@@ -401,6 +401,9 @@ pub struct Ranked {
     pub terms: Terms,
     pub descriptors: Descriptors,
     pub base: String,
+    /// When the set is offered for another effector than its own (its descriptors are then
+    /// the remapped ones): see [`crate::library::choice::candidates`].
+    pub remap: Option<crate::style::remap::Remapping>,
 }
 
 /// What [`Store::check`] found.
@@ -831,6 +834,7 @@ impl Store {
                     terms,
                     descriptors,
                     base: String::new(),
+                    remap: None,
                 })
             })
             .map_err(sql("ranking feature sets"))?

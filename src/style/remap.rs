@@ -62,6 +62,51 @@ pub enum RemapError {
     },
 }
 
+/// A stored set used for another effector than its own: its deltas taken `from` one hand
+/// or foot `to` another ([`remapped`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Remapping {
+    pub from: Mover,
+    pub to: Mover,
+}
+
+/// As `{"from": "left_hand", "to": "right_hand", "mirror": true, "limb_exchange": false}`:
+/// effectors by name, as everywhere else in styledb's JSON.
+impl serde::Serialize for Remapping {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("Remapping", 4)?;
+        s.serialize_field("from", self.from.name())?;
+        s.serialize_field("to", self.to.name())?;
+        s.serialize_field("mirror", &self.is_mirror())?;
+        s.serialize_field("limb_exchange", &self.is_limb_exchange())?;
+        s.end()
+    }
+}
+
+impl Remapping {
+    /// Whether the sides differ (left ↔ right).
+    pub fn is_mirror(self) -> bool {
+        side(self.from) != side(self.to)
+    }
+
+    /// Whether a hand becomes a foot or a foot a hand.
+    pub fn is_limb_exchange(self) -> bool {
+        is_hand(self.from) != is_hand(self.to)
+    }
+
+    /// "mirrored", "remapped" or "mirrored and remapped", and from what to what, for a
+    /// person: `mirrored from left_hand to right_hand`.
+    pub fn to_phrase(self) -> String {
+        let how = match (self.is_mirror(), self.is_limb_exchange()) {
+            (true, false) => "mirrored",
+            (false, true) => "remapped",
+            _ => "mirrored and remapped",
+        };
+        format!("{how} from {} to {}", self.from.name(), self.to.name())
+    }
+}
+
 /// The side of a hand or foot: 0 left, 1 right; `None` for the trunk.
 fn side(mover: Mover) -> Option<usize> {
     match mover {

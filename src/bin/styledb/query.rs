@@ -204,7 +204,7 @@ fn explain(
             .map_or_else(|| "-".to_string(), |u| format!("{:.3}", u.weight));
         say(
             to_stderr,
-            &format!(
+            &(format!(
                 "  {:>5}  d {:>7.3} = {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3}  {:<10} {:<10} ({:+.2}, {:+.2})   {:>5.2}  {:>6}  {}",
                 r.id,
                 r.distance,
@@ -219,8 +219,11 @@ fn explain(
                 c.direction[1],
                 c.speed,
                 weight,
-                printable(&r.base)
-            ),
+                printable(&r.base),
+            ) + &r
+                .remap
+                .map(|m| format!(" ({})", m.to_phrase()))
+                .unwrap_or_default()),
         )?;
     }
     if !choice.skipped.is_empty() {
@@ -253,6 +256,7 @@ fn report(
                 "terms": r.terms,
                 "descriptors": r.descriptors.view(),
                 "base": r.base,
+                "remap": r.remap,
             })
         })
         .collect();
@@ -337,8 +341,18 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
                 .join(", ")
         ),
     };
+    let remapped: Vec<String> = choice
+        .used
+        .iter()
+        .filter_map(|u| u.remap.map(|m| format!("{} {}", u.id, m.to_phrase())))
+        .collect();
+    let remapped = if remapped.is_empty() {
+        String::new()
+    } else {
+        format!("; {}", remapped.join(", "))
+    };
     Ok(format!(
-        "applied feature set {id}{blended} (style '{}'{}{}) to {}: wrote {} ({} frames)",
+        "applied feature set {id}{blended} (style '{}'{}{}{remapped}) to {}: wrote {} ({} frames)",
         printable(&args.style.shown()),
         distance
             .map(|d| format!(", distance {d:.3}"))
