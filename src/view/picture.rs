@@ -452,9 +452,13 @@ pub fn bar_chart(title: &str, series: &[&str], groups: &[BarGroup]) -> Vec<u8> {
         (120, 120, 120),
         (80, 170, 90),
     ];
-    let bar = 12.0f32;
-    let group_width = bar * series.len().max(1) as f32 + 10.0;
     let left = 70.0f32;
+    let n_series = series.len().max(1) as f32;
+    // A few groups spread over the chart's least width (the legend's), with wider bars,
+    // instead of crowding its left edge.
+    let group_width =
+        (12.0 * n_series + 10.0).max((500.0 - left - 20.0) / groups.len().max(1) as f32);
+    let bar = ((group_width - 10.0) / n_series).min(40.0);
     let plot_height = 320.0f32;
     let label_space = 8.0 + 12.0 * groups.iter().map(|g| g.label.len()).max().unwrap_or(1) as f32;
     let width = (left + 20.0 + group_width * groups.len().max(1) as f32).max(500.0) as u32;
