@@ -116,12 +116,28 @@ pub fn canonical(q: DQuat) -> DQuat {
     if q.w < 0.0 { -q } else { q }
 }
 
-/// Solves a two-bone limb: turns `mid` (elbow or knee) to the bend that puts `end` at the
-/// target's distance from `root`, then swings `root` to point the limb at `target`, by the
-/// smallest rotations: the plane the limb bends in, and so the input's elbow or knee
-/// direction, turns no more than it must. Targets outside the limb's reach are taken to the
-/// nearest reachable point first. `bend_axis` is the axis to bend about when the limb is
-/// straight (the direction of `(root − mid) × (end − mid)` for a natural bend).
+/// Solves a two-bone limb: places `mid` (elbow or knee) where the limb, with its bone
+/// lengths, reaches `target` from `root`, then turns `mid` to put `end` on the target, each by
+/// the smallest rotation. Targets outside the limb's reach are taken to the nearest
+/// reachable point first. `bend_axis` is the axis of a natural bend: the direction of
+/// `(root − mid) × (end − mid)` when the limb bends as it should.
+///
+/// Where the joint goes: on the circle of places that reach the target, towards the side it
+/// stands off the limb's own line from root to end, carried over to the line from root to
+/// target by the swing between the two, so the elbow or knee keeps its direction. Two
+/// corrections keep that direction a continuous function of the pose where the limb's own
+/// bend says little:
+///
+/// - a limb bent the wrong way (a knee or elbow past straight) is taken as bent the right
+///   way by as much: the part of its offset against the natural bend direction is reflected;
+/// - as the limb straightens, its offset (then noise: a hanging arm is often straight to
+///   within a degree, and a walking knee bends from straight in a plane that turns) is
+///   outweighed by the natural bend direction, smoothly, below [`STRAIGHT_SINE`].
+///
+/// Both fade out where the natural bend direction is undefined (the limb along the bend
+/// axis). With them the direction never passes through zero, so the joint cannot flip from
+/// one frame to the next; an angle-and-axis solve (bend about the bones' cross product)
+/// flipped exactly there.
 ///
 /// Returns the distance left between `end` and `target` (0 when reached).
 pub fn two_bone(
@@ -143,91 +159,61 @@ pub fn two_bone(
     let shortest = (l1 - l2).abs() + REACH_MARGIN * (l1 + l2);
     let longest = (l1 + l2) * (1.0 - REACH_MARGIN);
     let d = to_target.length().clamp(shortest, longest);
-    let wanted = ((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2))
-        .clamp(-1.0, 1.0)
-        .acos();
-    bend(edit, mid, s, end, wanted, bend_axis);
-    let reached = edit.global_positions[end] - s;
-    if let (Some(from), Some(to)) = (reached.try_normalize(), to_target.try_normalize()) {
+    let Some(own_line) = (h - s).try_normalize() else {
+        return (h - target).length();
+    };
+    let line = to_target.try_normalize().unwrap_or(own_line);
+    // The joint's place along the line and its distance off it.
+    let along = (l1 * l1 - l2 * l2 + d * d) / (2.0 * d);
+    let off = (l1 * l1 - along * along).max(0.0).sqrt();
+    let swing = DQuat::from_rotation_arc(own_line, line);
+    let offset = swing * ((e - s) - own_line * (e - s).dot(own_line));
+    let offset = offset - line * offset.dot(line);
+    // The natural bend direction, as long as it is defined: its length is the sine of the
+    // angle between the bend axis and the line.
+    let natural = bend_axis.try_normalize().unwrap_or(DVec3::X);
+    let towards = natural.cross(line);
+    let towards = towards - line * towards.dot(line);
+    let defined = towards.length();
+    let offset = match towards.try_normalize() {
+        Some(unit) => {
+            let weight = (defined / DEFINED_SINE).clamp(0.0, 1.0);
+            let against = offset.dot(unit).min(0.0);
+            let sine = (s - e).cross(h - e).length() / (l1 * l2);
+            let t = (sine / STRAIGHT_SINE).clamp(0.0, 1.0);
+            let straight = 1.0 - t * t * (3.0 - 2.0 * t);
+            offset - unit * (2.0 * against * weight)
+                + unit * (weight * straight * STRAIGHT_SINE * l1)
+        }
+        None => offset,
+    };
+    let direction = offset
+        .try_normalize()
+        .or_else(|| towards.try_normalize())
+        .unwrap_or_else(|| line.any_orthonormal_vector());
+    let joint = s + line * along + direction * off;
+    if let (Some(from), Some(to)) = ((e - s).try_normalize(), (joint - s).try_normalize()) {
         edit.rotate(root, DQuat::from_rotation_arc(from, to));
+    }
+    let e = edit.global_positions[mid];
+    let reached = s + line * d;
+    if let (Some(from), Some(to)) = (
+        (edit.global_positions[end] - e).try_normalize(),
+        (reached - e).try_normalize(),
+    ) {
+        edit.rotate(mid, DQuat::from_rotation_arc(from, to));
     }
     (edit.global_positions[end] - target).length()
 }
 
-/// Below this sine of the angle between a limb's two bones, the plane they span is too
-/// poorly defined to bend in. A hanging arm is often straight to within a degree, where the
-/// plane's normal is noise and flips from frame to frame, and so would the elbow.
+/// Below this sine of the angle between a limb's two bones, its own bend direction is too
+/// poorly defined to keep, and the natural one takes over.
 const STRAIGHT_SINE: f64 = 0.1;
 
-/// A bent limb whose plane's normal points this far against the bend axis (a cosine) is
-/// bent the wrong way in its natural plane, hyperextended, rather than bent in another
-/// plane (an arm bending inwards across the chest has a normal at right angles to it).
-const HYPEREXTENDED: f64 = 0.5;
-
-/// Turns `mid` so that the angle at it between `root_position` and `end` is `wanted`.
-///
-/// A bent limb bends in its own plane (so the elbow or knee keeps its direction). A nearly
-/// straight one bends about an axis that blends from its plane's normal into `bend_axis` as
-/// it straightens, the normal taken with the sense of `bend_axis`, and the angle is measured
-/// through straight (a limb bent a little the wrong way is a little past 180°): the bend
-/// then changes smoothly as a target moves past full extension. A limb clearly bent the
-/// wrong way in its natural plane is measured through straight too, so that the two cases
-/// meet without a jump. A blended axis is not quite
-/// perpendicular to the bones, so a second turn corrects what the first left.
-fn bend(
-    edit: &mut PoseEdit,
-    mid: usize,
-    root_position: DVec3,
-    end: usize,
-    wanted: f64,
-    bend_axis: DVec3,
-) {
-    let natural = bend_axis.try_normalize().unwrap_or(DVec3::X);
-    for _ in 0..2 {
-        let e = edit.global_positions[mid];
-        let (a, b) = (root_position - e, edit.global_positions[end] - e);
-        let (la, lb) = (a.length(), b.length());
-        if la < 1e-12 || lb < 1e-12 {
-            return;
-        }
-        let cross = a.cross(b) / (la * lb);
-        let sine = cross.length();
-        let angle = a.angle_between(b);
-        let (axis, change) = if sine >= STRAIGHT_SINE {
-            let own = cross / sine;
-            if own.dot(natural) < -HYPEREXTENDED {
-                // Bent the wrong way in the limb's own plane: a knee or elbow a little past
-                // straight. It bends back through straight, as it would near straight.
-                (-own, wanted - (std::f64::consts::TAU - angle))
-            } else {
-                (own, wanted - angle)
-            }
-        } else {
-            let sense = if cross.dot(natural) < 0.0 { -1.0 } else { 1.0 };
-            let own = cross.try_normalize().map_or(natural, |c| c * sense);
-            let along = a / la;
-            let normal = (natural - along * natural.dot(along))
-                .try_normalize()
-                .unwrap_or(natural);
-            let t = sine / STRAIGHT_SINE;
-            let t = t * t * (3.0 - 2.0 * t);
-            // Both lie on `natural`'s side, so the blend cannot cancel.
-            let axis = (own * t + normal * (1.0 - t))
-                .try_normalize()
-                .unwrap_or(normal);
-            let through_straight = if sense > 0.0 {
-                angle
-            } else {
-                std::f64::consts::TAU - angle
-            };
-            (axis, wanted - through_straight)
-        };
-        if change.abs() < 1e-12 {
-            return;
-        }
-        edit.rotate(mid, DQuat::from_axis_angle(axis, change));
-    }
-}
+/// Below this sine of the angle between the bend axis and the line from root to target, the
+/// natural bend direction is itself poorly defined (an arm held out sideways lies along the
+/// elbow's axis), and the corrections fade out.
+const DEFINED_SINE: f64 = 0.3;
 
 #[cfg(test)]
 mod tests {
@@ -323,6 +309,37 @@ mod tests {
         }
         for e in &elbows {
             assert!((*e - elbows[0]).length() < 0.1, "{e} against {}", elbows[0]);
+        }
+    }
+
+    /// Regression: a CMU walking knee, 3–6° from straight, bends in a plane that turns
+    /// through a right angle to the bend axis over a few frames; the joint jumped there
+    /// (about 2 cm a frame at 120 fps) when a style asked for a deeper bend.
+    #[test]
+    fn the_joint_moves_smoothly_as_a_nearly_straight_limb_turns_its_plane() {
+        let s = arm();
+        let target = DVec3::new(0.0, -3.6, 0.0);
+        let mut last: Option<DVec3> = None;
+        for step in 0..=180 {
+            let turn = (step as f64).to_radians();
+            let plane = DQuat::from_rotation_y(turn) * DVec3::X;
+            let start = [
+                DQuat::IDENTITY,
+                DQuat::from_axis_angle(plane, 4.0_f64.to_radians()),
+                DQuat::IDENTITY,
+            ];
+            let mut e = PoseEdit::new(&s, s.offsets(), &start);
+            let miss = two_bone(&mut e, 0, 1, 2, target, DVec3::X);
+            assert!(miss < 1e-6, "missed by {miss} at {step}°");
+            let joint = e.global_positions[1];
+            if let Some(before) = last {
+                let jump = (joint - before).length();
+                assert!(
+                    jump < 0.1,
+                    "the joint jumped {jump:.3} at {step}° ({before} → {joint})"
+                );
+            }
+            last = Some(joint);
         }
     }
 
