@@ -443,3 +443,48 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
         assert!(worst[k] <= tol, "{}: off by {:.2e}", field.name(), worst[k]);
     }
 }
+
+/// Regression: outside a take's keyed range the delta of the features' last key was held,
+/// but a take's keys go round the example's cycle several times, so its first segment can
+/// start and its last end on another key: the output jumped by the difference of the two
+/// key poses on the frame after the last keytime (a Bandai angry walk onto the Xia walk moved
+/// the left hand by half an arm length in one frame at 120 fps).
+#[test]
+fn a_take_holds_the_delta_of_the_keys_that_bound_its_keyed_range() {
+    let Some(data) = shared_data("a_take_holds_the_delta_of_the_keys_that_bound_its_keyed_range")
+    else {
+        return;
+    };
+    let bandai = data.join("bandai-namco-1");
+    let f = features(
+        &prepare(&bandai.join("dataset-1_walk_normal_001.bvh")),
+        &prepare(&bandai.join("dataset-1_walk_angry_001.bvh")),
+    );
+    let input = prepare(&data.join("xia/neutral_01_000.bvh"));
+    assert!(input.looping().is_none(), "the Xia walk is a take");
+    let only_keys = ApplyOptions {
+        parts: Parts {
+            temporal: false,
+            keyposes: true,
+            trajectories: false,
+        },
+        ..ApplyOptions::default()
+    };
+    let out = styled(&f, &input, only_keys);
+    let poses = forward_clip(&input.skeleton, &out.clip);
+    let hand = input.roles.arms[0].hand;
+    let step = |p: &styledb::kinematics::ClipPoses, frame: usize| {
+        (p.global_positions(frame)[hand] - p.global_positions(frame - 1)[hand]).length()
+    };
+    let input_poses = &input.analysis.poses;
+    let input_worst = (1..input_poses.frame_count())
+        .map(|f| step(input_poses, f))
+        .fold(0.0, f64::max);
+    let worst = (1..out.clip.frame_count())
+        .map(|f| step(&poses, f))
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 2.0 * input_worst,
+        "the left hand moved {worst:.2} in one frame (the input's at most {input_worst:.2})"
+    );
+}

@@ -135,8 +135,8 @@ pub enum ApplyError {
 /// Where a frame is in the segment structure.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SegmentTime {
-    /// Before the first keytime.
-    Before,
+    /// Before the first keytime; the first input segment uses feature segment `feature`.
+    Before { feature: usize },
     /// Inside input segment `input` (which uses feature segment `feature`) at normalised
     /// input time `t`.
     In {
@@ -144,8 +144,9 @@ pub enum SegmentTime {
         feature: usize,
         t: f64,
     },
-    /// After the last keytime.
-    After,
+    /// After the last keytime; the last input segment, `input`, used feature segment
+    /// `feature`.
+    After { input: usize, feature: usize },
 }
 
 /// The input side of one frame for [`FrameApplier::apply`].
@@ -285,9 +286,13 @@ impl<'a> FrameApplier<'a> {
         };
         let mut d = Posture::ZERO;
         match at {
-            SegmentTime::Before if parts.keyposes => d = key_delta(0, 0),
-            SegmentTime::After if parts.keyposes => {
-                d = key_delta(f.keytime_count() - 1, last_input + 1);
+            // Outside the keyed range the nearest key's delta holds: the key that starts the
+            // first segment and the one that ends the last, whichever feature keys those
+            // are (a long take's keys go round a cycle's several times, so its last segment
+            // need not end on the features' last key: holding that one jumped).
+            SegmentTime::Before { feature } if parts.keyposes => d = key_delta(feature, 0),
+            SegmentTime::After { input, feature } if parts.keyposes => {
+                d = key_delta(feature + 1, input + 1);
             }
             SegmentTime::In { input, feature, t } => {
                 let t = t.clamp(0.0, 1.0);
@@ -784,10 +789,16 @@ impl TimePlan {
     fn segment_time(&self, time: f64, offset: usize, segments: usize) -> SegmentTime {
         let (first, last) = (self.keys[0] as f64, *self.keys.last().expect("keys") as f64);
         if time < first {
-            return SegmentTime::Before;
+            return SegmentTime::Before {
+                feature: offset % segments,
+            };
         }
+        let last_segment = self.keys.len().saturating_sub(2);
         if time > last {
-            return SegmentTime::After;
+            return SegmentTime::After {
+                input: last_segment,
+                feature: (offset + last_segment) % segments,
+            };
         }
         let i = self
             .keys
