@@ -4,6 +4,9 @@
 //! row holding the same real encoded blob (walk_neutral → walk_tired, ~21 KB). Goal: ≤ 20 ms
 //! a query.
 //!
+//! `choose_blend_3_and_decode` is what `query` runs: [`choose_blended`] with `k = 3`
+//! (candidates, remapped ones included, the three nearest decoded and blended).
+//!
 //! Also measured on their own, to say where the time goes: `rank` alone, `features` alone, and
 //! the bare descriptor scan that `rank` runs (with the query plan SQLite picks for it printed
 //! once at setup). And `rank` for the three nearest with all three decoded, which is what a
@@ -19,6 +22,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rusqlite::params;
 use styledb::body::analysis::AnalysedMotion;
 use styledb::descriptors::Descriptors;
+use styledb::library::choice::{ChoiceRequest, choose_blended};
 use styledb::store::Store;
 
 const ROWS: usize = 100_000;
@@ -209,6 +213,23 @@ fn bench(c: &mut Criterion) {
                 .map(|r| store.features(r.id).unwrap())
                 .collect();
             black_box(decoded)
+        })
+    });
+    // What `query` does: the choice function's candidates (with the remapped ones a
+    // non-cyclic hand or foot input also ranks), the three nearest decoded and blended.
+    let mut k = 0;
+    group.bench_function("choose_blend_3_and_decode", |b| {
+        b.iter(|| {
+            let (style, d) = &inputs[k % inputs.len()];
+            k += 1;
+            let request = ChoiceRequest {
+                style,
+                input: d,
+                pinned: None,
+                only: None,
+                top: 3,
+            };
+            black_box(choose_blended(&store, &request, 3).unwrap())
         })
     });
     let mut k = 0;
