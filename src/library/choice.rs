@@ -21,17 +21,22 @@
 //!   in one action and shorter in another) belongs to the actions and shrinks toward zero.
 //!   One set agrees with itself, so `k = 1` is the nearest set as stored.
 //! - **Far**: when even the nearest is *far* ([`FAR`]), the paper's key-pose and trajectory
-//!   deltas are replaced by the change of the posture statistics
-//!   ([`crate::style::statistics`]): time-varying deltas carry the example's own timing and
-//!   path, which mean little for a different movement (the paper, §8, suggests leaving them
-//!   out), while "this much lower, swinging this much less" carries over. A far input also
-//!   keeps its own timing: a walk's change of tempo says little about a run's. Far is half a
-//!   unit of distance: a speed ratio of e^0.5 ≈ 1.65 or a direction turned by 60°, the size
-//!   of a change of gait (a run is 2.1 times as fast as a walk, a dash only 1.55 times a
-//!   run), and any mismatch of effector or cyclicity. The threshold was two when the effector
-//!   flipped between walks and runs (three of distance on its own, so every walk → run was
-//!   far); at half a unit the same walk → run inputs stay far and the single walk pair's
-//!   scores on the 28 Bandai cases are unchanged (+0.005 signature, +0.074 body statistics).
+//!   deltas are replaced by the shift of the posture statistics' mean
+//!   ([`crate::style::statistics`], [`Transfer::Shift`]): time-varying deltas carry the
+//!   example's own timing and path, which mean little for a different movement (the paper,
+//!   §8, suggests leaving them out), while "this much lower, this much more bent" carries
+//!   over. A far input also keeps its own timing and its own amplitudes: a walk's change of
+//!   tempo or of swing says little about a run's, whose speed sets both, and scaling a run's
+//!   swing by a walk's ratio scales its accelerations with it. On the 28 Bandai walk → run
+//!   and walk → backward-walk cases the shift alone against shift and spread ratio: signature
+//!   +0.009 against +0.005, body statistics +0.066 against +0.075, p99 acceleration ratio
+//!   1.18 against 1.50 (worst 1.81 against 2.29); dash → run and guide → bow: −0.061 against
+//!   −0.077 and −0.096 against −0.194. Far is half a unit of distance: a speed ratio of
+//!   e^0.5 ≈ 1.65 or a direction turned by 60°, the size of a change of gait (a run is 2.1
+//!   times as fast as a walk, a dash only 1.55 times a run), and any mismatch of effector or
+//!   cyclicity. The threshold was two when the effector flipped between walks and runs
+//!   (three of distance on its own, so every walk → run was far); at half a unit the same
+//!   walk → run inputs stay far.
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
 //! Style mixing ([`choose_mix`]) chooses each style by this rule, then blends the styles'
@@ -189,7 +194,7 @@ pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer,
                 temporal: false,
                 ..Parts::ALL
             },
-            Transfer::Statistics,
+            Transfer::Shift,
             true,
         ),
         _ => (Parts::ALL, Transfer::Paper, false),
@@ -467,7 +472,7 @@ mod tests {
         );
         assert_eq!(plan_for(None, None), (Parts::ALL, Transfer::Paper, false));
         let (parts, transfer, far) = plan_for(Some(FAR + 0.1), None);
-        assert!(far && transfer == Transfer::Statistics && !parts.temporal);
+        assert!(far && transfer == Transfer::Shift && !parts.temporal);
         let only = Parts {
             temporal: true,
             keyposes: false,

@@ -96,6 +96,12 @@ pub enum Transfer {
     /// The change of the posture statistics ([`crate::style::statistics`]): the input's
     /// own movement, its mean shifted and its spread scaled as the example's are.
     Statistics,
+    /// The shift of the posture statistics' mean alone: the input's own movement about its
+    /// mean, unscaled, moved as the example's mean moves. For another action than the
+    /// example's (see [`crate::library::choice`]): a walk's change of swing says little
+    /// about a run's, whose amplitudes its speed sets, and scaling them scales the run's
+    /// own accelerations with them.
+    Shift,
 }
 
 impl FromStr for Transfer {
@@ -105,7 +111,10 @@ impl FromStr for Transfer {
         match s {
             "paper" => Ok(Transfer::Paper),
             "statistics" => Ok(Transfer::Statistics),
-            other => Err(format!("'{other}': the transfers are paper and statistics")),
+            "shift" => Ok(Transfer::Shift),
+            other => Err(format!(
+                "'{other}': the transfers are paper, statistics and shift"
+            )),
         }
     }
 }
@@ -230,6 +239,10 @@ impl<'a> FrameApplier<'a> {
                 (Transfer::Statistics, Some((base, reference))) => Some((
                     keyed_statistics(input),
                     StatisticsChange::between(base, reference),
+                )),
+                (Transfer::Shift, Some((base, reference))) => Some((
+                    keyed_statistics(input),
+                    StatisticsChange::between(base, reference).without_spread(),
                 )),
                 _ => None,
             },

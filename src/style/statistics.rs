@@ -85,6 +85,14 @@ impl StatisticsChange {
         });
         StatisticsChange { shift, ratio }
     }
+
+    /// The same change of the mean, with every spread kept as it is.
+    pub fn without_spread(self) -> StatisticsChange {
+        StatisticsChange {
+            ratio: [1.0; POSTURE_LEN],
+            ..self
+        }
+    }
 }
 
 /// The posture delta that gives `input` (a posture of a range whose statistics are
@@ -164,6 +172,25 @@ mod tests {
                 "{:?}",
                 d.get(Field::RightHandPosition)
             );
+        }
+    }
+
+    #[test]
+    fn the_shift_alone_moves_every_posture_by_the_same_delta() {
+        let base: Vec<Posture> = [-1.0, 1.0]
+            .iter()
+            .map(|&x| posture_with(Field::LeftHandPosition, DVec3::new(0.0, 0.0, x)))
+            .collect();
+        let reference: Vec<Posture> = [-0.5, 0.5]
+            .iter()
+            .map(|&x| posture_with(Field::LeftHandPosition, DVec3::new(0.0, -0.2, x)))
+            .collect();
+        let (sb, sr) = (Statistics::of(&base), Statistics::of(&reference));
+        let change = StatisticsChange::between(&sb, &sr).without_spread();
+        assert!(change.ratio.iter().all(|&r| r == 1.0));
+        for b in &base {
+            let d = transfer(b, &sb, &change).get(Field::LeftHandPosition);
+            assert!((d - DVec3::new(0.0, -0.2, 0.0)).length() < 1e-12, "{d}");
         }
     }
 

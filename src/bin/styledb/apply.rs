@@ -53,8 +53,9 @@ pub struct Args {
     /// fell in the styled motion, so that later commands find them.
     #[arg(long)]
     write_keys: bool,
-    /// How the postural change is carried over: paper (key poses and trajectory deltas) or
-    /// statistics (each posture number's mean shifted and spread scaled as the example's).
+    /// How the postural change is carried over: paper (key poses and trajectory deltas),
+    /// statistics (each posture number's mean shifted and spread scaled as the example's) or
+    /// shift (the mean shifted alone).
     #[arg(long, default_value = "paper", value_name = "HOW")]
     transfer: styledb::apply::Transfer,
     #[command(flatten)]

@@ -27,10 +27,10 @@ pub struct Args {
     /// Apply only these parts: temporal, keyposes, trajectories (comma-separated).
     #[arg(long, value_name = "PARTS")]
     only: Option<styledb::apply::Parts>,
-    /// How the postural change is carried over: auto (as `query` chooses: the statistics
-    /// when the input's descriptors are far from the base's, else the paper's), paper (key
-    /// poses and trajectory deltas) or statistics (the shift of each posture number's mean
-    /// and the ratio of its spread).
+    /// How the postural change is carried over: auto (as `query` chooses: the shift when
+    /// the input's descriptors are far from the base's, else the paper's), paper (key
+    /// poses and trajectory deltas), statistics (the shift of each posture number's mean
+    /// and the ratio of its spread) or shift (the shift of the mean alone).
     #[arg(long, default_value = "auto", value_name = "HOW")]
     transfer: String,
     /// Also draw a bar chart of the improvement per case, ours against the naive baseline

@@ -140,7 +140,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 db.display(),
                 choice.id,
                 if choice.far {
-                    ", far from the examples: their posture statistics transferred"
+                    ", far from the examples: the shift of their mean posture transferred"
                 } else {
                     ""
                 }

@@ -358,7 +358,7 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
         if choice.far {
-            ", far from the examples: their posture statistics transferred"
+            ", far from the examples: the shift of their mean posture transferred"
         } else {
             ""
         },

@@ -135,7 +135,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             (
                 "applied".to_string(),
                 if choice.far {
-                    "far from the examples: posture statistics transferred".to_string()
+                    "far from the examples: mean posture shift transferred".to_string()
                 } else {
                     "as extracted".to_string()
                 },
