@@ -488,3 +488,45 @@ fn a_take_holds_the_delta_of_the_keys_that_bound_its_keyed_range() {
         "the left hand moved {worst:.2} in one frame (the input's at most {input_worst:.2})"
     );
 }
+
+/// The three transfers parse by name, and the shift alone carries a style's mean lean onto
+/// another action as the statistics do.
+#[test]
+fn the_shift_transfer_parses_and_carries_the_mean_lean() {
+    use styledb::apply::Transfer;
+    for (name, transfer) in [
+        ("paper", Transfer::Paper),
+        ("statistics", Transfer::Statistics),
+        ("shift", Transfer::Shift),
+    ] {
+        assert_eq!(name.parse::<Transfer>(), Ok(transfer));
+    }
+    assert!("adain".parse::<Transfer>().unwrap_err().contains("shift"));
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let lean = prepare(&sample("walk_lean15.bvh"));
+    let input = prepare(&sample("run_neutral.bvh"));
+    let f = features(&walk, &lean);
+    let options = |transfer| ApplyOptions {
+        parts: Parts {
+            temporal: false,
+            ..Parts::ALL
+        },
+        transfer,
+        ..ApplyOptions::default()
+    };
+    let shifted = styled(&f, &input, options(Transfer::Shift));
+    let scaled = styled(&f, &input, options(Transfer::Statistics));
+    let tilt_in = trunk_tilt(&input, &input.analysis.clip);
+    let tilt_shift = trunk_tilt(&input, &shifted.clip);
+    let tilt_scaled = trunk_tilt(&input, &scaled.clip);
+    let wanted = trunk_tilt(&lean, &lean.analysis.clip) - trunk_tilt(&walk, &walk.analysis.clip);
+    assert!(
+        (tilt_shift - tilt_in - wanted).abs() < 0.25 * wanted,
+        "shift leans {:.2}°, the style {wanted:.2}°",
+        tilt_shift - tilt_in
+    );
+    assert!(
+        (tilt_scaled - tilt_shift).abs() < 0.25 * wanted,
+        "the mean lean is the shift's either way: {tilt_scaled:.2} against {tilt_shift:.2}"
+    );
+}
