@@ -3,14 +3,14 @@
 
 mod common;
 
-use common::{assert_close, fails, ok, sample, styledb};
+use common::{assert_close, fails, ok, output_analysis, sample, styledb};
 use glam::{DMat3, DVec3};
 use ndarray::Array2;
 use proptest::prelude::*;
 use styledb::apply::{ApplyOptions, Styled};
 use styledb::body::analysis::AnalysedMotion;
 use styledb::evaluate::{distance, signature};
-use styledb::features::{Analysis, MotionInfo, RESOLUTION, StyleFeatures, analyse};
+use styledb::features::{Analysis, MotionInfo, RESOLUTION, StyleFeatures};
 use styledb::kinematics::forward_clip;
 use styledb::motion::mirror::{Mirror, MirrorError, Plane};
 use styledb::posture::{Field, Mover, POSTURE_LEN};
@@ -36,19 +36,6 @@ fn features(base: &str, reference: &str) -> StyleFeatures {
 
 fn styled(f: &StyleFeatures, input: &AnalysedMotion) -> Styled {
     input.styled(f, ApplyOptions::default()).unwrap()
-}
-
-fn output_analysis(input: &AnalysedMotion, s: &Styled) -> Analysis {
-    let count = input.analysis.keys.len();
-    let keys = s.keys[s.own_keys..s.own_keys + count].to_vec();
-    analyse(
-        &input.skeleton,
-        &input.roles,
-        &s.clip,
-        &keys,
-        s.is_loop.then(|| s.clip.frame_count()),
-        input.analysis.cyclic,
-    )
 }
 
 /// The posture distance (`evaluate::distance`, keytime-aligned) of a motion to a truth.

@@ -3,13 +3,13 @@
 
 mod common;
 
-use common::{assert_close, sample, shared_data};
+use common::{assert_close, output_analysis, sample, shared_data};
 use glam::DVec3;
 use styledb::apply::{ApplyOptions, Parts, Styled};
 use styledb::body::analysis::AnalysedMotion;
 use styledb::codec::{self, CodecError};
 use styledb::evaluate::{bone_length_change, foot_sliding};
-use styledb::features::{StyleFeatures, analyse};
+use styledb::features::StyleFeatures;
 use styledb::kinematics::forward_clip;
 
 fn prepare(path: &std::path::Path) -> AnalysedMotion {
@@ -40,19 +40,6 @@ fn trunk_tilt(p: &AnalysedMotion, clip: &styledb::Clip) -> f64 {
         })
         .sum::<f64>()
         / n as f64
-}
-
-fn output_analysis(input: &AnalysedMotion, s: &Styled) -> styledb::features::Analysis {
-    let count = input.analysis.keys.len();
-    let keys = s.keys[s.own_keys..s.own_keys + count].to_vec();
-    analyse(
-        &input.skeleton,
-        &input.roles,
-        &s.clip,
-        &keys,
-        s.is_loop.then(|| s.clip.frame_count()),
-        input.analysis.cyclic,
-    )
 }
 
 /// Share of the output's frame steps inside an input contact (both ends' input times between

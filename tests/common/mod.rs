@@ -130,3 +130,20 @@ pub fn fails(cmd: &mut assert_cmd::Command) -> (String, String) {
     assert!(!stderr.contains("panicked"), "{stderr}");
     (stdout, stderr)
 }
+
+/// The analysis of a styled output over the input's own keytimes (a loop as the loop it is).
+pub fn output_analysis(
+    input: &styledb::body::analysis::AnalysedMotion,
+    s: &styledb::apply::Styled,
+) -> styledb::features::Analysis {
+    let count = input.analysis.keys.len();
+    let keys = s.keys[s.own_keys..s.own_keys + count].to_vec();
+    styledb::features::analyse(
+        &input.skeleton,
+        &input.roles,
+        &s.clip,
+        &keys,
+        s.is_loop.then(|| s.clip.frame_count()),
+        input.analysis.cyclic,
+    )
+}
