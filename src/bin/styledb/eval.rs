@@ -382,8 +382,7 @@ pub fn run(args: Args) -> Result<()> {
             &["ours", "naive: mean joint rotation offsets"],
             &groups,
         );
-        std::fs::write(path, png).with_context(|| format!("writing {}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        crate::output::write_file_and_say(path, &png)?;
     }
     if failed > 0 {
         bail!("{failed} of {} cases failed", cases.len());

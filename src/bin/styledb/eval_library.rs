@@ -422,8 +422,7 @@ fn evaluate(cases: &[Case], request: &Request, entries: &[Entry], dir: &Path) ->
             &["signature", "   body"],
             &groups,
         );
-        std::fs::write(path, png).with_context(|| format!("writing {}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        crate::output::write_file_and_say(path, &png)?;
     }
     if failed > 0 {
         bail!("{failed} of {} cases failed", cases.len());

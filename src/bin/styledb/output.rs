@@ -82,6 +82,17 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::write(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
+/// Writes `bytes` to the file `path` (a `-` is a file name here, not standard output) and
+/// says so on stderr, the path escaped for the terminal.
+pub fn write_file_and_say(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).with_context(|| format!("writing {}", path.display()))?;
+    eprintln!(
+        "wrote {}",
+        styledb::library::validate::printable(&path.display().to_string())
+    );
+    Ok(())
+}
+
 /// The same file, if both exist (so `./a.bvh` and `a.bvh` are one).
 fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {

@@ -1,6 +1,6 @@
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use styledb::library::validate::printable;
 use styledb::roles::RigFile;
 
@@ -53,8 +53,7 @@ pub fn run(args: Args) -> Result<()> {
             args.file.display(),
             template.to_toml()
         );
-        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        crate::output::write_file_and_say(path, text.as_bytes())?;
     }
     Ok(())
 }
