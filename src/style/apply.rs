@@ -455,9 +455,7 @@ impl<'a> FrameApplier<'a> {
         for (s, (target, _)) in foot_targets.iter().enumerate() {
             let leg = &roles.legs[s];
             let hip = edit.global_positions[leg.thigh];
-            let reach = 0.995
-                * ((edit.global_positions[leg.knee] - hip).length()
-                    + (edit.global_positions[leg.foot] - edit.global_positions[leg.knee]).length());
+            let reach = leg_reach(&edit, leg);
             let to = *target - hip;
             let horizontal = DVec3::new(to.x, 0.0, to.z).length();
             if to.length() > reach && reach > horizontal {
@@ -480,9 +478,7 @@ impl<'a> FrameApplier<'a> {
             }
             let leg = &roles.legs[s];
             let hip = edit.global_positions[leg.thigh];
-            let reach = 0.995
-                * ((edit.global_positions[leg.knee] - hip).length()
-                    + (edit.global_positions[leg.foot] - edit.global_positions[leg.knee]).length());
+            let reach = leg_reach(&edit, leg);
             let to = *target - hip;
             let short = to.length() - reach;
             if short > 0.0 {
@@ -825,6 +821,13 @@ impl TimePlan {
             t: if b > a { (time - a) / (b - a) } else { 0.0 },
         }
     }
+}
+
+/// How far a leg reaches from its hip, a little short of straight (a straight leg has no
+/// defined knee bend).
+fn leg_reach(edit: &PoseEdit, leg: &crate::body::roles::Leg) -> f64 {
+    let g = &edit.global_positions;
+    0.995 * ((g[leg.knee] - g[leg.thigh]).length() + (g[leg.foot] - g[leg.knee]).length())
 }
 
 /// The smoothstep of `x` over [0, 1]: eases in and out with no jolt at either end.
