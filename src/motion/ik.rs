@@ -23,6 +23,10 @@ pub struct PoseEdit<'a> {
     subtree_end: Vec<usize>,
 }
 
+/// The longest chain [`PoseEdit::rotate_chain`] turns in one pass (longer ones, rare, turn
+/// joint by joint).
+const MAX_ONE_PASS_CHAIN: usize = 8;
+
 impl<'a> PoseEdit<'a> {
     /// Starts from a pose's local transforms.
     ///
@@ -105,8 +109,48 @@ impl<'a> PoseEdit<'a> {
             return;
         }
         let share = DQuat::IDENTITY.slerp(canonical(rotation), 1.0 / chain.len() as f64);
+        // Each joint of a nested chain (each below the one before, as a spine is) lies under
+        // the chain joints above it, and turning them one by one would turn it again for
+        // each; instead every joint of the first one's subtree is moved once, by the
+        // composition of the turns of the chain joints above it.
+        let nested = chain
+            .windows(2)
+            .all(|w| w[0] < w[1] && w[1] < self.subtree_end[w[0]]);
+        if !nested || chain.len() > MAX_ONE_PASS_CHAIN {
+            for &j in chain {
+                self.rotate(j, share);
+            }
+            return;
+        }
+        // The composition of the first i turns, x ↦ turn·x + shift: each turns about its
+        // joint where the turns before it have put it.
+        let mut composed = [(DQuat::IDENTITY, DVec3::ZERO); MAX_ONE_PASS_CHAIN];
+        let (mut turn, mut shift) = (DQuat::IDENTITY, DVec3::ZERO);
+        for (&j, c) in chain.iter().zip(composed.iter_mut()) {
+            let pivot = turn * self.global_positions[j] + shift;
+            turn = share * turn;
+            shift = share * shift + pivot - share * pivot;
+            *c = (turn, shift);
+        }
+        // Joints are in depth-first order, so walking the first joint's subtree enters each
+        // deeper chain joint's subtree at that joint and leaves it at its end, for good.
+        let mut level = 0;
+        for k in chain[0]..self.subtree_end[chain[0]] {
+            while level > 0 && k >= self.subtree_end[chain[level]] {
+                level -= 1;
+            }
+            if level + 1 < chain.len() && k == chain[level + 1] {
+                level += 1;
+            }
+            let (turn, shift) = composed[level];
+            self.global_rotations[k] = turn * self.global_rotations[k];
+            self.global_positions[k] = turn * self.global_positions[k] + shift;
+        }
+        // The chain joints' own rotations, exactly as forward kinematics would give them.
         for &j in chain {
-            self.rotate(j, share);
+            self.local_rotations[j] =
+                (self.parent_rotation(j).inverse() * self.global_rotations[j]).normalize();
+            self.global_rotations[j] = self.parent_rotation(j) * self.local_rotations[j];
         }
     }
 }
@@ -372,5 +416,75 @@ mod tests {
         let r = DQuat::from_rotation_z(0.9);
         e.rotate_chain(&[0, 1], r);
         assert!(e.global_rotations[1].angle_between(r) < 1e-12);
+    }
+
+    /// A spine (0 → 1 → 2 → 3) with a branch off each spine joint, at odd angles.
+    fn spine() -> Skeleton {
+        let j = |name: &str, parent: Option<usize>, offset: DVec3| JointSpec {
+            name: name.into(),
+            parent,
+            offset,
+            channels: Vec::new(),
+            end_site: None,
+        };
+        Skeleton::new(vec![
+            j("hips", None, DVec3::new(0.3, 1.0, -0.2)),
+            j("leg", Some(0), DVec3::new(0.2, -1.0, 0.1)),
+            j("spine", Some(0), DVec3::new(0.0, 0.5, 0.1)),
+            j("arm", Some(2), DVec3::new(0.7, 0.1, 0.0)),
+            j("hand", Some(3), DVec3::new(0.5, -0.3, 0.2)),
+            j("chest", Some(2), DVec3::new(-0.1, 0.6, 0.0)),
+            j("neck", Some(5), DVec3::new(0.0, 0.4, 0.1)),
+            j("other_arm", Some(5), DVec3::new(-0.6, 0.0, 0.1)),
+        ])
+        .unwrap()
+    }
+
+    /// Turning a nested chain in one pass gives what turning its joints one by one gives,
+    /// and keeps the globals equal to forward kinematics: chains that skip a joint (hips →
+    /// chest), whose subtree is left for a branch that follows (spine → arm, then the
+    /// chest), and a chain that is not nested (arm, chest), turned joint by joint.
+    #[test]
+    fn rotate_chain_in_one_pass_matches_turning_each_joint() {
+        let s = spine();
+        let locals: Vec<DQuat> = (0..s.joint_count())
+            .map(|k| DQuat::from_euler(glam::EulerRot::XYZ, 0.1 * k as f64, -0.2, 0.05 * k as f64))
+            .collect();
+        let r = DQuat::from_axis_angle(DVec3::new(0.3, 1.0, -0.5).normalize(), 1.1);
+        for chain in [
+            vec![0, 2, 5],
+            vec![2, 5],
+            vec![0, 5],
+            vec![2, 5, 6],
+            vec![3, 5],
+        ] {
+            let mut one = PoseEdit::new(&s, s.offsets(), &locals);
+            one.rotate_chain(&chain, r);
+            let mut each = PoseEdit::new(&s, s.offsets(), &locals);
+            let share = DQuat::IDENTITY.slerp(canonical(r), 1.0 / chain.len() as f64);
+            for &j in &chain {
+                each.rotate(j, share);
+            }
+            let (gp, gr) = (one.global_positions.clone(), one.global_rotations.clone());
+            for k in 0..s.joint_count() {
+                let what = format!("chain {chain:?}, joint {k}");
+                assert!(
+                    (gp[k] - each.global_positions[k]).length() < 1e-12,
+                    "{what}"
+                );
+                assert!(
+                    gr[k].angle_between(each.global_rotations[k]) < 1e-7,
+                    "{what}"
+                );
+                assert!(
+                    one.local_rotations[k].angle_between(each.local_rotations[k]) < 1e-7,
+                    "{what}"
+                );
+            }
+            one.refresh();
+            for (k, (a, b)) in gp.iter().zip(&one.global_positions).enumerate() {
+                assert!((*a - *b).length() < 1e-12, "{chain:?} {k}");
+            }
+        }
     }
 }
