@@ -191,6 +191,7 @@ fn bench_transfer(c: &mut Criterion) {
                 a.poses.global_rotations(frame)[feet[s]],
             )
         }),
+        footprint_shift: [glam::DVec3::ZERO; 2],
     };
     let at = SegmentTime::In {
         input: 0,

@@ -400,6 +400,7 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
             pelvis_absolute_velocity: DVec3::ZERO,
             planted: [0.0, 0.0],
             footprints: [foot(0), foot(1)],
+            footprint_shift: [DVec3::ZERO; 2],
         };
         let want = applier.target_posture(&inp, at);
         let (t_out, r_out) = applier.apply(&inp, at);
@@ -515,5 +516,62 @@ fn the_shift_transfer_parses_and_carries_the_mean_lean() {
     assert!(
         (tilt_scaled - tilt_shift).abs() < 0.25 * wanted,
         "the mean lean is the shift's either way: {tilt_scaled:.2} against {tilt_shift:.2}"
+    );
+}
+
+/// A style that widens the step moves each planted foot outwards by half the change of the
+/// feet's lateral separation and holds it there through the contact: the feet land wider
+/// and do not slide. (Before, planted feet kept the input's footprints exactly, so a
+/// style's step width was lost wherever a foot was down.)
+#[test]
+fn a_wider_step_moves_planted_feet_apart_without_sliding() {
+    use styledb::apply::Transfer;
+    use styledb::posture::Field;
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let mut f = features(&walk, &walk);
+    // Each foot 0.05 leg lengths further out from its hip (X is the body's left).
+    let out_by = 0.05;
+    for key in &mut f.key_deltas {
+        key[Field::LeftFootPosition.range().start] += out_by;
+        key[Field::RightFootPosition.range().start] -= out_by;
+    }
+    let out = styled(
+        &f,
+        &walk,
+        ApplyOptions {
+            transfer: Transfer::Paper,
+            ..ApplyOptions::default()
+        },
+    );
+    let leg = styledb::contacts::mean_leg_length(&walk.skeleton, &walk.roles);
+    let poses = forward_clip(&walk.skeleton, &out.clip);
+    let input = &walk.analysis;
+    let last = input.contacts.frame_count() - 1;
+    for (side, outwards) in [(0, 1.0), (1, -1.0)] {
+        let ankle = walk.roles.legs[side].foot;
+        let (mut moved, mut frames) = (0.0, 0usize);
+        for (frame, &time) in out.source_times.iter().enumerate() {
+            let i = (time.round().max(0.0) as usize).min(last);
+            if !input.contacts.feet[side][i] {
+                continue;
+            }
+            let lateral = input.track.headings[i] * DVec3::X;
+            let d = poses.global_positions(frame)[ankle] - input.poses.global_positions(i)[ankle];
+            moved += d.dot(lateral) * outwards / leg;
+            frames += 1;
+        }
+        assert!(frames > 0, "foot {side} is never planted");
+        let moved = moved / frames as f64;
+        assert_close(
+            moved,
+            out_by,
+            0.01,
+            &format!("foot {side} moved out (leg lengths)"),
+        );
+    }
+    let planted = sliding_where_input_plants(&walk, &out);
+    assert!(
+        planted < 0.02,
+        "planted feet slide in {planted:.3} of contact steps"
     );
 }

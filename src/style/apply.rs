@@ -4,7 +4,9 @@
 //! its abstract posture, offset by the scaled postural features, and turned back into joint
 //! rotations: the pelvis is placed and turned, the back and neck rotations are spread over
 //! their chains, and hands and feet are put in place by two-bone IK that keeps the input's
-//! elbow and knee directions. Feet the input has planted stay where the input put them.
+//! elbow and knee directions. Feet the input has planted stay where the input put them, moved
+//! apart or together only by the style's change of step width, held through each contact so
+//! that they do not slide ([`FrameApplier::target_and_footprint_shifts`]).
 //!
 //! [`FrameApplier`] does one frame and is what an engine calls each tick; [`apply_clip`]
 //! drives it over a whole clip, with the time warps.
@@ -16,7 +18,7 @@ use glam::{DMat3, DQuat, DVec3};
 use crate::body::posture::{
     self, Body, Effector, Field, Posture, body_frames, from_rotation_vector,
 };
-use crate::body::roles::Roles;
+use crate::body::roles::{LEFT, RIGHT, Roles};
 use crate::motion::ik::{PoseEdit, canonical, two_bone};
 use crate::motion::signal::gaussian;
 use crate::motion::skeleton::{Clip, Skeleton};
@@ -173,6 +175,9 @@ pub struct InputFrame<'a> {
     /// the input frame nearest this time. Interpolating a planted leg's joint angles would
     /// move the foot a little; the footprint does not.
     pub footprints: [(DVec3, DQuat); 2],
+    /// Per foot, how far the style moves its footprint (world, horizontal): held through
+    /// each of the input's contacts (see [`held_footprint_shifts`]), zero for none.
+    pub footprint_shift: [DVec3; 2],
 }
 
 /// Applies features one frame at a time for one input motion.
@@ -340,6 +345,11 @@ impl<'a> FrameApplier<'a> {
 
     /// The posture of `input` (computed with its heading and absolute pelvis).
     pub fn input_posture(&self, input: &InputFrame) -> Posture {
+        self.input_posture_and_pelvis(input).0
+    }
+
+    /// The input's posture and its pelvis frame, from one forward kinematics.
+    fn input_posture_and_pelvis(&self, input: &InputFrame) -> (Posture, DMat3) {
         let n = self.skeleton.joint_count();
         let mut gp = vec![DVec3::ZERO; n];
         let mut gr = vec![DQuat::IDENTITY; n];
@@ -350,39 +360,80 @@ impl<'a> FrameApplier<'a> {
             &mut gp,
             &mut gr,
         );
-        posture::posture_of(
+        let frames = body_frames(self.roles, &gp);
+        let posture = posture::posture_of(
             self.roles,
             &gp,
             &gr,
-            &body_frames(self.roles, &gp),
+            &frames,
             input.heading,
             input.pelvis_absolute,
             input.pelvis_absolute_velocity,
             &self.body,
-        )
+        );
+        (posture, frames.pelvis)
     }
 
     /// The posture the output should have at `at`: eq. 6 (or, for
     /// [`Transfer::Statistics`], the input's posture with the statistics' change).
     pub fn target_posture(&self, input: &InputFrame, at: SegmentTime) -> Posture {
-        let posture = self.input_posture(input);
+        self.target_of(&self.input_posture(input), at)
+    }
+
+    fn target_of(&self, posture: &Posture, at: SegmentTime) -> Posture {
         let delta = match &self.statistics {
             Some((stats, change)) => {
-                let mut d = transfer(&posture, stats, change);
+                let mut d = transfer(posture, stats, change);
                 d.iter_mut().for_each(|v| *v *= self.options.scale);
                 d
             }
             None => self.delta(at),
         };
-        posture::add(&posture, &delta)
+        posture::add(posture, &delta)
+    }
+
+    /// The target posture at `at` (as [`FrameApplier::target_posture`]) and how far the
+    /// style moves each footprint sideways (world, horizontal): half its change of the
+    /// feet's lateral separation, outwards for a wider step and inwards for a narrower one.
+    /// [`apply_clip`] holds the latter through each of the input's contacts and passes it on
+    /// as [`InputFrame::footprint_shift`].
+    ///
+    /// Step width is the one part of where a foot lands that a style can change without
+    /// changing where the body goes: the change of each foot's place from its hip (the
+    /// target posture against the input's, turned into the world by the input's pelvis
+    /// frame) is read along the heading's lateral axis, and only the difference between the
+    /// feet is kept. What the feet share — both further left, or further ahead of the hips —
+    /// is the hips' place relative to the feet, which the pelvis's relative position carries
+    /// and the absolute pelvis (the middle of the footprints) is measured against; moving the
+    /// footprints by it would cancel it. Strides stay the input's: they are its travel.
+    pub fn target_and_footprint_shifts(
+        &self,
+        input: &InputFrame,
+        at: SegmentTime,
+    ) -> (Posture, [DVec3; 2]) {
+        let (posture, pelvis) = self.input_posture_and_pelvis(input);
+        let target = self.target_of(&posture, at);
+        let lateral = input.heading * DVec3::X;
+        let [left, right] = [LEFT, RIGHT].map(|side| {
+            let field = Effector::foot(side).position();
+            let change = target.get(field) - posture.get(field);
+            (pelvis * change).dot(lateral) * self.body.leg_length
+        });
+        let half = (left - right) / 2.0;
+        (target, [lateral * half, -lateral * half])
     }
 
     /// One output pose: the input frame offset by the features at `at`. Returns the local
     /// translations and rotations.
     pub fn apply(&self, input: &InputFrame, at: SegmentTime) -> (Vec<DVec3>, Vec<DQuat>) {
+        self.apply_posture(input, &self.target_posture(input, at))
+    }
+
+    /// One output pose with the target posture `p` given (see [`FrameApplier::apply`]).
+    pub fn apply_posture(&self, input: &InputFrame, p: &Posture) -> (Vec<DVec3>, Vec<DQuat>) {
         let roles = self.roles;
         let body = &self.body;
-        let p = self.target_posture(input, at);
+        let p = *p;
         let mut edit = PoseEdit::new(
             self.skeleton,
             input.local_translations,
@@ -445,7 +496,7 @@ impl<'a> FrameApplier<'a> {
             // toe-out, a flat foot): a turn held through the stance does not slide it. The
             // ground is checked again for the turned toe.
             let rotation = styled_q.normalize();
-            let at = styled.lerp(input_feet[s].0, w);
+            let at = styled.lerp(input_feet[s].0 + input.footprint_shift[s], w);
             (
                 self.above_ground(s, at, rotation, (at, rotation), &edit),
                 rotation,
@@ -917,7 +968,76 @@ fn input_frame_at<'b>(
         pelvis_absolute_velocity: velocity,
         planted,
         footprints,
+        footprint_shift: [DVec3::ZERO; 2],
     }
+}
+
+/// Per output frame and foot, the footprint shift to hold: the mean of `shifts` over each run
+/// of output frames in which the input's foot is in contact, so that a planted foot moves as
+/// the style moves it on average over its stance and does not slide within it. Between two
+/// contacts the shift passes from one mean to the next along a smoothstep, so it is flat
+/// where the foot eases off and on and never jumps (a contact broken for a frame by the
+/// detector's noise costs a small, smooth change, not a pop); before the first contact and
+/// after the last the nearest holds. In a loop (`is_loop`) a contact across the seam is one
+/// contact: its two ends share their mean.
+fn held_footprint_shifts(
+    input: &Analysis,
+    times: &[f64],
+    shifts: &[[DVec3; 2]],
+    is_loop: bool,
+) -> Vec<[DVec3; 2]> {
+    let n_in = input.contacts.frame_count();
+    let n = times.len().min(shifts.len());
+    let mut out = vec![[DVec3::ZERO; 2]; n];
+    if n_in == 0 {
+        return out;
+    }
+    for side in LEFT..=RIGHT {
+        let contact = |f: usize| {
+            input.contacts.feet[side][(times[f].round().max(0.0) as usize).min(n_in - 1)]
+        };
+        // Runs of contact frames: first, last, sum of shifts, frames.
+        let mut runs: Vec<(usize, usize, DVec3, usize)> = Vec::new();
+        let mut f = 0;
+        while f < n {
+            if !contact(f) {
+                f += 1;
+                continue;
+            }
+            let start = f;
+            let mut sum = DVec3::ZERO;
+            while f < n && contact(f) {
+                sum += shifts[f][side];
+                f += 1;
+            }
+            runs.push((start, f - 1, sum, f - start));
+        }
+        let mut means: Vec<DVec3> = runs.iter().map(|r| r.2 / r.3 as f64).collect();
+        if let (true, Some(first), Some(last)) = (is_loop, runs.first(), runs.last())
+            && runs.len() > 1
+            && first.0 == 0
+            && last.1 == n - 1
+        {
+            let shared = (first.2 + last.2) / (first.3 + last.3) as f64;
+            means[0] = shared;
+            *means.last_mut().expect("two runs") = shared;
+        }
+        let mut r = 0;
+        for (g, o) in out.iter_mut().enumerate() {
+            while r + 1 < runs.len() && runs[r + 1].0 <= g {
+                r += 1;
+            }
+            let (start, end, _, _) = runs[r];
+            o[side] = if g < start || g <= end || r + 1 == runs.len() {
+                means[r]
+            } else {
+                let next = runs[r + 1].0;
+                let t = (g - end) as f64 / (next - end) as f64;
+                means[r].lerp(means[r + 1], smoothstep(t))
+            };
+        }
+    }
+    out
 }
 
 /// One output pose: local translations and rotations.
@@ -1036,12 +1156,50 @@ pub fn apply_clip(
     );
     let planted = planted_weights(input, &plan.times, frame_time);
     let joints = skeleton.joint_count();
-    let mut local_t = vec![DVec3::ZERO; joints];
-    let mut local_r = vec![DQuat::IDENTITY; joints];
-    let mut frames = Vec::with_capacity(plan.times.len());
-    for (f, &time) in plan.times.iter().enumerate() {
-        let frame = input_frame_at(input, roles, time, planted[f], &mut local_t, &mut local_r);
-        frames.push(applier.apply(&frame, plan.segment_time(time, offset, segments)));
+    // Two passes: the footprint shift held through a contact is the mean over it of what
+    // each frame's target asks, so every target comes first. The first pass keeps each
+    // frame's interpolated input pose, which the second then styles.
+    let n = plan.times.len();
+    let mut input_t = vec![DVec3::ZERO; n * joints];
+    let mut input_r = vec![DQuat::IDENTITY; n * joints];
+    let mut inputs = Vec::with_capacity(n);
+    let mut targets = Vec::with_capacity(n);
+    let mut shifts = Vec::with_capacity(n);
+    for (f, (&time, (t, r))) in plan
+        .times
+        .iter()
+        .zip(
+            input_t
+                .chunks_exact_mut(joints)
+                .zip(input_r.chunks_exact_mut(joints)),
+        )
+        .enumerate()
+    {
+        let frame = input_frame_at(input, roles, time, planted[f], t, r);
+        let (target, shift) =
+            applier.target_and_footprint_shifts(&frame, plan.segment_time(time, offset, segments));
+        targets.push(target);
+        shifts.push(shift);
+        inputs.push(InputFrame {
+            local_translations: &[],
+            local_rotations: &[],
+            ..frame
+        });
+    }
+    let held = held_footprint_shifts(input, &plan.times, &shifts, is_loop);
+    let mut frames = Vec::with_capacity(n);
+    for (f, (t, r)) in input_t
+        .chunks_exact(joints)
+        .zip(input_r.chunks_exact(joints))
+        .enumerate()
+    {
+        let frame = InputFrame {
+            local_translations: t,
+            local_rotations: r,
+            footprint_shift: held[f],
+            ..inputs[f].clone()
+        };
+        frames.push(applier.apply_posture(&frame, &targets[f]));
     }
     let mut source_times = plan.times.clone();
     let mut out_keys: Vec<usize> = plan.out_keys.iter().map(|k| k.round() as usize).collect();
