@@ -192,6 +192,7 @@ fn bench_transfer(c: &mut Criterion) {
             )
         }),
         footprint_shift: [glam::DVec3::ZERO; 2],
+        swing_shift: [glam::DVec3::ZERO; 2],
     };
     let at = SegmentTime::In {
         input: 0,

@@ -401,6 +401,7 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
             planted: [0.0, 0.0],
             footprints: [foot(0), foot(1)],
             footprint_shift: [DVec3::ZERO; 2],
+            swing_shift: [DVec3::ZERO; 2],
         };
         let want = applier.target_posture(&inp, at);
         let (t_out, r_out) = applier.apply(&inp, at);
@@ -574,4 +575,119 @@ fn a_wider_step_moves_planted_feet_apart_without_sliding() {
         planted < 0.02,
         "planted feet slide in {planted:.3} of contact steps"
     );
+}
+
+/// A gait styled with its timing takes the example's stride: an example that travels a
+/// fifth further per cycle makes the output travel a fifth further than its input, from
+/// the input's start, with planted feet still planted; without the temporal part (or at
+/// scale 0) the travel is the input's.
+#[test]
+fn a_longer_stride_carries_the_body_further_with_feet_planted() {
+    use styledb::posture::Field;
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let mut f = features(&walk, &walk);
+    let longer = 1.2;
+    let (_, reference) = f.statistics.as_mut().expect("statistics");
+    for k in Field::PelvisAbsoluteVelocity.range() {
+        reference.mean[k] *= longer;
+    }
+    assert_close(f.stride_ratio().unwrap(), longer, 1e-9, "stride ratio");
+    let hips = |clip: &styledb::Clip, frame: usize| {
+        let poses = forward_clip(&walk.skeleton, clip);
+        let gp = poses.global_positions(frame);
+        let centre = (gp[walk.roles.legs[0].thigh] + gp[walk.roles.legs[1].thigh]) / 2.0;
+        DVec3::new(centre.x, 0.0, centre.z)
+    };
+    let travel = |clip: &styledb::Clip| hips(clip, clip.frame_count() - 1) - hips(clip, 0);
+    let source = &walk.source_clip;
+    let out = styled(&f, &walk, ApplyOptions::default());
+    assert_eq!(out.clip.frame_count(), source.frame_count(), "same timing");
+    let (got, had) = (travel(&out.clip), travel(source));
+    assert_close(got.length() / had.length(), longer, 0.02, "travel ratio");
+    assert!(
+        got.normalize().dot(had.normalize()) > 0.999,
+        "along the input's path"
+    );
+    common::assert_vec_close(hips(&out.clip, 0), hips(source, 0), 1e-6, "the start");
+    let planted = sliding_where_input_plants(&walk, &out);
+    assert!(
+        planted < 0.02,
+        "planted feet slide in {planted:.3} of contact steps"
+    );
+    for options in [
+        ApplyOptions {
+            parts: Parts {
+                temporal: false,
+                ..Parts::ALL
+            },
+            ..ApplyOptions::default()
+        },
+        ApplyOptions {
+            scale: 0.0,
+            ..ApplyOptions::default()
+        },
+    ] {
+        let same = styled(&f, &walk, options);
+        let ratio = travel(&same.clip).length() / had.length();
+        assert_close(
+            ratio,
+            1.0,
+            1e-6,
+            "travel without the temporal part or at scale 0",
+        );
+    }
+}
+
+/// A changed stride carries a loop's ground root along with the body and keeps the seam
+/// smooth. (The stride once went into the hips alone: the ground root of the Bandai rig
+/// kept the input's travel, and where the re-phased loop wraps round it jumped back by the
+/// stride's change, 57 cm in one frame for the tired run.)
+#[test]
+fn a_changed_stride_moves_the_ground_root_and_keeps_the_loop_seam_smooth() {
+    let Some(data) =
+        shared_data("a_changed_stride_moves_the_ground_root_and_keeps_the_loop_seam_smooth")
+    else {
+        return;
+    };
+    let bandai = data.join("bandai-namco-1");
+    let input = prepare(&bandai.join("dataset-1_run_normal_001.bvh"));
+    let f = features(
+        &input,
+        &prepare(&bandai.join("dataset-1_run_tired_001.bvh")),
+    );
+    let stride = f.stride_ratio().expect("a gait");
+    assert!(
+        stride < 0.9,
+        "the tired run's stride is {stride:.2} of the normal's"
+    );
+    let out = styled(&f, &input, ApplyOptions::default());
+    assert!(out.is_loop, "the run is styled as a loop");
+    // Steps of the ground root and the hips along the direction of travel: forward all the
+    // way round, the seam included, and no longer than twice the input's longest (the time
+    // warp plays some of the input faster).
+    let source = &input.source_clip;
+    let last = source.frame_count() - 1;
+    for joint in [0, input.roles.pelvis] {
+        let at = |clip: &styledb::Clip, f: usize| {
+            forward_clip(&input.skeleton, clip).global_positions(f)[joint]
+        };
+        let ahead = (at(source, last) - at(source, 0)).normalize();
+        let steps = |clip: &styledb::Clip| -> Vec<f64> {
+            let poses = forward_clip(&input.skeleton, clip);
+            (1..clip.frame_count())
+                .map(|f| {
+                    (poses.global_positions(f)[joint] - poses.global_positions(f - 1)[joint])
+                        .dot(ahead)
+                })
+                .collect()
+        };
+        let longest = steps(source).into_iter().fold(0.0, f64::max);
+        for (f, step) in steps(&out.clip).into_iter().enumerate() {
+            assert!(
+                step > 0.0 && step < 2.0 * longest,
+                "joint {joint}, output frame {}: a step of {step:.2} (the input's longest {longest:.2})",
+                f + 1
+            );
+        }
+    }
 }

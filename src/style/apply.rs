@@ -6,7 +6,11 @@
 //! their chains, and hands and feet are put in place by two-bone IK that keeps the input's
 //! elbow and knee directions. Feet the input has planted stay where the input put them, moved
 //! apart or together only by the style's change of step width, held through each contact so
-//! that they do not slide ([`FrameApplier::target_and_footprint_shifts`]).
+//! that they do not slide ([`FrameApplier::target_and_footprint_shifts`]). A gait styled
+//! with its timing also takes the example's stride ([`StyleFeatures::stride_ratio`]): the
+//! body travels that much further or less far per cycle along the input's path, from the
+//! input's start, each footprint moved on with it and each foot in the air making up the
+//! difference between its footprints ([`InputFrame::swing_shift`]).
 //!
 //! [`FrameApplier`] does one frame and is what an engine calls each tick; [`apply_clip`]
 //! drives it over a whole clip, with the time warps.
@@ -23,8 +27,8 @@ use crate::motion::ik::{PoseEdit, canonical, two_bone};
 use crate::motion::signal::gaussian;
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
-    Analysis, EFFECTORS, StyleFeatures, convert_effectors, effector_frames, invert_curve,
-    keyed_statistics,
+    Analysis, EFFECTORS, MAX_STRIDE_RATIO, StyleFeatures, convert_effectors, effector_frames,
+    invert_curve, keyed_statistics,
 };
 use crate::style::statistics::{Statistics, StatisticsChange, transfer};
 
@@ -178,6 +182,11 @@ pub struct InputFrame<'a> {
     /// Per foot, how far the style moves its footprint (world, horizontal): held through
     /// each of the input's contacts (see [`held_footprint_shifts`]), zero for none.
     pub footprint_shift: [DVec3; 2],
+    /// Per foot, how far a changed stride moves it from where its hip carries it (world,
+    /// horizontal): the body goes further (or less far) per cycle than the input's, but a
+    /// planted foot stays put, so a foot in the air makes up the difference on its way to its
+    /// next footprint, and lands on it. Zero at the stride of the input.
+    pub swing_shift: [DVec3; 2],
 }
 
 /// Applies features one frame at a time for one input motion.
@@ -488,7 +497,8 @@ impl<'a> FrameApplier<'a> {
             let leg = &roles.legs[s];
             let foot = Effector::foot(s);
             let styled = edit.global_positions[leg.thigh]
-                + f.pelvis * (p.get(foot.position()) * body.leg_length);
+                + f.pelvis * (p.get(foot.position()) * body.leg_length)
+                + input.swing_shift[s];
             let styled_q = pelvis_q * from_rotation_vector(p.get(foot.orientation()));
             let styled = self.above_ground(s, styled, styled_q, input_feet[s], &edit);
             let w = input.planted[s].clamp(0.0, 1.0);
@@ -538,6 +548,21 @@ impl<'a> FrameApplier<'a> {
         }
         if pull != DVec3::ZERO {
             edit.translate(self.carrier, pull);
+            // Pulled towards both feet, the hips may have left the more planted one out of
+            // reach (a foot easing onto a footprint far ahead while the other stands): that
+            // one is then reached after all, as far as it is planted.
+            let s = if input.planted[LEFT] >= input.planted[RIGHT] {
+                LEFT
+            } else {
+                RIGHT
+            };
+            let w = input.planted[s].clamp(0.0, 1.0);
+            let leg = &roles.legs[s];
+            let to = foot_targets[s].0 - edit.global_positions[leg.thigh];
+            let short = to.length() - leg_reach(&edit, leg);
+            if short > 0.0 && w > 0.0 {
+                edit.translate(self.carrier, to.normalize_or_zero() * (short * w));
+            }
         }
         let f = body_frames(roles, &edit.global_positions);
         let (knee_axis, elbow_axis) = (-f.pelvis.x_axis, f.shoulders.x_axis);
@@ -969,22 +994,34 @@ fn input_frame_at<'b>(
         planted,
         footprints,
         footprint_shift: [DVec3::ZERO; 2],
+        swing_shift: [DVec3::ZERO; 2],
     }
 }
+
+/// The share of the time between two contacts of a foot, at either end, in which a changed
+/// stride's difference is not yet (or no longer) being made up: the foot is still near the
+/// ground there, and moving it on along the ground would read as sliding. It catches up in
+/// the middle, where it is up.
+pub const LANDING_MARGIN: f64 = 0.1;
 
 /// Per output frame and foot, the footprint shift to hold: the mean of `shifts` over each run
 /// of output frames in which the input's foot is in contact, so that a planted foot moves as
 /// the style moves it on average over its stance and does not slide within it. Between two
-/// contacts the shift passes from one mean to the next along a smoothstep, so it is flat
+/// contacts the shift passes from one mean to the next along a smoothstep (over the time
+/// between them less `margin` of it at either end), so it is flat
 /// where the foot eases off and on and never jumps (a contact broken for a frame by the
 /// detector's noise costs a small, smooth change, not a pop); before the first contact and
-/// after the last the nearest holds. In a loop (`is_loop`) a contact across the seam is one
-/// contact: its two ends share their mean.
+/// after the last the nearest holds. In a loop (`seam` given: the frames are one cycle and
+/// the frame that repeats the first, and the shift one cycle on is the first's moved by
+/// `seam`, what a changed stride adds over a cycle) the contacts go round: a contact across
+/// the seam is one contact whose two ends share their mean, and the shift passes from the
+/// last contact to the first across the seam.
 fn held_footprint_shifts(
     input: &Analysis,
     times: &[f64],
     shifts: &[[DVec3; 2]],
-    is_loop: bool,
+    seam: Option<DVec3>,
+    margin: f64,
 ) -> Vec<[DVec3; 2]> {
     let n_in = input.contacts.frame_count();
     let n = times.len().min(shifts.len());
@@ -1013,27 +1050,40 @@ fn held_footprint_shifts(
             runs.push((start, f - 1, sum, f - start));
         }
         let mut means: Vec<DVec3> = runs.iter().map(|r| r.2 / r.3 as f64).collect();
-        if let (true, Some(first), Some(last)) = (is_loop, runs.first(), runs.last())
+        if let (Some(seam), Some(first), Some(last)) = (seam, runs.first(), runs.last())
             && runs.len() > 1
             && first.0 == 0
             && last.1 == n - 1
         {
-            let shared = (first.2 + last.2) / (first.3 + last.3) as f64;
+            let shared = (first.2 + last.2 - seam * last.3 as f64) / (first.3 + last.3) as f64;
             means[0] = shared;
-            *means.last_mut().expect("two runs") = shared;
+            *means.last_mut().expect("two runs") = shared + seam;
+        }
+        // Each contact with its mean; in a loop also the last contact one cycle before and
+        // the first one cycle after, so that the shift passes smoothly across the seam.
+        let mut held: Vec<(i64, i64, DVec3)> = runs
+            .iter()
+            .zip(&means)
+            .map(|(r, m)| (r.0 as i64, r.1 as i64, *m))
+            .collect();
+        if let (Some(seam), Some(&first), Some(&last)) = (seam, held.first(), held.last()) {
+            let cycle = (n - 1) as i64;
+            held.insert(0, (last.0 - cycle, last.1 - cycle, last.2 - seam));
+            held.push((first.0 + cycle, first.1 + cycle, first.2 + seam));
         }
         let mut r = 0;
         for (g, o) in out.iter_mut().enumerate() {
-            while r + 1 < runs.len() && runs[r + 1].0 <= g {
+            let g = g as i64;
+            while r + 1 < held.len() && held[r + 1].0 <= g {
                 r += 1;
             }
-            let (start, end, _, _) = runs[r];
-            o[side] = if g < start || g <= end || r + 1 == runs.len() {
-                means[r]
+            let (start, end, mean) = held[r];
+            o[side] = if g < start || g <= end || r + 1 == held.len() {
+                mean
             } else {
-                let next = runs[r + 1].0;
+                let (next, _, next_mean) = held[r + 1];
                 let t = (g - end) as f64 / (next - end) as f64;
-                means[r].lerp(means[r + 1], smoothstep(t))
+                mean.lerp(next_mean, smoothstep((t - margin) / (1.0 - 2.0 * margin)))
             };
         }
     }
@@ -1048,6 +1098,47 @@ fn roots(skeleton: &Skeleton) -> Vec<usize> {
     (0..skeleton.joint_count())
         .filter(|&j| skeleton.parents()[j].is_none())
         .collect()
+}
+
+/// The input time a styled loop starts at: its input's first frame, a whole number of
+/// periods on, so that it lies within the styled cycle.
+fn loop_phase_zero(keys: &[usize], looping: Looping) -> f64 {
+    let period = looping.period as f64;
+    (keys[0] as f64 / period).ceil() * period
+}
+
+/// The output frame of the styled cycle (`times[..cycle]`) a re-phased loop starts from.
+fn loop_start(times: &[f64], cycle: usize, keys: &[usize], looping: Looping) -> usize {
+    let phase_zero = loop_phase_zero(keys, looping);
+    times[..cycle.min(times.len())]
+        .iter()
+        .position(|&t| t >= phase_zero - 1e-9)
+        .unwrap_or(0)
+}
+
+/// Per output frame, how far a changed stride moves the body from the input's place
+/// (horizontal, world): zero at `anchor` (the frame the output starts from), and from there
+/// the input's own horizontal travel between frames, times `stride − 1`, summed. Following
+/// the input's path this way keeps its turns; only how far along it the body has come
+/// changes.
+fn stride_offsets(absolute: &[DVec3], stride: f64, anchor: usize) -> Vec<DVec3> {
+    let n = absolute.len();
+    let mut out = vec![DVec3::ZERO; n];
+    if stride == 1.0 || n == 0 {
+        return out;
+    }
+    let anchor = anchor.min(n - 1);
+    let step = |a: DVec3, b: DVec3| {
+        let d = b - a;
+        DVec3::new(d.x, 0.0, d.z) * (stride - 1.0)
+    };
+    for f in anchor + 1..n {
+        out[f] = out[f - 1] + step(absolute[f - 1], absolute[f]);
+    }
+    for f in (0..anchor).rev() {
+        out[f] = out[f + 1] - step(absolute[f], absolute[f + 1]);
+    }
+    out
 }
 
 /// A styled loop re-phased to start where its input starts: the styled cycle runs from the
@@ -1066,13 +1157,8 @@ fn rephase_loop(
     let cycle = frames.len() - 1;
     let roots = roots(skeleton);
     let period = looping.period as f64;
-    // The input's first frame, a whole number of periods on, is within the cycle.
-    let first = keys[0] as f64;
-    let phase_zero = (first / period).ceil() * period;
-    let start = times[..cycle]
-        .iter()
-        .position(|&t| t >= phase_zero - 1e-9)
-        .unwrap_or(0);
+    let phase_zero = loop_phase_zero(keys, looping);
+    let start = loop_start(times, cycle, keys, looping);
     let travel: Vec<DVec3> = roots
         .iter()
         .map(|&r| frames[cycle].0[r] - frames[0].0[r])
@@ -1186,17 +1272,43 @@ pub fn apply_clip(
             ..frame
         });
     }
-    let held = held_footprint_shifts(input, &plan.times, &shifts, is_loop);
+    // A gait styled with its timing also takes the example's stride: the body goes that
+    // much further per cycle along the input's path, and each planted foot with it.
+    let stride = match features.stride_ratio() {
+        Some(r) if options.parts.temporal => r
+            .powf(options.scale)
+            .clamp(1.0 / MAX_STRIDE_RATIO, MAX_STRIDE_RATIO),
+        _ => 1.0,
+    };
+    let anchor = match (looping, plan.cycle) {
+        (Some(looping), Some(cycle)) => loop_start(&plan.times, cycle, &plan.keys, looping),
+        _ => 0,
+    };
+    let absolute: Vec<DVec3> = inputs.iter().map(|i| i.pelvis_absolute).collect();
+    let travel = stride_offsets(&absolute, stride, anchor);
+    let moved: Vec<[DVec3; 2]> = travel.iter().map(|&t| [t, t]).collect();
+    let seam = plan.cycle.map(|cycle| travel[cycle.min(n - 1)] - travel[0]);
+    let held_width =
+        held_footprint_shifts(input, &plan.times, &shifts, seam.map(|_| DVec3::ZERO), 0.0);
+    let held_travel = held_footprint_shifts(input, &plan.times, &moved, seam, LANDING_MARGIN);
     let mut frames = Vec::with_capacity(n);
+    // The body is carried along by the stride's change from its roots, so that a root on
+    // the ground (a rig's root-motion joint) travels with it, not only the hips.
+    let roots = roots(skeleton);
     for (f, (t, r)) in input_t
-        .chunks_exact(joints)
+        .chunks_exact_mut(joints)
         .zip(input_r.chunks_exact(joints))
         .enumerate()
     {
+        for &root in &roots {
+            t[root] += travel[f];
+        }
         let frame = InputFrame {
             local_translations: t,
             local_rotations: r,
-            footprint_shift: held[f],
+            pelvis_absolute: inputs[f].pelvis_absolute + travel[f],
+            footprint_shift: [LEFT, RIGHT].map(|s| held_width[f][s] + held_travel[f][s]),
+            swing_shift: [LEFT, RIGHT].map(|s| held_travel[f][s] - travel[f]),
             ..inputs[f].clone()
         };
         frames.push(applier.apply_posture(&frame, &targets[f]));
@@ -1206,13 +1318,14 @@ pub fn apply_clip(
     let mut period = None;
     if let (Some(looping), Some(cycle)) = (looping, plan.cycle) {
         // The frame one cycle on is the first again, moved on by the input's own travel over
-        // a period: styled on its own it could differ (the input's contacts near the end of
+        // a period (its horizontal part times the stride): styled on its own it could differ (the input's contacts near the end of
         // its repeated clip are less certain), and the loop would not close.
         let k = input.keys[0].min(input.clip.frame_count().saturating_sub(1 + looping.period));
         let mut closing = frames[0].clone();
-        for r in roots(skeleton) {
-            closing.0[r] += input.clip.local_translations(k + looping.period)[r]
+        for &r in &roots {
+            let d = input.clip.local_translations(k + looping.period)[r]
                 - input.clip.local_translations(k)[r];
+            closing.0[r] += DVec3::new(d.x * stride, d.y, d.z * stride);
         }
         frames[cycle] = closing;
         let (rephased, start) =

@@ -21,7 +21,7 @@
 //! timing a style is made of, while the middle cycle is already clear of the take's start and
 //! stop.
 
-use glam::DMat3;
+use glam::{DMat3, DVec3};
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
@@ -91,7 +91,50 @@ impl StyleFeatures {
     pub fn keytime_count(&self) -> usize {
         self.key_deltas.len()
     }
+
+    /// For a gait, the reference's stride over the base's: how much further its body
+    /// travels in one cycle. The mean travel speeds (over every steady cycle, from the
+    /// statistics) times the cycles' durations (the base's segments, stretched by the
+    /// duration ratios). `None` for a non-cyclic action, for features without statistics,
+    /// and where the base hardly travels (below [`MIN_STRIDE_SPEED`]), where a ratio would
+    /// be noise; otherwise within [`MAX_STRIDE_RATIO`] either way.
+    pub fn stride_ratio(&self) -> Option<f64> {
+        if !(self.base.cyclic && self.reference.cyclic) {
+            return None;
+        }
+        let (base, reference) = self.statistics.as_ref()?;
+        let speed = |s: &Statistics| {
+            let v = s.mean().get(Field::PelvisAbsoluteVelocity);
+            DVec3::new(v.x, 0.0, v.z).length()
+        };
+        let (from, to) = (speed(base), speed(reference));
+        let base_seconds: f64 = self.base.segment_seconds.iter().sum();
+        let reference_seconds: f64 = self
+            .base
+            .segment_seconds
+            .iter()
+            .zip(&self.duration_ratios)
+            .map(|(s, r)| s * r)
+            .sum();
+        if !(from >= MIN_STRIDE_SPEED && to.is_finite() && base_seconds > 0.0) {
+            return None;
+        }
+        let ratio = (to * reference_seconds) / (from * base_seconds);
+        ratio
+            .is_finite()
+            .then(|| ratio.clamp(1.0 / MAX_STRIDE_RATIO, MAX_STRIDE_RATIO))
+    }
 }
+
+/// Leg lengths per second below which a gait's base counts as not travelling (a walk in
+/// place, a treadmill take): about a tenth of a slow walk.
+pub const MIN_STRIDE_SPEED: f64 = 0.1;
+
+/// The largest change of stride [`StyleFeatures::stride_ratio`] gives, either way: the
+/// bound a segment's duration ratio has ([`crate::style::apply::MAX_DURATION_RATIO`]), as a
+/// stride is a cycle's duration times its speed. The Bandai styles of walk, run, backward
+/// walk and dash range over 0.49–1.33.
+pub const MAX_STRIDE_RATIO: f64 = 2.0;
 
 pub use crate::body::analysis::{Analysis, analyse};
 
