@@ -691,3 +691,49 @@ fn a_changed_stride_moves_the_ground_root_and_keeps_the_loop_seam_smooth() {
         }
     }
 }
+
+/// The hips come down gently for a foot out of reach. (The drop was the hard maximum of
+/// zero and what each leg needed, so it started with a kink, and a leg held at the reach
+/// limit turned it into a jolt of the knee: the Bandai happy walk's shift onto the normal
+/// run had 1.67 times the run's p99 acceleration, the knees' at 10.8 against the run's 4.6.)
+#[test]
+fn the_hips_drop_for_an_out_of_reach_foot_without_jolting_the_knees() {
+    use styledb::apply::Transfer;
+    use styledb::evaluate::clean::p99_acceleration;
+    let Some(data) =
+        shared_data("the_hips_drop_for_an_out_of_reach_foot_without_jolting_the_knees")
+    else {
+        return;
+    };
+    let bandai = data.join("bandai-namco-1");
+    let f = features(
+        &prepare(&bandai.join("dataset-1_walk_normal_001.bvh")),
+        &prepare(&bandai.join("dataset-1_walk_happy_001.bvh")),
+    );
+    let input = prepare(&bandai.join("dataset-1_run_normal_001.bvh"));
+    // As the choice applies a walk's style to a run: the mean shift alone, the run's timing.
+    let out = styled(
+        &f,
+        &input,
+        ApplyOptions {
+            parts: Parts {
+                temporal: false,
+                ..Parts::ALL
+            },
+            transfer: Transfer::Shift,
+            ..ApplyOptions::default()
+        },
+    );
+    let leg = styledb::contacts::mean_leg_length(&input.skeleton, &input.roles);
+    let time = input.source_clip.frame_time();
+    let had = p99_acceleration(
+        &forward_clip(&input.skeleton, &input.source_clip),
+        time,
+        leg,
+    );
+    let got = p99_acceleration(&forward_clip(&input.skeleton, &out.clip), time, leg);
+    assert!(
+        got < 1.3 * had,
+        "p99 acceleration {got:.2} against the input's {had:.2}"
+    );
+}

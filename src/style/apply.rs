@@ -449,6 +449,17 @@ impl<'a> FrameApplier<'a> {
             input.local_rotations,
         );
         let input_feet = input.footprints;
+        // What easing the hips' drop in would take off the input's own pose: the drop eases
+        // in by the excess over that, so the input itself (scale 0) is not lowered at all.
+        let width = DROP_SOFTNESS * body.leg_length;
+        let input_ease = {
+            let own = drop_needs(
+                roles,
+                &edit,
+                roles.legs.each_ref().map(|l| edit.global_positions[l.foot]),
+            );
+            smooth_max(&own, width) - smooth_max(&own, 0.0)
+        };
         // Pelvis: orientation relative to the heading, then the hip centre's position.
         let pelvis_rotation =
             input.heading * from_rotation_vector(p.get(Field::PelvisRelativeOrientation));
@@ -512,18 +523,12 @@ impl<'a> FrameApplier<'a> {
                 rotation,
             )
         });
-        let mut drop: f64 = 0.0;
-        for (s, (target, _)) in foot_targets.iter().enumerate() {
-            let leg = &roles.legs[s];
-            let hip = edit.global_positions[leg.thigh];
-            let reach = leg_reach(&edit, leg);
-            let to = *target - hip;
-            let horizontal = DVec3::new(to.x, 0.0, to.z).length();
-            if to.length() > reach && reach > horizontal {
-                let vertical = -to.y;
-                drop = drop.max(vertical - (reach * reach - horizontal * horizontal).sqrt());
-            }
-        }
+        // How far the hips must come down for each leg to reach its target (see
+        // [`DROP_SOFTNESS`]), eased in as the input's own legs would need it eased.
+        let wanted = drop_needs(roles, &edit, foot_targets.map(|(target, _)| target));
+        let hard = smooth_max(&wanted, 0.0);
+        let soft = smooth_max(&wanted, width) - input_ease;
+        let drop = hard.max(soft);
         if drop > 0.0 {
             edit.translate(self.carrier, DVec3::new(0.0, -drop, 0.0));
         }
@@ -904,6 +909,53 @@ impl TimePlan {
 fn leg_reach(edit: &PoseEdit, leg: &crate::body::roles::Leg) -> f64 {
     let g = &edit.global_positions;
     0.995 * ((g[leg.knee] - g[leg.thigh]).length() + (g[leg.foot] - g[leg.knee]).length())
+}
+
+/// Over how much of a leg length the hips' drop for an out-of-reach foot eases in. A hard
+/// `max(0, need)` starts the drop with a kink in the hips' path, and a leg held near
+/// straight there (the 0.995 of [`leg_reach`]) turns the kink into a jolt of the knee, whose
+/// place off the hip–ankle line changes fastest near straight. A smooth maximum (the
+/// log-sum-exp at this width) starts it gently, lowering the hips a little before a leg
+/// reaches its limit, by at most ln 3 ≈ 1.1 times this; less the same easing of the input's
+/// own pose, so that the input itself is not lowered, and never less than the hard need, so
+/// that a foot always reaches. On the 28 Bandai cases the worst p99 acceleration ratio went
+/// from 1.67 (a happy walk onto the run: its knees) to 1.14.
+pub const DROP_SOFTNESS: f64 = 0.01;
+
+/// How far the hips must come down for each leg to reach its foot's place in `feet`
+/// (negative: with room to spare; minus infinity where the foot is further off horizontally
+/// than the leg reaches, which lowering cannot help), after a zero: what the drop is the
+/// (smooth) maximum of.
+fn drop_needs(roles: &Roles, edit: &PoseEdit, feet: [DVec3; 2]) -> [f64; 3] {
+    let mut needs = [0.0; 3];
+    for (s, foot) in feet.iter().enumerate() {
+        let leg = &roles.legs[s];
+        let to = *foot - edit.global_positions[leg.thigh];
+        let reach = leg_reach(edit, leg);
+        let horizontal = DVec3::new(to.x, 0.0, to.z).length();
+        needs[s + 1] = if reach > horizontal {
+            -to.y - (reach * reach - horizontal * horizontal).sqrt()
+        } else {
+            f64::NEG_INFINITY
+        };
+    }
+    needs
+}
+
+/// The log-sum-exp smooth maximum of `values` at `width` (the hard maximum for a width of
+/// zero); never below the largest, and within `width · ln(n)` of it. Negative infinities
+/// count for nothing.
+fn smooth_max(values: &[f64], width: f64) -> f64 {
+    let hard = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if width.is_nan() || width <= 0.0 || !hard.is_finite() {
+        return hard;
+    }
+    hard + width
+        * values
+            .iter()
+            .map(|v| ((v - hard) / width).exp())
+            .sum::<f64>()
+            .ln()
 }
 
 /// The smoothstep of `x` over [0, 1]: eases in and out with no jolt at either end.
@@ -1357,4 +1409,32 @@ pub fn apply_clip(
         own_keys: own,
         source_times,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smooth_max_is_the_hard_max_at_zero_width_and_close_above_it_otherwise() {
+        assert_eq!(smooth_max(&[0.0, -1.0, 2.0], 0.0), 2.0);
+        assert_eq!(smooth_max(&[0.0, f64::NEG_INFINITY], 0.1), 0.0);
+        assert_eq!(smooth_max(&[f64::NEG_INFINITY; 2], 0.1), f64::NEG_INFINITY);
+        // Two equal values: ln 2 widths above; one far below the other: the other.
+        let w = 0.01;
+        assert!((smooth_max(&[0.3, 0.3], w) - (0.3 + w * 2f64.ln())).abs() < 1e-12);
+        assert!((smooth_max(&[0.0, -1.0], w)).abs() < 1e-12);
+        for values in [[0.0, 0.004, -0.002], [0.0, -0.3, 0.2], [0.0, 0.01, 0.01]] {
+            let hard = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let soft = smooth_max(&values, w);
+            assert!(
+                soft >= hard && soft <= hard + w * 3f64.ln() + 1e-12,
+                "{values:?}"
+            );
+        }
+        // Smooth: no kink where a need crosses zero.
+        let at = |x: f64| smooth_max(&[0.0, x], w);
+        let slope = |x: f64| (at(x + 1e-6) - at(x - 1e-6)) / 2e-6;
+        assert!((slope(1e-4) - slope(-1e-4)).abs() < 0.02);
+    }
 }
