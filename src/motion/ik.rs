@@ -174,9 +174,12 @@ pub fn canonical(q: DQuat) -> DQuat {
 ///
 /// - a limb bent the wrong way (a knee or elbow past straight) is taken as bent the right
 ///   way by as much: the part of its offset against the natural bend direction is reflected;
-/// - as the limb straightens, its offset (then noise: a hanging arm is often straight to
-///   within a degree, and a walking knee bends from straight in a plane that turns) is
-///   outweighed by the natural bend direction, smoothly, below [`STRAIGHT_SINE`].
+/// - where the limb is to bend more than it does (a straight knee that the style bends),
+///   its own offset is too small to say which way (it is then noise: a hanging arm is often
+///   straight to within a degree, and a walking knee bends from straight in a plane that
+///   turns), and the natural bend direction takes over, smoothly, in proportion to the
+///   share of the bend it is to add: all of it for a straight limb, none where the limb
+///   already bends as far as the target needs (its own target, at scale 0, included).
 ///
 /// Both fade out where the natural bend direction is undefined (the limb along the bend
 /// axis). With them the direction never passes through zero, so the joint cannot flip from
@@ -223,11 +226,18 @@ pub fn two_bone(
         Some(unit) => {
             let weight = (defined / DEFINED_SINE).clamp(0.0, 1.0);
             let against = offset.dot(unit).min(0.0);
-            let sine = (s - e).cross(h - e).length() / (l1 * l2);
-            let t = (sine / STRAIGHT_SINE).clamp(0.0, 1.0);
-            let straight = 1.0 - t * t * (3.0 - 2.0 * t);
-            offset - unit * (2.0 * against * weight)
-                + unit * (weight * straight * STRAIGHT_SINE * l1)
+            let reflected = offset - unit * (2.0 * against * weight);
+            // How far the limb's own swivel is to be trusted: as far as its own bend already
+            // has the bend the target needs (at the input's own target, all of it).
+            let trust = if off > 1e-9 * (l1 + l2) {
+                let t = (reflected.length() / off).clamp(0.0, 1.0);
+                t * t * (3.0 - 2.0 * t)
+            } else {
+                1.0
+            };
+            let natural_share = weight * (1.0 - trust);
+            let own = reflected.try_normalize().unwrap_or(unit);
+            own * (1.0 - natural_share) + unit * natural_share
         }
         None => offset,
     };
@@ -249,10 +259,6 @@ pub fn two_bone(
     }
     (edit.global_positions[end] - target).length()
 }
-
-/// Below this sine of the angle between a limb's two bones, its own bend direction is too
-/// poorly defined to keep, and the natural one takes over.
-const STRAIGHT_SINE: f64 = 0.1;
 
 /// Below this sine of the angle between the bend axis and the line from root to target, the
 /// natural bend direction is itself poorly defined (an arm held out sideways lies along the
@@ -351,6 +357,34 @@ mod tests {
             );
             elbows.push(gp[1]);
         }
+        for e in &elbows {
+            assert!((*e - elbows[0]).length() < 0.1, "{e} against {}", elbows[0]);
+        }
+    }
+
+    /// Regression: a CMU walking knee 3–6° from straight whose bend is noise of a degree or
+    /// two, in a plane off the natural one, bent by a style to 40°: the natural direction's
+    /// share went with the noisy bend angle, and the knee jittered (0.07 rad a frame at
+    /// 120 fps). Now the natural direction takes over by the share of the bend the target
+    /// adds, which the noise hardly moves.
+    #[test]
+    fn a_noisy_nearly_straight_limb_bent_further_keeps_its_joint_in_place() {
+        let s = arm();
+        let target = DVec3::new(0.0, -4.2, 0.0);
+        let plane = DQuat::from_rotation_y(60f64.to_radians()) * DVec3::X;
+        let elbows: Vec<DVec3> = [3.0, 3.7, 4.5, 5.2, 6.0]
+            .iter()
+            .map(|degrees: &f64| {
+                let start = [
+                    DQuat::IDENTITY,
+                    DQuat::from_axis_angle(plane, degrees.to_radians()),
+                    DQuat::IDENTITY,
+                ];
+                let mut e = PoseEdit::new(&s, s.offsets(), &start);
+                assert!(two_bone(&mut e, 0, 1, 2, target, DVec3::X) < 1e-6);
+                e.global_positions[1]
+            })
+            .collect();
         for e in &elbows {
             assert!((*e - elbows[0]).length() < 0.1, "{e} against {}", elbows[0]);
         }
