@@ -277,6 +277,10 @@ pub struct CaseResult {
     pub acceleration_ratio: f64,
     /// The same for the truth against the input: how much the actor's own style changes it.
     pub truth_acceleration_ratio: Option<f64>,
+    /// The same for the example's reference against its base: how much the style changes
+    /// it where it was recorded, what a case without truth can be held to (a faster style
+    /// plays the same movement faster, and its accelerations grow with the square).
+    pub example_acceleration_ratio: f64,
     /// Deepest foot point below the input's ground, leg lengths.
     pub below_ground: f64,
     /// Share of the input's stance frames in which the output's foot hovers.
@@ -510,6 +514,16 @@ pub fn score_features(
             clean::p99_acceleration(&t.analysis.poses, t.analysis.clip.frame_time(), tleg)
                 / clean::p99_acceleration(&input.analysis.poses, frame_time, leg).max(1e-12)
         }),
+        example_acceleration_ratio: {
+            let p99 = |m: &AnalysedMotion| {
+                clean::p99_acceleration(
+                    &m.analysis.poses,
+                    m.analysis.clip.frame_time(),
+                    mean_leg_length(&m.skeleton, &m.roles),
+                )
+            };
+            p99(reference) / p99(base).max(1e-12)
+        },
         below_ground: clean::deepest_below_ground(sk, roles, &input.analysis, &output.poses),
         stance_hover: clean::stance_hover(
             sk,

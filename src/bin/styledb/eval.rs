@@ -157,7 +157,7 @@ pub(crate) fn opt(v: Option<f64>, width: usize, precision: usize, signed: bool) 
 type Measure = fn(&CaseResult) -> Option<f64>;
 
 /// The table's columns after the case name: measure, width, decimals, signed.
-const COLUMNS: [(Measure, usize, usize, bool); 15] = [
+const COLUMNS: [(Measure, usize, usize, bool); 16] = [
     (|c| c.input_distance, 7, 4, false),
     (|c| c.improvement, 7, 3, true),
     (|c| c.ceiling_improvement, 7, 3, true),
@@ -169,6 +169,7 @@ const COLUMNS: [(Measure, usize, usize, bool); 15] = [
     (|c| c.output_timing_error, 6, 3, false),
     (|c| Some(c.acceleration_ratio), 6, 2, false),
     (|c| c.truth_acceleration_ratio, 6, 2, false),
+    (|c| Some(c.example_acceleration_ratio), 6, 2, false),
     (|c| Some(c.below_ground), 6, 3, false),
     (|c| Some(c.stance_hover), 6, 3, false),
     (|c| Some(c.output_sliding - c.input_sliding), 6, 3, true),
@@ -196,7 +197,7 @@ fn mean_of(results: &[CaseResult], f: impl Fn(&CaseResult) -> Option<f64>) -> Op
 /// where ours beats the naive baseline; then each posture field's share of the distance.
 pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
     outln!(
-        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
+        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
         "case",
         "d(in)",
         "ours",
@@ -209,6 +210,7 @@ pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
         "t(out)",
         "accel",
         "a.true",
+        "a.ex",
         "below",
         "hover",
         "slide+",
