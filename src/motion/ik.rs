@@ -362,6 +362,23 @@ mod tests {
         }
     }
 
+    /// The elbow of [`arm`] bent by `degrees` about `plane`, after solving for `target`
+    /// about the bend axis X (which it must reach).
+    fn solved_elbow(s: &Skeleton, plane: DVec3, degrees: f64, target: DVec3) -> DVec3 {
+        let start = [
+            DQuat::IDENTITY,
+            DQuat::from_axis_angle(plane, degrees.to_radians()),
+            DQuat::IDENTITY,
+        ];
+        let mut e = PoseEdit::new(s, s.offsets(), &start);
+        let miss = two_bone(&mut e, 0, 1, 2, target, DVec3::X);
+        assert!(
+            miss < 1e-6,
+            "missed by {miss} bent {degrees}° about {plane}"
+        );
+        e.global_positions[1]
+    }
+
     /// Regression: a CMU walking knee 3–6° from straight whose bend is noise of a degree or
     /// two, in a plane off the natural one, bent by a style to 40°: the natural direction's
     /// share went with the noisy bend angle, and the knee jittered (0.07 rad a frame at
@@ -374,16 +391,7 @@ mod tests {
         let plane = DQuat::from_rotation_y(60f64.to_radians()) * DVec3::X;
         let elbows: Vec<DVec3> = [3.0, 3.7, 4.5, 5.2, 6.0]
             .iter()
-            .map(|degrees: &f64| {
-                let start = [
-                    DQuat::IDENTITY,
-                    DQuat::from_axis_angle(plane, degrees.to_radians()),
-                    DQuat::IDENTITY,
-                ];
-                let mut e = PoseEdit::new(&s, s.offsets(), &start);
-                assert!(two_bone(&mut e, 0, 1, 2, target, DVec3::X) < 1e-6);
-                e.global_positions[1]
-            })
+            .map(|degrees: &f64| solved_elbow(&s, plane, *degrees, target))
             .collect();
         for e in &elbows {
             assert!((*e - elbows[0]).length() < 0.1, "{e} against {}", elbows[0]);
@@ -401,15 +409,7 @@ mod tests {
         for step in 0..=180 {
             let turn = (step as f64).to_radians();
             let plane = DQuat::from_rotation_y(turn) * DVec3::X;
-            let start = [
-                DQuat::IDENTITY,
-                DQuat::from_axis_angle(plane, 4.0_f64.to_radians()),
-                DQuat::IDENTITY,
-            ];
-            let mut e = PoseEdit::new(&s, s.offsets(), &start);
-            let miss = two_bone(&mut e, 0, 1, 2, target, DVec3::X);
-            assert!(miss < 1e-6, "missed by {miss} at {step}°");
-            let joint = e.global_positions[1];
+            let joint = solved_elbow(&s, plane, 4.0, target);
             if let Some(before) = last {
                 let jump = (joint - before).length();
                 assert!(
