@@ -737,3 +737,72 @@ fn the_hips_drop_for_an_out_of_reach_foot_without_jolting_the_knees() {
         "p99 acceleration {got:.2} against the input's {had:.2}"
     );
 }
+
+/// A rig whose root is a fixed reference joint without channels, the hips below it
+/// carrying the translation, travels as the same rig without it: a changed stride (and a
+/// loop's travel) goes to the joint whose translation the file keeps. (The stride went into
+/// the root, which such a file cannot hold: the written walk kept the input's travel, 281
+/// instead of 327, while its footprints had moved on.)
+#[test]
+fn a_rig_with_a_channel_less_root_travels_by_its_hips() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = sample("walk_neutral.bvh");
+    let text = std::fs::read_to_string(&plain).unwrap();
+    let (hierarchy, motion) = text.split_once("MOTION").unwrap();
+    let wrapped = hierarchy.replacen(
+        "HIERARCHY\nROOT ",
+        "HIERARCHY\nROOT Reference\n{\n\tOFFSET 0 0 0\n\tCHANNELS 0\n\tJOINT ",
+        1,
+    );
+    let reference_rooted = dir.path().join("walk_reference_root.bvh");
+    std::fs::write(
+        &reference_rooted,
+        format!("{}\n}}\nMOTION{motion}", wrapped.trim_end()),
+    )
+    .unwrap();
+    let features = dir.path().join("happy.sfeat");
+    common::ok(common::styledb(dir.path()).args([
+        "extract".as_ref(),
+        "--base".as_ref(),
+        plain.as_os_str(),
+        "--reference".as_ref(),
+        sample("walk_happy.bvh").as_os_str(),
+        "-o".as_ref(),
+        features.as_os_str(),
+    ]));
+    let hips = |input: &std::path::Path, name: &str| {
+        let out = dir.path().join(name);
+        common::ok(common::styledb(dir.path()).args([
+            "apply".as_ref(),
+            "--feature".as_ref(),
+            features.as_os_str(),
+            input.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+        ]));
+        let m = styledb::read_motion(&out).unwrap();
+        let hips = m.skeleton.names().iter().position(|n| n == "Hips").unwrap();
+        let poses = forward_clip(&m.skeleton, &m.clip);
+        (0..poses.frame_count())
+            .map(|f| poses.global_positions(f)[hips])
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (
+        hips(&plain, "plain.bvh"),
+        hips(&reference_rooted, "rooted.bvh"),
+    );
+    assert_eq!(a.len(), b.len());
+    // The happy walk's stride is longer, so there is a changed stride to carry.
+    let input = styledb::read_motion(&plain).unwrap();
+    let poses = forward_clip(&input.skeleton, &input.clip);
+    let root = |f: usize| poses.global_positions(f)[0];
+    let input_travel = (root(poses.frame_count() - 1) - root(0)).length();
+    let travel = (a[a.len() - 1] - a[0]).length();
+    assert!(
+        travel > 1.1 * input_travel,
+        "the styled walk travels {travel:.1}, the input {input_travel:.1}"
+    );
+    for (f, (x, y)) in a.iter().zip(&b).enumerate() {
+        common::assert_vec_close(*x, *y, 1e-3, &format!("hips at output frame {f}"));
+    }
+}

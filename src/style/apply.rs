@@ -1145,11 +1145,24 @@ fn held_footprint_shifts(
 /// One output pose: local translations and rotations.
 type Pose = (Vec<DVec3>, Vec<DQuat>);
 
-/// The joints with no parent.
-fn roots(skeleton: &Skeleton) -> Vec<usize> {
-    (0..skeleton.joint_count())
+/// The joints whose translations carry the body's travel: each root (a joint with no
+/// parent) that has position channels, else the joint that moves the pelvis (a rig whose
+/// root is a fixed reference joint without channels travels by its hips). A translation
+/// given to a joint without position channels would be lost in the written file.
+fn travel_carriers(skeleton: &Skeleton, roles: &Roles) -> Vec<usize> {
+    let mut carriers: Vec<usize> = (0..skeleton.joint_count())
         .filter(|&j| skeleton.parents()[j].is_none())
-        .collect()
+        .map(|root| {
+            if skeleton.channels(root).iter().any(|c| !c.is_rotation()) {
+                root
+            } else {
+                translation_carrier(skeleton, roles.pelvis)
+            }
+        })
+        .collect();
+    carriers.sort_unstable();
+    carriers.dedup();
+    carriers
 }
 
 /// The input time a styled loop starts at: its input's first frame, a whole number of
@@ -1200,6 +1213,7 @@ fn stride_offsets(absolute: &[DVec3], stride: f64, anchor: usize) -> Vec<DVec3> 
 /// that repeats the first one cycle on.
 fn rephase_loop(
     skeleton: &Skeleton,
+    roles: &Roles,
     frames: Vec<Pose>,
     times: &[f64],
     keys: &[usize],
@@ -1207,7 +1221,7 @@ fn rephase_loop(
     input: &Analysis,
 ) -> (Vec<Pose>, usize) {
     let cycle = frames.len() - 1;
-    let roots = roots(skeleton);
+    let roots = travel_carriers(skeleton, roles);
     let period = looping.period as f64;
     let phase_zero = loop_phase_zero(keys, looping);
     let start = loop_start(times, cycle, keys, looping);
@@ -1344,9 +1358,10 @@ pub fn apply_clip(
         held_footprint_shifts(input, &plan.times, &shifts, seam.map(|_| DVec3::ZERO), 0.0);
     let held_travel = held_footprint_shifts(input, &plan.times, &moved, seam, LANDING_MARGIN);
     let mut frames = Vec::with_capacity(n);
-    // The body is carried along by the stride's change from its roots, so that a root on
-    // the ground (a rig's root-motion joint) travels with it, not only the hips.
-    let roots = roots(skeleton);
+    // The body is carried along by the stride's change from the joints that carry its
+    // travel, so that a root on the ground (a rig's root-motion joint) travels with it, not
+    // only the hips.
+    let roots = travel_carriers(skeleton, roles);
     for (f, (t, r)) in input_t
         .chunks_exact_mut(joints)
         .zip(input_r.chunks_exact(joints))
@@ -1380,8 +1395,15 @@ pub fn apply_clip(
             closing.0[r] += DVec3::new(d.x * stride, d.y, d.z * stride);
         }
         frames[cycle] = closing;
-        let (rephased, start) =
-            rephase_loop(skeleton, frames, &plan.times, &plan.keys, looping, input);
+        let (rephased, start) = rephase_loop(
+            skeleton,
+            roles,
+            frames,
+            &plan.times,
+            &plan.keys,
+            looping,
+            input,
+        );
         frames = rephased;
         source_times = (0..=cycle)
             .map(|k| plan.times[(start + k) % cycle])
