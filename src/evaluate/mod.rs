@@ -485,6 +485,15 @@ pub fn score_features(
     let frame_time = input.analysis.clip.frame_time();
     let input_frames = input.period.unwrap_or(input.source_clip.frame_count());
     let (sk, roles) = (&input.skeleton, &input.roles);
+    // A motion's p99 joint acceleration, each in its own frame time and leg length.
+    let p99_of = |m: &AnalysedMotion| {
+        clean::p99_acceleration(
+            &m.analysis.poses,
+            m.analysis.clip.frame_time(),
+            mean_leg_length(&m.skeleton, &m.roles),
+        )
+    };
+    let input_p99 = p99_of(input).max(1e-12);
     let result = CaseResult {
         case: case.into(),
         style: style.into(),
@@ -507,23 +516,9 @@ pub fn score_features(
         input_sliding: foot_sliding(sk, roles, &input.analysis),
         output_sliding: foot_sliding(sk, roles, &output),
         bone_length_change: bone_length_change(sk, &input.analysis, &output),
-        acceleration_ratio: clean::p99_acceleration(&output.poses, frame_time, leg)
-            / clean::p99_acceleration(&input.analysis.poses, frame_time, leg).max(1e-12),
-        truth_acceleration_ratio: truth.map(|t| {
-            let tleg = mean_leg_length(&t.skeleton, &t.roles);
-            clean::p99_acceleration(&t.analysis.poses, t.analysis.clip.frame_time(), tleg)
-                / clean::p99_acceleration(&input.analysis.poses, frame_time, leg).max(1e-12)
-        }),
-        example_acceleration_ratio: {
-            let p99 = |m: &AnalysedMotion| {
-                clean::p99_acceleration(
-                    &m.analysis.poses,
-                    m.analysis.clip.frame_time(),
-                    mean_leg_length(&m.skeleton, &m.roles),
-                )
-            };
-            p99(reference) / p99(base).max(1e-12)
-        },
+        acceleration_ratio: clean::p99_acceleration(&output.poses, frame_time, leg) / input_p99,
+        truth_acceleration_ratio: truth.map(|t| p99_of(t) / input_p99),
+        example_acceleration_ratio: p99_of(reference) / p99_of(base).max(1e-12),
         below_ground: clean::deepest_below_ground(sk, roles, &input.analysis, &output.poses),
         stance_hover: clean::stance_hover(
             sk,
