@@ -536,21 +536,19 @@ impl<'a> FrameApplier<'a> {
         // pulls the hips towards it: lowering them cannot help, and reaching short would
         // drag the foot off its footprint. The pull grows with the shortfall and with how
         // planted the foot is, so it eases in and out with the contact.
-        let mut pull = DVec3::ZERO;
-        for (s, (target, _)) in foot_targets.iter().enumerate() {
+        // Towards each planted foot's target, by its shortfall and how planted it is.
+        let pull_towards = |edit: &PoseEdit, s: usize| {
             let w = input.planted[s].clamp(0.0, 1.0);
-            if w <= 0.0 {
-                continue;
-            }
             let leg = &roles.legs[s];
-            let hip = edit.global_positions[leg.thigh];
-            let reach = leg_reach(&edit, leg);
-            let to = *target - hip;
-            let short = to.length() - reach;
-            if short > 0.0 {
-                pull += to.normalize_or_zero() * (short * w);
+            let to = foot_targets[s].0 - edit.global_positions[leg.thigh];
+            let short = to.length() - leg_reach(edit, leg);
+            if short > 0.0 && w > 0.0 {
+                to.normalize_or_zero() * (short * w)
+            } else {
+                DVec3::ZERO
             }
-        }
+        };
+        let pull = pull_towards(&edit, LEFT) + pull_towards(&edit, RIGHT);
         if pull != DVec3::ZERO {
             edit.translate(self.carrier, pull);
             // Pulled towards both feet, the hips may have left the more planted one out of
@@ -561,12 +559,9 @@ impl<'a> FrameApplier<'a> {
             } else {
                 RIGHT
             };
-            let w = input.planted[s].clamp(0.0, 1.0);
-            let leg = &roles.legs[s];
-            let to = foot_targets[s].0 - edit.global_positions[leg.thigh];
-            let short = to.length() - leg_reach(&edit, leg);
-            if short > 0.0 && w > 0.0 {
-                edit.translate(self.carrier, to.normalize_or_zero() * (short * w));
+            let again = pull_towards(&edit, s);
+            if again != DVec3::ZERO {
+                edit.translate(self.carrier, again);
             }
         }
         let f = body_frames(roles, &edit.global_positions);
