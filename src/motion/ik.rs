@@ -270,14 +270,18 @@ mod tests {
     use super::*;
     use crate::motion::skeleton::JointSpec;
 
-    fn arm() -> Skeleton {
-        let j = |name: &str, parent: Option<usize>, offset: DVec3| JointSpec {
+    /// A joint without channels, for the skeletons below.
+    fn j(name: &str, parent: Option<usize>, offset: DVec3) -> JointSpec {
+        JointSpec {
             name: name.into(),
             parent,
             offset,
             channels: Vec::new(),
             end_site: None,
-        };
+        }
+    }
+
+    fn arm() -> Skeleton {
         Skeleton::new(vec![
             j("shoulder", None, DVec3::ZERO),
             j("elbow", Some(0), DVec3::new(0.0, -3.0, 0.0)),
@@ -452,15 +456,9 @@ mod tests {
         assert!(e.global_rotations[1].angle_between(r) < 1e-12);
     }
 
-    /// A spine (0 → 1 → 2 → 3) with a branch off each spine joint, at odd angles.
+    /// Hips (0) with a leg (1) and a spine (2), which carries an arm (3, hand 4) and a chest
+    /// (5), which carries a neck (6) and another arm (7); offsets at odd angles.
     fn spine() -> Skeleton {
-        let j = |name: &str, parent: Option<usize>, offset: DVec3| JointSpec {
-            name: name.into(),
-            parent,
-            offset,
-            channels: Vec::new(),
-            end_site: None,
-        };
         Skeleton::new(vec![
             j("hips", None, DVec3::new(0.3, 1.0, -0.2)),
             j("leg", Some(0), DVec3::new(0.2, -1.0, 0.1)),
