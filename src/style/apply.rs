@@ -1216,17 +1216,17 @@ fn rephase_loop(
     input: &Analysis,
 ) -> (Vec<Pose>, usize) {
     let cycle = frames.len() - 1;
-    let roots = travel_carriers(skeleton, roles);
+    let carriers = travel_carriers(skeleton, roles);
     let period = looping.period as f64;
     let phase_zero = loop_phase_zero(keys, looping);
     let start = loop_start(times, cycle, keys, looping);
-    let travel: Vec<DVec3> = roots
+    let travel: Vec<DVec3> = carriers
         .iter()
         .map(|&r| frames[cycle].0[r] - frames[0].0[r])
         .collect();
     // Back to the input's first frame: by the input's own travel over those periods.
     let reps = (phase_zero / period).round() as usize;
-    let back: Vec<DVec3> = roots
+    let back: Vec<DVec3> = carriers
         .iter()
         .map(|&r| {
             let at = |f: usize| {
@@ -1245,7 +1245,7 @@ fn rephase_loop(
             (start + k - cycle, true)
         };
         let (mut t, q) = frames[from].clone();
-        for (i, &r) in roots.iter().enumerate() {
+        for (i, &r) in carriers.iter().enumerate() {
             if wrapped {
                 t[r] += travel[i];
             }
@@ -1356,14 +1356,14 @@ pub fn apply_clip(
     // The body is carried along by the stride's change from the joints that carry its
     // travel, so that a root on the ground (a rig's root-motion joint) travels with it, not
     // only the hips.
-    let roots = travel_carriers(skeleton, roles);
+    let carriers = travel_carriers(skeleton, roles);
     for (f, (t, r)) in input_t
         .chunks_exact_mut(joints)
         .zip(input_r.chunks_exact(joints))
         .enumerate()
     {
-        for &root in &roots {
-            t[root] += travel[f];
+        for &carrier in &carriers {
+            t[carrier] += travel[f];
         }
         let frame = InputFrame {
             local_translations: t,
@@ -1384,7 +1384,7 @@ pub fn apply_clip(
         // its repeated clip are less certain), and the loop would not close.
         let k = input.keys[0].min(input.clip.frame_count().saturating_sub(1 + looping.period));
         let mut closing = frames[0].clone();
-        for &r in &roots {
+        for &r in &carriers {
             let d = input.clip.local_translations(k + looping.period)[r]
                 - input.clip.local_translations(k)[r];
             closing.0[r] += DVec3::new(d.x * stride, d.y, d.z * stride);
