@@ -702,7 +702,9 @@ pub const PLANT_EASE: f64 = 0.1;
 pub const CLEARANCE_KEPT: f64 = 0.5;
 
 /// Duration ratios a segment may take at scale 1: a styled segment may be up to this many
-/// times slower or faster than its input.
+/// times slower or faster than its input. A rest before or after an action only shrinks by
+/// it: it grows by the seconds the example adds, within the take's bounds
+/// ([`MAX_TAKE_RATIO`]).
 pub const MAX_DURATION_RATIO: f64 = 3.0;
 
 /// A styled take (not a loop) lasts at least this share of its input's duration at any
@@ -774,14 +776,16 @@ impl TimePlan {
                 if !options.parts.temporal {
                     return input;
                 }
-                let bounded =
-                    |len: f64| len.clamp(input / MAX_DURATION_RATIO, input * MAX_DURATION_RATIO);
                 if rests && (feature == 0 || feature == segments - 1) {
                     // A rest before or after an action: how long the example rests longer
-                    // or shorter says more than a ratio of two short pauses.
+                    // or shorter says more than a ratio of two short pauses. Only its
+                    // shortening is bounded by the ratio: a rest of a few frames that the
+                    // example holds for a second would otherwise be cut to three times its
+                    // length, and the example's whole second of movement squeezed into it.
+                    // How long the take may grow is bounded for the take as a whole below.
                     let added = features.reference.segment_seconds[feature]
                         - features.base.segment_seconds[feature];
-                    bounded(input + options.scale * added / frame_time)
+                    (input + options.scale * added / frame_time).max(input / MAX_DURATION_RATIO)
                 } else {
                     let ratio = features.duration_ratios[feature]
                         .clamp(1.0 / MAX_DURATION_RATIO, MAX_DURATION_RATIO)
@@ -1431,6 +1435,76 @@ pub fn apply_clip(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::style::features::MotionInfo;
+
+    /// Non-cyclic features over four segments (onset rest, two action segments, closing
+    /// rest), the example's first rest `rest_seconds` long where the base's is 4 frames.
+    fn action_features(rest_seconds: f64) -> StyleFeatures {
+        let frame_time = 1.0 / 30.0;
+        let info = |segment_seconds: Vec<f64>| MotionInfo {
+            name: "action".into(),
+            keytimes: vec![0, 4, 32, 58, 85],
+            frame_time,
+            frames: 86,
+            cyclic: false,
+            leg_length: 90.0,
+            arm_length: 55.0,
+            segment_seconds,
+        };
+        let base_seconds = vec![4.0 * frame_time, 28.0 * frame_time, 0.9, 0.9];
+        let mut reference_seconds = base_seconds.clone();
+        reference_seconds[0] = rest_seconds;
+        StyleFeatures {
+            resolution: 2,
+            key_deltas: vec![vec![0.0; posture::POSTURE_LEN]; 5],
+            time_warps: vec![vec![0.0, 1.0]; 4],
+            duration_ratios: base_seconds
+                .iter()
+                .zip(&reference_seconds)
+                .map(|(b, r)| r / b)
+                .collect(),
+            trajectory_deltas: vec![ndarray::Array2::zeros((2, posture::POSTURE_LEN)); 4],
+            base: info(base_seconds),
+            reference: info(reference_seconds),
+            statistics: None,
+        }
+    }
+
+    // Regression: a guide whose onset rest is 4 frames against the musical example's 42 had
+    // that rest cut to 12 frames (three times its length), and the example's 1.4 s of
+    // movement before the gesture squeezed into 0.4 s: the hips jolted at 20 times the
+    // input's acceleration.
+    #[test]
+    fn a_short_rest_the_example_holds_longer_takes_the_seconds_it_adds() {
+        let keys = [0, 4, 32, 58, 85];
+        let plan = |rest_seconds: f64| {
+            TimePlan::new(
+                &action_features(rest_seconds),
+                &keys,
+                0,
+                false,
+                86,
+                1.0 / 30.0,
+                ApplyOptions::default(),
+            )
+        };
+        // 42 frames of rest where the base has 4: the output's rest is 42 frames long.
+        let held = plan(1.4);
+        assert!(
+            (held.out_keys[1] - 42.0).abs() < 1e-9,
+            "{:?}",
+            held.out_keys
+        );
+        // The rest of the action keeps its length.
+        assert!((held.out_keys[4] - held.out_keys[1] - 81.0).abs() < 1e-9);
+        // A shorter rest is still bounded by the ratio: not below a third of its input.
+        let cut = plan(0.0);
+        assert!((cut.out_keys[1] - 4.0 / MAX_DURATION_RATIO).abs() < 1e-9);
+        // And the take as a whole by its bounds: a rest of a minute does not make a minute.
+        let long = plan(60.0);
+        let frames = long.times.len() as f64;
+        assert!(frames <= MAX_TAKE_RATIO * 85.0 + 1.0, "{frames}");
+    }
 
     #[test]
     fn smooth_max_is_the_hard_max_at_zero_width_and_close_above_it_otherwise() {
