@@ -213,6 +213,37 @@ pub fn invert_curve(curve: &[f64], value: f64) -> f64 {
     ((k - 1) as f64 + frac) / (n - 1) as f64
 }
 
+/// Deviation (a Gaussian's, in normalised segment time) over which a time warp's departure
+/// from the identity is smoothed. A warp compares two postural progress rates, each a sum
+/// of per-frame step lengths, and their ratio carries the frame-to-frame noise of both as a
+/// jitter of pace that every joint of the output feels; a tenth of a segment (a step is two
+/// segments) keeps how the style paces a step and drops that noise. The trajectory deltas
+/// are extracted through the same warp, so the reference's postures are still reproduced
+/// where the features are applied to their own base.
+pub const WARP_SMOOTHING: f64 = 0.1;
+
+/// `warp` (samples evenly spaced over [0, 1]) with its departure from the identity smoothed
+/// by a Gaussian of `sigma` samples, reflected oddly at both ends so that the ends keep no
+/// departure: a warp that starts at 0 and ends at 1 still does.
+fn smoothed_warp(warp: &[f64], sigma: f64) -> Vec<f64> {
+    let n = warp.len();
+    if n < 3 {
+        return warp.to_vec();
+    }
+    let identity = |k: usize| k as f64 / (n - 1) as f64;
+    let departure: Vec<f64> = warp
+        .iter()
+        .enumerate()
+        .map(|(k, w)| w - identity(k))
+        .collect();
+    let smoothed = crate::motion::signal::gaussian(&departure, sigma, None);
+    smoothed
+        .iter()
+        .enumerate()
+        .map(|(k, d)| (identity(k) + d).clamp(0.0, 1.0))
+        .collect()
+}
+
 /// The time warp of one segment: reference normalised time at evenly spaced base times.
 fn time_warp(base: &[f64], reference: &[f64]) -> Vec<f64> {
     let norm = |s: &[f64]| -> Vec<f64> {
@@ -227,7 +258,8 @@ fn time_warp(base: &[f64], reference: &[f64]) -> Vec<f64> {
     };
     let sb = norm(base);
     let sr = norm(reference);
-    let mut warp: Vec<f64> = sb.iter().map(|&s| invert_curve(&sr, s)).collect();
+    let raw: Vec<f64> = sb.iter().map(|&s| invert_curve(&sr, s)).collect();
+    let mut warp = smoothed_warp(&raw, WARP_SMOOTHING * (RESOLUTION - 1) as f64);
     warp[0] = 0.0;
     warp[RESOLUTION - 1] = 1.0;
     for k in 1..RESOLUTION {
@@ -488,6 +520,52 @@ mod tests {
         let track = track_of(&[0.0; 4]);
         let s = progress(&track, 0, 4);
         assert_eq!(s, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+    }
+
+    #[test]
+    fn a_warp_keeps_its_ends_and_its_pace_and_loses_its_frame_noise() {
+        let n = RESOLUTION;
+        let t = |k: usize| k as f64 / (n - 1) as f64;
+        // The identity stays the identity.
+        let identity: Vec<f64> = (0..n).map(t).collect();
+        let same = smoothed_warp(&identity, 3.0);
+        assert!(
+            same.iter()
+                .zip(&identity)
+                .all(|(a, b)| (a - b).abs() < 1e-12)
+        );
+        // A slow first half and a fast second (the style's pace) with a zigzag of ±0.01 on
+        // top (the frames' noise): the ends stay, the pace stays, the zigzag goes.
+        let paced = |u: f64| {
+            if u < 0.5 {
+                0.6 * u
+            } else {
+                0.3 + 1.4 * (u - 0.5)
+            }
+        };
+        let noisy: Vec<f64> = (0..n)
+            .map(|k| {
+                let zig = if k == 0 || k == n - 1 {
+                    0.0
+                } else {
+                    0.01 * (-1f64).powi(k as i32)
+                };
+                paced(t(k)) + zig
+            })
+            .collect();
+        let smooth = smoothed_warp(&noisy, WARP_SMOOTHING * (n - 1) as f64);
+        assert!(smooth[0].abs() < 1e-12 && (smooth[n - 1] - 1.0).abs() < 1e-12);
+        let zigzag = |w: &[f64]| {
+            w.windows(3)
+                .map(|p| (p[0] - 2.0 * p[1] + p[2]).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(zigzag(&smooth) < 0.2 * zigzag(&noisy), "{smooth:?}");
+        // Away from the change of pace (whose corner is rounded) the pace is kept.
+        for u in [0.25, 0.75] {
+            let (got, wanted) = (sample_curve(&smooth, u), paced(u));
+            assert!((got - wanted).abs() < 0.01, "{u}: {got} vs {wanted}");
+        }
     }
 
     #[test]
