@@ -806,3 +806,63 @@ fn a_rig_with_a_channel_less_root_travels_by_its_hips() {
         common::assert_vec_close(*x, *y, 1e-3, &format!("hips at output frame {f}"));
     }
 }
+
+// Regression: a changed stride was made up along a smoothstep in time over each swing, while
+// the foot itself moves mostly in the middle of it: a shorter stride took the shift back
+// just as the foot moved on, and a sad run's swing foot stalled in mid-air for a fifth of a
+// second. The shift now goes with the foot's own progress along its way.
+#[test]
+fn a_swing_foot_carries_a_changed_stride_at_its_own_pace() {
+    use styledb::posture::Field;
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    for stride in [0.6, 1.5] {
+        let mut f = features(&walk, &walk);
+        let (_, reference) = f.statistics.as_mut().expect("statistics");
+        for k in Field::PelvisAbsoluteVelocity.range() {
+            reference.mean[k] *= stride;
+        }
+        let out = styled(&f, &walk, ApplyOptions::default());
+        let poses = forward_clip(&walk.skeleton, &out.clip);
+        let contacts = &walk.analysis.contacts;
+        let last = contacts.frame_count() - 1;
+        let dt = out.clip.frame_time();
+        let leg = styledb::contacts::mean_leg_length(&walk.skeleton, &walk.roles);
+        // Over the frames where the input's foot is up and moving on fast (faster than a leg
+        // length per second), the output's foot moves on at no less than nine tenths of the
+        // input's pace, or of that times a shorter stride: it never stalls or goes back (the
+        // smoothstep let a 0.6 stride's foot slow to 0.79 of it).
+        let mut worst = f64::INFINITY;
+        for side in 0..2 {
+            let foot = walk.roles.legs[side].foot;
+            for g in 1..out.clip.frame_count() {
+                let (t0, t1) = (out.source_times[g - 1], out.source_times[g]);
+                let up = |t: f64| !contacts.feet[side][(t.round().max(0.0) as usize).min(last)];
+                if !(up(t0) && up(t1)) || t1 <= t0 {
+                    continue;
+                }
+                let at = |t: f64| {
+                    let i = (t.floor() as usize).min(last - 1);
+                    let a = t - i as f64;
+                    let p = walk.analysis.poses.global_positions(i)[foot]
+                        .lerp(walk.analysis.poses.global_positions(i + 1)[foot], a);
+                    DVec3::new(p.x, 0.0, p.z)
+                };
+                let had = (at(t1) - at(t0)) / dt;
+                if had.length() < leg {
+                    continue;
+                }
+                let (a, b) = (
+                    poses.global_positions(g - 1)[foot],
+                    poses.global_positions(g)[foot],
+                );
+                let got = DVec3::new(b.x - a.x, 0.0, b.z - a.z) / dt;
+                worst = worst.min(got.dot(had.normalize()) / (had.length() * stride.min(1.0)));
+            }
+        }
+        assert!(worst.is_finite(), "no fast swing frames");
+        assert!(
+            worst > 0.9,
+            "stride {stride}: the swing foot slows to {worst:.2} of its pace"
+        );
+    }
+}

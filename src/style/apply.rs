@@ -10,7 +10,7 @@
 //! with its timing also takes the example's stride ([`StyleFeatures::stride_ratio`]): the
 //! body travels that much further or less far per cycle along the input's path, from the
 //! input's start, each footprint moved on with it and each foot in the air making up the
-//! difference between its footprints ([`InputFrame::swing_shift`]).
+//! difference between its footprints as it goes, at its own pace ([`InputFrame::swing_shift`]).
 //!
 //! [`FrameApplier`] does one frame and is what an engine calls each tick; [`apply_clip`]
 //! drives it over a whole clip, with the time warps.
@@ -1049,20 +1049,18 @@ fn input_frame_at<'b>(
     }
 }
 
-/// The share of the time between two contacts of a foot, at either end, in which a changed
-/// stride's difference is not yet (or no longer) being made up: the foot is still near the
-/// ground there, and moving it on along the ground would read as sliding. It catches up in
-/// the middle, where it is up.
-pub const LANDING_MARGIN: f64 = 0.1;
-
 /// Per output frame and foot, the footprint shift to hold: the mean of `shifts` over each run
 /// of output frames in which the input's foot is in contact, so that a planted foot moves as
 /// the style moves it on average over its stance and does not slide within it. Between two
-/// contacts the shift passes from one mean to the next along a smoothstep (over the time
-/// between them less `margin` of it at either end), so it is flat
-/// where the foot eases off and on and never jumps (a contact broken for a frame by the
-/// detector's noise costs a small, smooth change, not a pop); before the first contact and
-/// after the last the nearest holds. In a loop (`seam` given: the frames are one cycle and
+/// contacts the shift passes from one mean to the next as the input's foot goes on its way
+/// between them (`paths`: the input's foot per output frame, of which the horizontal path
+/// length counts; a smoothstep in time where the foot hardly moves). The shift so moves
+/// with the foot: not while it lifts and lands slowly near the ground, where moving it on
+/// would read as sliding, most where it moves fastest, and never against it (in time, a
+/// shorter stride took the shift back just as the foot moved on, and the foot stalled in
+/// mid-air). It never jumps: a contact broken for a frame by the detector's noise costs a
+/// small, smooth change, not a pop. Before the first contact and after the last the nearest
+/// holds. In a loop (`seam` given: the frames are one cycle and
 /// the frame that repeats the first, and the shift one cycle on is the first's moved by
 /// `seam`, what a changed stride adds over a cycle) the contacts go round: a contact across
 /// the seam is one contact whose two ends share their mean, and the shift passes from the
@@ -1072,7 +1070,7 @@ fn held_footprint_shifts(
     times: &[f64],
     shifts: &[[DVec3; 2]],
     seam: Option<DVec3>,
-    margin: f64,
+    paths: &[[DVec3; 2]],
 ) -> Vec<[DVec3; 2]> {
     let n_in = input.contacts.frame_count();
     let n = times.len().min(shifts.len());
@@ -1122,7 +1120,24 @@ fn held_footprint_shifts(
             held.insert(0, (last.0 - cycle, last.1 - cycle, last.2 - seam));
             held.push((first.0 + cycle, first.1 + cycle, first.2 + seam));
         }
+        // The input's foot at output frame `g`, horizontal; in a loop, a frame before the
+        // first or past the cycle is one cycle's travel away from its own.
+        let path = |g: i64| -> DVec3 {
+            let at = |f: usize| {
+                let p = paths.get(f).map_or(DVec3::ZERO, |p| p[side]);
+                DVec3::new(p.x, 0.0, p.z)
+            };
+            match seam {
+                Some(_) if n > 1 => {
+                    let cycle = (n - 1) as i64;
+                    let on = at(n - 1) - at(0);
+                    at(g.rem_euclid(cycle) as usize) + on * g.div_euclid(cycle) as f64
+                }
+                _ => at(g.clamp(0, n as i64 - 1) as usize),
+            }
+        };
         let mut r = 0;
+        let mut swing: Option<(usize, Vec<f64>)> = None;
         for (g, o) in out.iter_mut().enumerate() {
             let g = g as i64;
             while r + 1 < held.len() && held[r + 1].0 <= g {
@@ -1133,8 +1148,25 @@ fn held_footprint_shifts(
                 mean
             } else {
                 let (next, _, next_mean) = held[r + 1];
-                let t = (g - end) as f64 / (next - end) as f64;
-                mean.lerp(next_mean, smoothstep((t - margin) / (1.0 - 2.0 * margin)))
+                // How far along its way the input's foot is: the shift goes with the foot,
+                // so a foot in the air carries it at its own pace (none while it lifts and
+                // lands) and never stalls against it.
+                if swing.as_ref().is_none_or(|(at, _)| *at != r) {
+                    let mut along = vec![0.0];
+                    for k in end..next {
+                        let step = (path(k + 1) - path(k)).length();
+                        along.push(along.last().expect("one") + step);
+                    }
+                    swing = Some((r, along));
+                }
+                let along = &swing.as_ref().expect("computed").1;
+                let total = along.last().copied().unwrap_or(0.0);
+                let t = if total > 1e-9 {
+                    along[(g - end) as usize] / total
+                } else {
+                    smoothstep((g - end) as f64 / (next - end) as f64)
+                };
+                mean.lerp(next_mean, t)
             };
         }
     }
@@ -1353,9 +1385,18 @@ pub fn apply_clip(
     let travel = stride_offsets(&absolute, stride, anchor);
     let moved: Vec<[DVec3; 2]> = travel.iter().map(|&t| [t, t]).collect();
     let seam = plan.cycle.map(|cycle| travel[cycle.min(n - 1)] - travel[0]);
-    let held_width =
-        held_footprint_shifts(input, &plan.times, &shifts, seam.map(|_| DVec3::ZERO), 0.0);
-    let held_travel = held_footprint_shifts(input, &plan.times, &moved, seam, LANDING_MARGIN);
+    let paths: Vec<[DVec3; 2]> = inputs
+        .iter()
+        .map(|i| i.footprints.map(|(at, _)| at))
+        .collect();
+    let held_width = held_footprint_shifts(
+        input,
+        &plan.times,
+        &shifts,
+        seam.map(|_| DVec3::ZERO),
+        &paths,
+    );
+    let held_travel = held_footprint_shifts(input, &plan.times, &moved, seam, &paths);
     let mut frames = Vec::with_capacity(n);
     // The body is carried along by the stride's change from the joints that carry its
     // travel, so that a root on the ground (a rig's root-motion joint) travels with it, not
