@@ -264,7 +264,7 @@ fn postures(skeleton: &Skeleton, clip: &Clip, keys: &[usize]) -> Vec<posture::Po
         clip.frame_time(),
         &ContactParams::default(),
     );
-    posture::track(skeleton, &roles, &poses, &c, keys, clip.frame_time()).postures
+    posture::track(skeleton, &roles, &poses, &c, keys, clip.frame_time(), true).postures
 }
 
 fn assert_postures_equal(a: &[posture::Posture], b: &[posture::Posture], tol: f64, what: &str) {

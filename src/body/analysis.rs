@@ -67,7 +67,15 @@ pub fn analyse_with_poses(
         clip.frame_time(),
         &ContactParams::default(),
     );
-    let track = posture::track(skeleton, roles, &poses, &contacts, keys, clip.frame_time());
+    let track = posture::track(
+        skeleton,
+        roles,
+        &poses,
+        &contacts,
+        keys,
+        clip.frame_time(),
+        cyclic,
+    );
     Analysis {
         clip,
         poses,

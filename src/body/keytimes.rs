@@ -320,7 +320,7 @@ fn action_keys(
     frame_time: f64,
 ) -> Detection {
     let n = poses.frame_count();
-    let track = posture::track(skeleton, roles, poses, contacts, &[], frame_time);
+    let track = posture::track(skeleton, roles, poses, contacts, &[], frame_time, false);
     // Hands and feet by position; the trunk by its rotation on the pelvis (see
     // [`Mover::field`]).
     let effector_positions = |e: usize| -> Vec<DVec3> {

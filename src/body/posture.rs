@@ -34,7 +34,11 @@
 //!   horizontal direction of travel between keyframes, slerped in between. Where the body
 //!   faces against its travel (walking backwards) the travel direction is flipped to agree
 //!   with the facing, and where there is little travel, or it is sideways, the facing is used:
-//!   otherwise "forward" would mean "backwards" for a backward walk.
+//!   otherwise "forward" would mean "backwards" for a backward walk. The travel takes over
+//!   from the facing gradually, as there is more of it and as it lines up with the facing
+//!   ([`HEADING_TRAVEL`]), so that a few centimetres more do not turn the frame at once. An
+//!   action (a bow, a gesture: not a gait) has no direction of travel: its heading is its
+//!   facing, whatever steps it takes.
 //!
 //! # Orientations as rotation vectors
 //!
@@ -591,18 +595,31 @@ pub fn pelvis_absolute(
         .collect()
 }
 
+/// Travel between keys, in leg lengths, below which the heading is the body's facing and
+/// above which it is the direction of travel (where that is within about 55° of the facing
+/// or of its back); in between the two are blended.
+pub const HEADING_TRAVEL: (f64, f64) = (0.05, 0.2);
+
+/// The smoothstep of `x` over [0, 1].
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
 fn yaw_towards(direction: DVec3) -> DQuat {
     DQuat::from_rotation_y(direction.x.atan2(direction.z))
 }
 
-/// The heading (q_abs) per frame, from travel between `keys` (frame indices, ascending).
-/// Without at least two keys inside the clip, keys are placed every half second.
+/// The heading (q_abs) per frame, from travel between `keys` (frame indices, ascending) for
+/// a `gait`, from the facing alone otherwise (see the module documentation). Without at
+/// least two keys inside the clip, keys are placed every half second.
 pub fn headings(
     absolute: &[DVec3],
     frames: &[BodyFrames],
     keys: &[usize],
     frame_time: f64,
     body: &Body,
+    gait: bool,
 ) -> Vec<DQuat> {
     let n = absolute.len();
     if n == 0 {
@@ -629,9 +646,21 @@ pub fn headings(
             .map(|w| {
                 let face = facing(w[0], w[1]);
                 let travel = horizontal(absolute[w[1]] - absolute[w[0]]);
-                let enough = travel.length() > 0.1 * body.leg_length;
                 match travel.try_normalize() {
-                    Some(t) if enough && t.dot(face).abs() >= 0.5 => t * t.dot(face).signum(),
+                    Some(t) if gait => {
+                        // Travel takes over from facing as there is more of it and as it
+                        // goes the way the body faces (or backs), never all at once: a
+                        // switch at one length of travel turned a gesture's heading by tens
+                        // of degrees for a step a few centimetres longer.
+                        let along = t.dot(face);
+                        let w = smoothstep(
+                            (travel.length() / body.leg_length - HEADING_TRAVEL.0)
+                                / (HEADING_TRAVEL.1 - HEADING_TRAVEL.0),
+                        ) * smoothstep((along.abs() - 0.4) / 0.3);
+                        (face * (1.0 - w) + t * along.signum() * w)
+                            .try_normalize()
+                            .unwrap_or(face)
+                    }
                     _ => face,
                 }
             })
@@ -715,7 +744,8 @@ pub fn posture_of(
     p
 }
 
-/// Postures of every frame of a clip.
+/// Postures of every frame of a clip; `gait` says whether its heading follows its travel
+/// ([`headings`]).
 pub fn track(
     skeleton: &Skeleton,
     roles: &Roles,
@@ -723,6 +753,7 @@ pub fn track(
     contacts: &Contacts,
     keys: &[usize],
     frame_time: f64,
+    gait: bool,
 ) -> PostureTrack {
     let n = poses.frame_count();
     let body = measure_body(skeleton, roles, poses);
@@ -730,7 +761,7 @@ pub fn track(
         .map(|f| body_frames(roles, poses.global_positions(f)))
         .collect();
     let absolute = pelvis_absolute(roles, poses, contacts, &frames, &body, frame_time);
-    let headings = headings(&absolute, &frames, keys, frame_time, &body);
+    let headings = headings(&absolute, &frames, keys, frame_time, &body, gait);
     let postures = (0..n)
         .map(|f| {
             let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
@@ -763,6 +794,60 @@ pub fn track(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The heading's yaw in degrees, for a body facing +Z that travels `travel` (leg lengths)
+    /// along `direction` (degrees from its facing) over two keys.
+    fn heading_yaw(travel: f64, direction: f64, gait: bool) -> f64 {
+        let body = Body {
+            leg_length: 1.0,
+            arm_length: 0.6,
+            ankle_floor: 0.0,
+        };
+        let frames = vec![
+            BodyFrames {
+                pelvis: DMat3::IDENTITY,
+                shoulders: DMat3::IDENTITY,
+                pelvis_centre: DVec3::ZERO,
+            };
+            11
+        ];
+        let along = DQuat::from_rotation_y(direction.to_radians()) * DVec3::Z;
+        let absolute: Vec<DVec3> = (0..11).map(|f| along * travel * f as f64 / 10.0).collect();
+        let h = headings(&absolute, &frames, &[0, 10], 0.1, &body, gait)[5];
+        let z = h * DVec3::Z;
+        z.x.atan2(z.z).to_degrees()
+    }
+
+    #[test]
+    fn an_actions_heading_is_its_facing_and_a_gaits_turns_to_its_travel_gradually() {
+        // A gesture that steps a fifth of a leg off to one side still faces ahead.
+        assert!(heading_yaw(0.2, 40.0, false).abs() < 1e-9);
+        // A gait goes where it travels once it travels far enough, and faces ahead when it
+        // hardly travels or travels sideways.
+        assert!((heading_yaw(0.5, 40.0, true) - 40.0).abs() < 1e-9);
+        assert!(heading_yaw(0.02, 40.0, true).abs() < 1e-9);
+        assert!(heading_yaw(0.5, 90.0, true).abs() < 1e-9);
+        // Backwards is the facing, not the travel.
+        assert!(heading_yaw(0.5, 180.0, true).abs() < 1e-9);
+        // Regression: at a tenth of a leg of travel the heading jumped from the facing to the
+        // travel, turning the whole posture of a gesture by tens of degrees for a step a few
+        // centimetres longer. Now it turns a little at a time.
+        for k in 0..40 {
+            let (a, b) = (k as f64 * 0.005, (k + 1) as f64 * 0.005);
+            let step = (heading_yaw(b, 40.0, true) - heading_yaw(a, 40.0, true)).abs();
+            assert!(
+                step < 3.0,
+                "{a} → {b} leg lengths: the heading turns {step}°"
+            );
+        }
+        // Nor does it jump where the travel turns from ahead to sideways (it turned 60° at
+        // once at 60° off the facing).
+        for k in 0..30 {
+            let (a, b) = (20.0 + k as f64 * 1.5, 20.0 + (k + 1) as f64 * 1.5);
+            let step = (heading_yaw(0.5, b, true) - heading_yaw(0.5, a, true)).abs();
+            assert!(step < 8.0, "{a}° → {b}°: the heading turns {step}°");
+        }
+    }
 
     #[test]
     fn difference_then_add_is_identity() {
