@@ -14,6 +14,7 @@ use glam::{DQuat, DVec3};
 
 use crate::bvh::Channel;
 use crate::motion::kinematics::forward_frame;
+use crate::motion::signal::smoothstep;
 use crate::motion::skeleton::{Clip, JointSpec, Skeleton};
 
 /// Height of the ankle joint above the sole, and of the toe joint above its tip's sole.
@@ -220,11 +221,6 @@ impl GaitStyle {
             ..self.clone()
         }
     }
-}
-
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 fn rx(deg: f64) -> DQuat {

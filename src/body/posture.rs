@@ -65,7 +65,7 @@ use serde::Serialize;
 use crate::body::contacts::{Contacts, arm_length, mean_leg_length, percentile};
 use crate::body::roles::Roles;
 use crate::motion::kinematics::ClipPoses;
-use crate::motion::signal::gaussian;
+use crate::motion::signal::{gaussian, smoothstep};
 use crate::motion::skeleton::Skeleton;
 
 /// Numbers per posture.
@@ -599,12 +599,6 @@ pub fn pelvis_absolute(
 /// above which it is the direction of travel (where that is within about 55° of the facing
 /// or of its back); in between the two are blended.
 pub const HEADING_TRAVEL: (f64, f64) = (0.05, 0.2);
-
-/// The smoothstep of `x` over [0, 1].
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
-}
 
 fn yaw_towards(direction: DVec3) -> DQuat {
     DQuat::from_rotation_y(direction.x.atan2(direction.z))

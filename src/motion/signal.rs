@@ -41,6 +41,13 @@ pub fn gaussian(values: &[f64], sigma: f64, wrap: Option<f64>) -> Vec<f64> {
         .collect()
 }
 
+/// The smoothstep of `x` over [0, 1] (0 below, 1 above): eases in and out with no jolt at
+/// either end.
+pub fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

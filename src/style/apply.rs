@@ -24,7 +24,7 @@ use crate::body::posture::{
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
 use crate::motion::ik::{PoseEdit, canonical, two_bone};
-use crate::motion::signal::gaussian;
+use crate::motion::signal::{gaussian, smoothstep};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
     Analysis, EFFECTORS, MAX_STRIDE_RATIO, StyleFeatures, convert_effectors, effector_frames,
@@ -955,12 +955,6 @@ fn smooth_max(values: &[f64], width: f64) -> f64 {
             .map(|v| ((v - hard) / width).exp())
             .sum::<f64>()
             .ln()
-}
-
-/// The smoothstep of `x` over [0, 1]: eases in and out with no jolt at either end.
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 /// How planted each foot is at each output frame: fully within [`PLANT_HOLD`] seconds of an
