@@ -89,3 +89,48 @@ fn trim_and_resample_keep_poses_on_a_real_walk() {
         }
     }
 }
+
+/// The identity on another skeleton at another rate: features from a Xia neutral walk and
+/// a styled take of the same actor (CMU skeleton, 120 fps), applied to that neutral walk,
+/// give back most of the styled take (`examples/xia-identity.tsv`, through the real binary).
+/// Today each case scores 0.80–0.92 on the signature; a pipeline step that counted frames,
+/// or a joint-axis convention leaking into the posture, would drop them far below.
+#[test]
+fn features_applied_to_their_own_xia_base_give_back_the_reference() {
+    let Some(data) =
+        common::shared_data("features_applied_to_their_own_xia_base_give_back_the_reference")
+    else {
+        return;
+    };
+    let cases =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/xia-identity.tsv");
+    let dir = tempfile::tempdir().unwrap();
+    let (out, _) = common::ok(common::styledb(dir.path()).args([
+        "eval",
+        cases.to_str().unwrap(),
+        "--data",
+        data.to_str().unwrap(),
+        "--json",
+    ]));
+    let results: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let results = results.as_array().unwrap();
+    assert_eq!(results.len(), 4, "{out}");
+    for case in results {
+        let name = case["case"].as_str().unwrap();
+        let improvement = case["improvement"].as_f64().unwrap();
+        assert!(
+            improvement > 0.6,
+            "{name}: identity improvement {improvement:.3}"
+        );
+        let duration = case["duration_ratio"].as_f64().unwrap();
+        assert!(
+            (0.5..=2.0).contains(&duration),
+            "{name}: duration ratio {duration:.2}"
+        );
+        let below = case["below_ground"].as_f64().unwrap();
+        assert!(
+            below < 0.01,
+            "{name}: a foot {below:.3} leg lengths below the ground"
+        );
+    }
+}
