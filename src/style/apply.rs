@@ -1116,22 +1116,49 @@ fn held_footprint_shifts(
         }
         // The input's foot at output frame `g`, horizontal; in a loop, a frame before the
         // first or past the cycle is one cycle's travel away from its own.
+        let at = |f: usize| {
+            let p = paths.get(f).map_or(DVec3::ZERO, |p| p[side]);
+            DVec3::new(p.x, 0.0, p.z)
+        };
+        let cycle = seam
+            .filter(|_| n > 1)
+            .map(|_| ((n - 1) as i64, at(n - 1) - at(0)));
         let path = |g: i64| -> DVec3 {
-            let at = |f: usize| {
-                let p = paths.get(f).map_or(DVec3::ZERO, |p| p[side]);
-                DVec3::new(p.x, 0.0, p.z)
-            };
-            match seam {
-                Some(_) if n > 1 => {
-                    let cycle = (n - 1) as i64;
-                    let on = at(n - 1) - at(0);
-                    at(g.rem_euclid(cycle) as usize) + on * g.div_euclid(cycle) as f64
+            match cycle {
+                Some((frames, on)) => {
+                    at(g.rem_euclid(frames) as usize) + on * g.div_euclid(frames) as f64
                 }
-                _ => at(g.clamp(0, n as i64 - 1) as usize),
+                None => at(g.clamp(0, n as i64 - 1) as usize),
             }
         };
+        // Per gap between contact `r` and the next, how far along its way the input's foot
+        // is at each of its frames (0 at the end of the one, 1 at the start of the next):
+        // the shift goes with the foot, so a foot in the air carries it at its own pace (none
+        // while it lifts and lands) and never stalls against it.
+        let progress: Vec<Vec<f64>> = held
+            .windows(2)
+            .map(|pair| {
+                let (end, next) = (pair[0].1, pair[1].0);
+                let mut along = vec![0.0];
+                for k in end..next {
+                    let step = (path(k + 1) - path(k)).length();
+                    along.push(along.last().expect("one") + step);
+                }
+                let total = along.last().copied().unwrap_or(0.0);
+                along
+                    .iter()
+                    .enumerate()
+                    .map(|(k, a)| {
+                        if total > 1e-9 {
+                            a / total
+                        } else {
+                            smoothstep(k as f64 / (next - end).max(1) as f64)
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
         let mut r = 0;
-        let mut swing: Option<(usize, Vec<f64>)> = None;
         for (g, o) in out.iter_mut().enumerate() {
             let g = g as i64;
             while r + 1 < held.len() && held[r + 1].0 <= g {
@@ -1141,26 +1168,8 @@ fn held_footprint_shifts(
             o[side] = if g < start || g <= end || r + 1 == held.len() {
                 mean
             } else {
-                let (next, _, next_mean) = held[r + 1];
-                // How far along its way the input's foot is: the shift goes with the foot,
-                // so a foot in the air carries it at its own pace (none while it lifts and
-                // lands) and never stalls against it.
-                if swing.as_ref().is_none_or(|(at, _)| *at != r) {
-                    let mut along = vec![0.0];
-                    for k in end..next {
-                        let step = (path(k + 1) - path(k)).length();
-                        along.push(along.last().expect("one") + step);
-                    }
-                    swing = Some((r, along));
-                }
-                let along = &swing.as_ref().expect("computed").1;
-                let total = along.last().copied().unwrap_or(0.0);
-                let t = if total > 1e-9 {
-                    along[(g - end) as usize] / total
-                } else {
-                    smoothstep((g - end) as f64 / (next - end) as f64)
-                };
-                mean.lerp(next_mean, t)
+                let next_mean = held[r + 1].2;
+                mean.lerp(next_mean, progress[r][(g - end) as usize])
             };
         }
     }
