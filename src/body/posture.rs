@@ -596,9 +596,14 @@ pub fn pelvis_absolute(
 }
 
 /// Travel between keys, in leg lengths, below which the heading is the body's facing and
-/// above which it is the direction of travel (where that is within about 55° of the facing
-/// or of its back); in between the two are blended.
+/// above which it is the direction of travel (where that lines up with the facing, see
+/// [`HEADING_ALIGNMENT`]); in between the two are blended.
 pub const HEADING_TRAVEL: (f64, f64) = (0.05, 0.2);
+
+/// How far the direction of travel must line up with the facing (or its back), as the
+/// absolute cosine between them, for the heading to follow it: not at all below the first
+/// (more than about 66° off), fully above the second (within about 46°), blended between.
+pub const HEADING_ALIGNMENT: (f64, f64) = (0.4, 0.7);
 
 fn yaw_towards(direction: DVec3) -> DQuat {
     DQuat::from_rotation_y(direction.x.atan2(direction.z))
@@ -650,7 +655,10 @@ pub fn headings(
                         let w = smoothstep(
                             (travel.length() / body.leg_length - HEADING_TRAVEL.0)
                                 / (HEADING_TRAVEL.1 - HEADING_TRAVEL.0),
-                        ) * smoothstep((along.abs() - 0.4) / 0.3);
+                        ) * smoothstep(
+                            (along.abs() - HEADING_ALIGNMENT.0)
+                                / (HEADING_ALIGNMENT.1 - HEADING_ALIGNMENT.0),
+                        );
                         (face * (1.0 - w) + t * along.signum() * w)
                             .try_normalize()
                             .unwrap_or(face)
