@@ -115,6 +115,15 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     let results: serde_json::Value = serde_json::from_str(&out).unwrap();
     let results = results.as_array().unwrap();
     assert_eq!(results.len(), 4, "{out}");
+    // Regression: at 120 fps every corner of the per-frame solve read as a jolt, 2.59 times
+    // the input's p99 acceleration on average (the truth's own: 0.91); smoothing the
+    // style's edit in seconds brought it to 1.67.
+    let accel: f64 = results
+        .iter()
+        .map(|c| c["acceleration_ratio"].as_f64().unwrap())
+        .sum::<f64>()
+        / 4.0;
+    assert!(accel < 2.0, "mean acceleration ratio {accel:.2}");
     for case in results {
         let name = case["case"].as_str().unwrap();
         let improvement = case["improvement"].as_f64().unwrap();

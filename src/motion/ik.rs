@@ -67,6 +67,45 @@ impl<'a> PoseEdit<'a> {
         );
     }
 
+    /// Recomputes the global transforms of `joints` only, in the order given (each after its
+    /// parent), from the local ones: where an edit reads and moves one limb, the rest of the
+    /// pose need not be brought up to date. The others keep the globals they had.
+    pub fn refresh_joints(&mut self, joints: &[usize]) {
+        let parents = self.skeleton.parents();
+        for &j in joints {
+            match parents[j] {
+                None => {
+                    self.global_positions[j] = self.local_translations[j];
+                    self.global_rotations[j] = self.local_rotations[j];
+                }
+                Some(p) => {
+                    self.global_positions[j] = self.global_positions[p]
+                        + self.global_rotations[p] * self.local_translations[j];
+                    self.global_rotations[j] = self.global_rotations[p] * self.local_rotations[j];
+                }
+            }
+        }
+    }
+
+    /// The joints from the root down to each of `joints` and the subtree below each, in
+    /// depth-first order: what [`PoseEdit::refresh_joints`] must bring up to date for an edit
+    /// of those subtrees.
+    pub fn lineage(&self, joints: &[usize]) -> Vec<usize> {
+        let parents = self.skeleton.parents();
+        let mut wanted = vec![false; self.global_positions.len()];
+        for &j in joints {
+            let mut at = Some(j);
+            while let Some(k) = at {
+                wanted[k] = true;
+                at = parents[k];
+            }
+            wanted[j..self.subtree_end[j]]
+                .iter_mut()
+                .for_each(|w| *w = true);
+        }
+        (0..wanted.len()).filter(|&k| wanted[k]).collect()
+    }
+
     fn parent_rotation(&self, joint: usize) -> DQuat {
         self.skeleton.parents()[joint].map_or(DQuat::IDENTITY, |p| self.global_rotations[p])
     }
@@ -518,5 +557,41 @@ mod tests {
                 assert!((*a - *b).length() < 1e-12, "{chain:?} {k}");
             }
         }
+    }
+
+    /// A body with two branches under the root: a leg (hip, knee, foot) and an arm.
+    fn branches() -> Skeleton {
+        Skeleton::new(vec![
+            j("root", None, DVec3::new(0.0, 1.0, 0.0)),
+            j("hip", Some(0), DVec3::new(0.2, 0.0, 0.0)),
+            j("knee", Some(1), DVec3::new(0.0, -0.5, 0.0)),
+            j("foot", Some(2), DVec3::new(0.0, -0.5, 0.1)),
+            j("chest", Some(0), DVec3::new(0.0, 0.4, 0.0)),
+            j("hand", Some(4), DVec3::new(0.5, 0.0, 0.0)),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn a_limbs_lineage_refreshed_alone_has_the_globals_a_full_refresh_gives() {
+        let s = branches();
+        let mut e = PoseEdit::new(&s, s.offsets(), &[DQuat::IDENTITY; 6]);
+        assert_eq!(e.lineage(&[2]), vec![0, 1, 2, 3]);
+        assert_eq!(e.lineage(&[3, 5]), vec![0, 1, 2, 3, 4, 5]);
+        let stale_hand = e.global_positions[5];
+        // A new pose in the locals: the leg's lineage brought up to date, the arm not.
+        e.local_translations[0] = DVec3::new(0.3, 0.9, -0.2);
+        for (k, angle) in [(0, 0.3), (1, -0.5), (2, 0.8), (4, 0.4)] {
+            e.local_rotations[k] = DQuat::from_rotation_x(angle) * DQuat::from_rotation_z(0.1);
+        }
+        let leg = e.lineage(&[1]);
+        e.refresh_joints(&leg);
+        let mut full = e.clone();
+        full.refresh();
+        for k in leg {
+            assert!((e.global_positions[k] - full.global_positions[k]).length() < 1e-12);
+            assert!((e.global_rotations[k] - full.global_rotations[k]).length() < 1e-12);
+        }
+        assert_eq!(e.global_positions[5], stale_hand);
     }
 }

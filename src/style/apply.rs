@@ -17,6 +17,8 @@
 
 use std::str::FromStr;
 
+use rayon::prelude::*;
+
 use glam::{DMat3, DQuat, DVec3};
 
 use crate::body::posture::{
@@ -24,7 +26,7 @@ use crate::body::posture::{
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
 use crate::motion::ik::{PoseEdit, canonical, two_bone};
-use crate::motion::signal::{gaussian, smoothstep};
+use crate::motion::signal::{Kernel, gaussian, smoothstep};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
     Analysis, EFFECTORS, MAX_STRIDE_RATIO, StyleFeatures, convert_effectors, effector_frames,
@@ -187,6 +189,214 @@ pub struct InputFrame<'a> {
     /// planted foot stays put, so a foot in the air makes up the difference on its way to its
     /// next footprint, and lands on it. Zero at the stride of the input.
     pub swing_shift: [DVec3; 2],
+}
+
+/// Per foot, the global position and rotation its leg is solved to.
+type FootTargets = [(DVec3, DQuat); 2];
+
+/// The fewest frames one parallel task of [`apply_clip`] makes: a frame takes some tens of
+/// microseconds, and a short loop split frame by frame spends more on handing the work out
+/// than the second core gains.
+const FRAMES_PER_TASK: usize = 4;
+
+/// Half-width (one standard deviation) of the smoothing of the style's edit, seconds.
+///
+/// Each output frame is solved on its own, and the solve has corners: a foot's target starts
+/// or stops being raised clear of the ground, a leg reaches its limit, a contact begins. A
+/// corner is a jump in velocity, and a jump in velocity reads as an acceleration of the jump
+/// over one frame time: four times larger at 120 frames per second than at 30, so a clip
+/// that is clean at 30 jitters at 120. The edit (what the style changes, joint by joint) has
+/// no business changing faster than a movement does; smoothed over 15 ms its corners become
+/// bends of about that length at any frame rate, well below the tenth of a second that a
+/// step's own events last. The planted feet are then put back on their footprints
+/// ([`replant`]). The p99 acceleration ratio went from 2.59 to 1.67 on the Xia identity
+/// (120 fps), from 2.10 to 1.42 on the Bandai styles onto the Xia walk, and from 1.39 to
+/// 1.34 on the Bandai identity (30 fps), with the signature, the body statistics and the
+/// stance hover unchanged to the third decimal. 25 ms gave 1.29 on the Bandai identity but
+/// lowered the dash's signature (0.832 → 0.825) and body statistics (0.715 → 0.699).
+pub const EDIT_SMOOTHING: f64 = 0.015;
+
+/// Half-width of the smoothing of the feet's targets before they are replanted, seconds.
+/// Less than [`EDIT_SMOOTHING`]: a foot landing at speed `v` comes down onto the ground in a
+/// corner, and smoothing it over σ holds the foot above the ground by about `0.4 v σ` at
+/// the landing; at 8 ms a foot landing at 3 leg lengths a second (a dash) stays within 1 %
+/// of a leg, half of [`crate::evaluate::clean::HOVER`]. At 30 frames per second this is
+/// under a quarter of a frame, which smooths nothing.
+pub const FOOT_SMOOTHING: f64 = 0.008;
+
+/// Smooths in time what the style changes: each output frame is its input pose with the
+/// edit (per joint, the local rotation and translation that take the input's to the
+/// output's) smoothed over [`EDIT_SMOOTHING`]. A loop's first `cycle` frames go round.
+fn smooth_edit(
+    frames: &mut [Pose],
+    input_t: &[DVec3],
+    input_r: &[DQuat],
+    cycle: Option<usize>,
+    frame_time: f64,
+) {
+    let n = frames.len();
+    let cycle = cycle.filter(|&c| c >= 3 && c <= n);
+    let span = cycle.unwrap_or(n);
+    let Some(kernel) = Kernel::new(EDIT_SMOOTHING / frame_time, span, cycle.is_some()) else {
+        return;
+    };
+    let joints = frames[0].0.len();
+    // A joint the style leaves alone (a finger, a toe; the translation of most joints) keeps
+    // its input's transforms exactly, and smoothing would change nothing.
+    let moved: Vec<usize> = (0..joints)
+        .filter(|&j| (0..span).any(|f| frames[f].0[j] != input_t[f * joints + j]))
+        .collect();
+    let turned: Vec<usize> = (0..joints)
+        .filter(|&j| (0..span).any(|f| frames[f].1[j] != input_r[f * joints + j]))
+        .collect();
+    // Per joint and frame, the edit: the translation's change, and the rotation's, kept in
+    // one hemisphere from frame to frame so that it averages.
+    let moves: Vec<Vec<[f64; 3]>> = moved
+        .iter()
+        .map(|&j| {
+            (0..span)
+                .map(|f| (frames[f].0[j] - input_t[f * joints + j]).to_array())
+                .collect()
+        })
+        .collect();
+    let turns: Vec<Vec<[f64; 4]>> = turned
+        .iter()
+        .map(|&j| {
+            let mut last = DQuat::IDENTITY;
+            (0..span)
+                .map(|f| {
+                    let mut q = input_r[f * joints + j].inverse() * frames[f].1[j];
+                    if q.dot(last) < 0.0 {
+                        q = -q;
+                    }
+                    last = q;
+                    q.to_array()
+                })
+                .collect()
+        })
+        .collect();
+    frames[..span]
+        .par_iter_mut()
+        .with_min_len(FRAMES_PER_TASK)
+        .enumerate()
+        .for_each(|(f, frame)| {
+            let taps = kernel.taps(f);
+            for (&j, values) in moved.iter().zip(&moves) {
+                let d = kernel.apply(&taps, values, [0.0; 3]);
+                frame.0[j] = input_t[f * joints + j] + DVec3::from_array(d);
+            }
+            for (&j, values) in turned.iter().zip(&turns) {
+                let q = DQuat::from_array(kernel.apply(&taps, values, [0.0; 4]));
+                // The input's rotation is a unit one: normalising the product normalises `q`.
+                frame.1[j] = (input_r[f * joints + j] * q).normalize();
+            }
+        });
+}
+
+/// The feet's targets smoothed in time over [`FOOT_SMOOTHING`], as the edit is: a foot
+/// held still stays still, and a corner in its path (where it starts to clear the ground it
+/// would otherwise touch) is rounded. A loop's first `cycle` targets go round, moved on by
+/// the foot's travel over the cycle.
+fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> Vec<FootTargets> {
+    let n = feet.len();
+    let cycle = cycle.filter(|&c| c >= 3 && c < n);
+    let span = cycle.unwrap_or(n);
+    let mut out = feet.to_vec();
+    let Some(kernel) = Kernel::new(FOOT_SMOOTHING / frame_time, span, cycle.is_some()) else {
+        return out;
+    };
+    for side in [LEFT, RIGHT] {
+        let travel = cycle.map_or(DVec3::ZERO, |c| feet[c][side].0 - feet[0][side].0);
+        let positions: Vec<[f64; 3]> = feet[..span].iter().map(|f| f[side].0.to_array()).collect();
+        // Rotations kept in one hemisphere from frame to frame, so that they average.
+        let mut last = DQuat::IDENTITY;
+        let rotations: Vec<[f64; 4]> = feet[..span]
+            .iter()
+            .map(|f| {
+                let q = if f[side].1.dot(last) < 0.0 {
+                    -f[side].1
+                } else {
+                    f[side].1
+                };
+                last = q;
+                q.to_array()
+            })
+            .collect();
+        for (f, pair) in out[..span].iter_mut().enumerate() {
+            let taps = kernel.taps(f);
+            pair[side] = (
+                DVec3::from_array(kernel.apply(&taps, &positions, travel.to_array())),
+                DQuat::from_array(kernel.apply(&taps, &rotations, [0.0; 4])).normalize(),
+            );
+        }
+    }
+    out
+}
+
+/// Puts each planted foot of the smoothed `frames` back on its target (`feet`, per frame),
+/// as far as it is planted: the legs solved again from the smoothed hips. Smoothing the
+/// edit rounds a stance foot's path too, most where the edit changes fastest (as a contact
+/// begins or the heel rises), and a foot on the ground must stay on it.
+fn replant(
+    frames: &mut [Pose],
+    skeleton: &Skeleton,
+    roles: &Roles,
+    feet: &[FootTargets],
+    planted: &[[f64; 2]],
+) {
+    let Some(first) = frames.first() else {
+        return;
+    };
+    // One edit per worker, its transforms replaced frame by frame; only the legs and what
+    // carries them are read and moved.
+    let start = PoseEdit::new(skeleton, &first.0, &first.1);
+    let legs = start.lineage(&[roles.legs[LEFT].thigh, roles.legs[RIGHT].thigh]);
+    let work = frames
+        .par_iter_mut()
+        .zip(feet)
+        .zip(planted)
+        .with_min_len(FRAMES_PER_TASK);
+    work.for_each_init(
+        || start.clone(),
+        |edit, ((frame, targets), weights)| {
+            if weights.iter().all(|&w| w <= 0.0) {
+                return;
+            }
+            edit.local_translations.copy_from_slice(&frame.0);
+            edit.local_rotations.copy_from_slice(&frame.1);
+            edit.refresh_joints(&legs);
+            // The pelvis frame's lateral axis, as [`body_frames`] has it, from the hips alone.
+            let g = &edit.global_positions;
+            let knee_axis = -(g[roles.legs[LEFT].thigh] - g[roles.legs[RIGHT].thigh])
+                .try_normalize()
+                .unwrap_or(DVec3::X);
+            for (s, ((target, rotation), &w)) in targets.iter().zip(weights).enumerate() {
+                let w = w.clamp(0.0, 1.0);
+                if w <= 0.0 {
+                    continue;
+                }
+                let leg = &roles.legs[s];
+                let at = edit.global_positions[leg.foot].lerp(*target, w);
+                let turn = edit.global_rotations[leg.foot].slerp(*rotation, w);
+                two_bone(edit, leg.thigh, leg.knee, leg.foot, at, knee_axis);
+                edit.set_global_rotation(leg.foot, turn.normalize());
+            }
+            frame.0.copy_from_slice(&edit.local_translations);
+            frame.1.copy_from_slice(&edit.local_rotations);
+        },
+    );
+}
+
+/// A pose half made by [`FrameApplier::reach_pose`]: what remains is the hips' drop and
+/// the limbs.
+#[derive(Clone, Debug)]
+pub struct ReachPose<'a> {
+    edit: PoseEdit<'a>,
+    /// Per foot, the global position and rotation its leg is solved to.
+    foot_targets: FootTargets,
+    /// How far the hips come down for both feet to reach their targets, eased in before a
+    /// leg reaches its limit (see [`DROP_SOFTNESS`]).
+    drop: f64,
 }
 
 /// Applies features one frame at a time for one input motion.
@@ -440,6 +650,13 @@ impl<'a> FrameApplier<'a> {
 
     /// One output pose with the target posture `p` given (see [`FrameApplier::apply`]).
     pub fn apply_posture(&self, input: &InputFrame, p: &Posture) -> (Vec<DVec3>, Vec<DQuat>) {
+        let reach = self.reach_pose(input, p);
+        self.finish_pose(input, p, reach)
+    }
+
+    /// The first half of [`FrameApplier::apply_posture`]: the pelvis, back and neck posed,
+    /// the feet's targets, and how far the hips must come down for the legs to reach them.
+    pub fn reach_pose(&self, input: &InputFrame, p: &Posture) -> ReachPose<'a> {
         let roles = self.roles;
         let body = &self.body;
         let p = *p;
@@ -528,7 +745,29 @@ impl<'a> FrameApplier<'a> {
         let wanted = drop_needs(roles, &edit, foot_targets.map(|(target, _)| target));
         let hard = smooth_max(&wanted, 0.0);
         let soft = smooth_max(&wanted, width) - input_ease;
-        let drop = hard.max(soft);
+        ReachPose {
+            edit,
+            foot_targets,
+            drop: hard.max(soft),
+        }
+    }
+
+    /// The second half of [`FrameApplier::apply_posture`]: the hips lowered as the reach
+    /// asks, the legs and arms solved. Returns the local translations and rotations.
+    pub fn finish_pose(
+        &self,
+        input: &InputFrame,
+        p: &Posture,
+        reach: ReachPose<'a>,
+    ) -> (Vec<DVec3>, Vec<DQuat>) {
+        let roles = self.roles;
+        let body = &self.body;
+        let p = *p;
+        let ReachPose {
+            mut edit,
+            foot_targets,
+            drop,
+        } = reach;
         if drop > 0.0 {
             edit.translate(self.carrier, DVec3::new(0.0, -drop, 0.0));
         }
@@ -1348,29 +1587,36 @@ pub fn apply_clip(
     let n = plan.times.len();
     let mut input_t = vec![DVec3::ZERO; n * joints];
     let mut input_r = vec![DQuat::IDENTITY; n * joints];
+    // Frames are made independently of one another, so each pass runs on all cores.
+    let first: Vec<(InputFrame, Posture, [DVec3; 2])> = plan
+        .times
+        .par_iter()
+        .with_min_len(FRAMES_PER_TASK)
+        .zip(
+            input_t
+                .par_chunks_exact_mut(joints)
+                .zip(input_r.par_chunks_exact_mut(joints)),
+        )
+        .enumerate()
+        .map(|(f, (&time, (t, r)))| {
+            let frame = input_frame_at(input, roles, time, planted[f], t, r);
+            let (target, shift) = applier
+                .target_and_footprint_shifts(&frame, plan.segment_time(time, offset, segments));
+            let frame = InputFrame {
+                local_translations: &[],
+                local_rotations: &[],
+                ..frame
+            };
+            (frame, target, shift)
+        })
+        .collect();
     let mut inputs = Vec::with_capacity(n);
     let mut targets = Vec::with_capacity(n);
     let mut shifts = Vec::with_capacity(n);
-    for (f, (&time, (t, r))) in plan
-        .times
-        .iter()
-        .zip(
-            input_t
-                .chunks_exact_mut(joints)
-                .zip(input_r.chunks_exact_mut(joints)),
-        )
-        .enumerate()
-    {
-        let frame = input_frame_at(input, roles, time, planted[f], t, r);
-        let (target, shift) =
-            applier.target_and_footprint_shifts(&frame, plan.segment_time(time, offset, segments));
+    for (frame, target, shift) in first {
+        inputs.push(frame);
         targets.push(target);
         shifts.push(shift);
-        inputs.push(InputFrame {
-            local_translations: &[],
-            local_rotations: &[],
-            ..frame
-        });
     }
     // A gait styled with its timing also takes the example's stride: the body goes that
     // much further per cycle along the input's path, and each planted foot with it.
@@ -1400,29 +1646,47 @@ pub fn apply_clip(
         &paths,
     );
     let held_travel = held_footprint_shifts(input, &plan.times, &moved, seam, &paths);
-    let mut frames = Vec::with_capacity(n);
     // The body is carried along by the stride's change from the joints that carry its
     // travel, so that a root on the ground (a rig's root-motion joint) travels with it, not
     // only the hips.
     let carriers = travel_carriers(skeleton, roles);
-    for (f, (t, r)) in input_t
-        .chunks_exact_mut(joints)
-        .zip(input_r.chunks_exact(joints))
-        .enumerate()
-    {
+    for (f, t) in input_t.chunks_exact_mut(joints).enumerate() {
         for &carrier in &carriers {
             t[carrier] += travel[f];
         }
-        let frame = InputFrame {
+    }
+    let styled_frames: Vec<InputFrame> = input_t
+        .chunks_exact(joints)
+        .zip(input_r.chunks_exact(joints))
+        .enumerate()
+        .map(|(f, (t, r))| InputFrame {
             local_translations: t,
             local_rotations: r,
             pelvis_absolute: inputs[f].pelvis_absolute + travel[f],
             footprint_shift: [LEFT, RIGHT].map(|s| held_width[f][s] + held_travel[f][s]),
             swing_shift: [LEFT, RIGHT].map(|s| held_travel[f][s] - travel[f]),
             ..inputs[f].clone()
-        };
-        frames.push(applier.apply_posture(&frame, &targets[f]));
-    }
+        })
+        .collect();
+    // Each pose is made in two halves, keeping the feet's targets between them; then the
+    // edit is smoothed in time and the planted feet put back on those targets (see
+    // [`EDIT_SMOOTHING`]).
+    let cycle = plan.cycle.filter(|_| looping.is_some());
+    let (feet, mut frames): (Vec<FootTargets>, Vec<Pose>) = styled_frames
+        .par_iter()
+        .with_min_len(FRAMES_PER_TASK)
+        .zip(&targets)
+        .map(|(frame, target)| {
+            let reach = applier.reach_pose(frame, target);
+            (
+                reach.foot_targets,
+                applier.finish_pose(frame, target, reach),
+            )
+        })
+        .unzip();
+    let feet = smooth_feet(&feet, cycle, frame_time);
+    smooth_edit(&mut frames, &input_t, &input_r, cycle, frame_time);
+    replant(&mut frames, skeleton, roles, &feet, &planted);
     let mut source_times = plan.times.clone();
     let mut out_keys: Vec<usize> = plan.out_keys.iter().map(|k| k.round() as usize).collect();
     let mut period = None;
@@ -1571,5 +1835,56 @@ mod tests {
         let at = |x: f64| smooth_max(&[0.0, x], w);
         let slope = |x: f64| (at(x + 1e-6) - at(x - 1e-6)) / 2e-6;
         assert!((slope(1e-4) - slope(-1e-4)).abs() < 0.02);
+    }
+
+    // Regression: on the Xia walk (120 fps) each frame's solve had corners (a foot's target
+    // raised clear of the ground and then not, a leg at its limit and then not), and the
+    // output jolted at 2.6 times the input's p99 acceleration against the truth's 0.9.
+    #[test]
+    fn a_corner_in_the_edit_is_rounded_and_what_it_leaves_alone_is_kept() {
+        let frame_time = 1.0 / 120.0;
+        let n = 60;
+        let ramp = |f: usize| (f as f64 - 30.0).max(0.0);
+        let mut input_t = Vec::new();
+        let mut input_r = Vec::new();
+        let mut frames = Vec::new();
+        for f in 0..n {
+            let walk = DVec3::new(0.0, 1.0, 0.1 * f as f64);
+            let swing = DQuat::from_rotation_x(0.3 * (f as f64 * 0.2).sin());
+            input_t.extend([walk, DVec3::new(0.0, -0.5, 0.0)]);
+            input_r.extend([swing, swing.inverse()]);
+            // Joint 0 is edited from frame 30 on, with a corner there; joint 1 is not.
+            frames.push((
+                vec![
+                    walk + DVec3::new(0.01 * ramp(f), 0.0, 0.0),
+                    input_t[2 * f + 1],
+                ],
+                vec![
+                    swing * DQuat::from_rotation_y(0.02 * ramp(f)),
+                    input_r[2 * f + 1],
+                ],
+            ));
+        }
+        smooth_edit(&mut frames, &input_t, &input_r, None, frame_time);
+        let shift = |f: usize| frames[f].0[0].x - input_t[2 * f].x;
+        let turn = |f: usize| {
+            (input_r[2 * f].inverse() * frames[f].1[0])
+                .to_scaled_axis()
+                .y
+        };
+        let bend = |g: &dyn Fn(usize) -> f64| {
+            (1..n - 1)
+                .map(|f| (g(f - 1) - 2.0 * g(f) + g(f + 1)).abs())
+                .fold(0.0, f64::max)
+        };
+        // The raw corner is a jump of 0.01 and 0.02 in slope over one frame.
+        assert!(bend(&shift) < 0.004, "{}", bend(&shift));
+        assert!(bend(&turn) < 0.008, "{}", bend(&turn));
+        // Away from the corner a straight edit stays as it was.
+        assert!((shift(50) - 0.2).abs() < 1e-9 && (turn(10)).abs() < 1e-9);
+        for f in 0..n {
+            assert_eq!(frames[f].0[1], input_t[2 * f + 1]);
+            assert_eq!(frames[f].1[1], input_r[2 * f + 1]);
+        }
     }
 }
