@@ -193,6 +193,7 @@ fn bench_transfer(c: &mut Criterion) {
         }),
         footprint_shift: [glam::DVec3::ZERO; 2],
         swing_shift: [glam::DVec3::ZERO; 2],
+        on_toe: [0.0; 2],
     };
     let at = SegmentTime::In {
         input: 0,

@@ -118,12 +118,20 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     // Regression: at 120 fps every corner of the per-frame solve read as a jolt, 2.59 times
     // the input's p99 acceleration on average (the truth's own: 0.91); smoothing the
     // style's edit in seconds brought it to 1.67.
-    let accel: f64 = results
-        .iter()
-        .map(|c| c["acceleration_ratio"].as_f64().unwrap())
-        .sum::<f64>()
-        / 4.0;
+    let mean = |key: &str| {
+        results
+            .iter()
+            .map(|c| c[key].as_f64().unwrap())
+            .sum::<f64>()
+            / results.len() as f64
+    };
+    let accel = mean("acceleration_ratio");
     assert!(accel < 2.0, "mean acceleration ratio {accel:.2}");
+    // Regression: a planted foot on its toe that the style flattened lifted its toe, and the
+    // foot hovered in 10 % of the input's stance frames; the foot now comes down onto its
+    // toe (4.9 %).
+    let hover = mean("stance_hover");
+    assert!(hover < 0.08, "mean stance hover {hover:.3}");
     for case in results {
         let name = case["case"].as_str().unwrap();
         let improvement = case["improvement"].as_f64().unwrap();

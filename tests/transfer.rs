@@ -402,6 +402,7 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
             footprints: [foot(0), foot(1)],
             footprint_shift: [DVec3::ZERO; 2],
             swing_shift: [DVec3::ZERO; 2],
+            on_toe: [0.0; 2],
         };
         let want = applier.target_posture(&inp, at);
         let (t_out, r_out) = applier.apply(&inp, at);

@@ -189,6 +189,9 @@ pub struct InputFrame<'a> {
     /// planted foot stays put, so a foot in the air makes up the difference on its way to its
     /// next footprint, and lands on it. Zero at the stride of the input.
     pub swing_shift: [DVec3; 2],
+    /// Per foot, how far it stands on its toe rather than its ankle (0 to 1): a planted foot
+    /// the style turns turns about that point (see [`FrameApplier::toe_share`]).
+    pub on_toe: [f64; 2],
 }
 
 /// Per foot, the global position and rotation its leg is solved to.
@@ -387,6 +390,50 @@ fn replant(
     );
 }
 
+/// Half-width of the smoothing in time of how far each foot stands on its toe, seconds.
+/// A planted foot that rolls onto its toe is turned about the toe (see
+/// [`FrameApplier::toe_share`]), and passing from the ankle to the toe moves the ankle by
+/// up to the style's turn times the foot's length. Made as fast as the input's heel rises
+/// at toe-off (a few hundredths of a second in a run) it jolted the leg; spread over a
+/// tenth of a second, about as long as a walk's roll onto the toe, it does so less.
+pub const PIVOT_SMOOTHING: f64 = 0.1;
+
+/// Per output frame and foot, [`FrameApplier::toe_share`] of the input's foot there,
+/// smoothed over [`PIVOT_SMOOTHING`] (a loop's first `cycle` frames going round).
+fn toe_shares(
+    applier: &FrameApplier,
+    roles: &Roles,
+    inputs: &[InputFrame],
+    input_t: &[DVec3],
+    joints: usize,
+    cycle: Option<usize>,
+    frame_time: f64,
+) -> Vec<[f64; 2]> {
+    let raw: Vec<[f64; 2]> = inputs
+        .iter()
+        .enumerate()
+        .map(|(f, frame)| {
+            [LEFT, RIGHT].map(|s| match roles.legs[s].toe {
+                Some(toe) => applier.toe_share(s, frame.footprints[s], input_t[f * joints + toe]),
+                None => 0.0,
+            })
+        })
+        .collect();
+    let n = raw.len();
+    let cycle = cycle.filter(|&c| c >= 3 && c <= n);
+    let span = cycle.unwrap_or(n);
+    let Some(kernel) = Kernel::new(PIVOT_SMOOTHING / frame_time, span, cycle.is_some()) else {
+        return raw;
+    };
+    (0..n)
+        .map(|f| {
+            kernel
+                .apply(&kernel.taps(f % span), &raw[..span], [0.0; 2])
+                .map(|v| v.clamp(0.0, 1.0))
+        })
+        .collect()
+}
+
 /// A pose half made by [`FrameApplier::reach_pose`]: what remains is the hips' drop and
 /// the limbs.
 #[derive(Clone, Debug)]
@@ -505,6 +552,51 @@ impl<'a> FrameApplier<'a> {
             lift = lift.max(keep(floor, input_toe_y) - toe_y);
         }
         target + DVec3::new(0.0, lift, 0.0)
+    }
+
+    /// Where the ankle of planted foot `side` goes when the foot, at the input's footprint
+    /// (`input_foot`: ankle position and rotation), is turned to `rotation`: the ankle stays
+    /// for a foot flat or on its heel; for one rolled onto its toe late in a stance (`on_toe`
+    /// of the way, see [`FrameApplier::toe_share`]) it comes down by as much as the turn
+    /// lifts the toe above where the input's toe stands, so the foot stands on its toe
+    /// still. Turned about the ankle alone, a foot on its toe lifted the toe off the ground
+    /// when the style flattened it, and the whole foot hovered: in 9 % of the input's stance
+    /// frames over the Bandai identity, 15 % of dash → run.
+    ///
+    /// In height only: turning about the toe in full also moves the ankle along the ground
+    /// by the turn times the foot's length, which on another skeleton's feet (the Bandai
+    /// styles onto the CMU walk) jolted the leg at toe-off, 1.42 → 1.75 times the input's
+    /// p99 acceleration, against 1.59 for this.
+    fn pivoted_footprint(
+        &self,
+        side: usize,
+        input_foot: (DVec3, DQuat),
+        on_toe: f64,
+        rotation: DQuat,
+        edit: &PoseEdit,
+    ) -> DVec3 {
+        let Some(toe) = self.roles.legs[side].toe else {
+            return input_foot.0;
+        };
+        if on_toe <= 0.0 {
+            return input_foot.0;
+        }
+        let offset = edit.local_translations[toe];
+        let lift = (rotation * offset).y - (input_foot.1 * offset).y;
+        input_foot.0 - DVec3::new(0.0, lift * on_toe.min(1.0), 0.0)
+    }
+
+    /// How far the input's foot `side` (`input_foot`: ankle position and rotation;
+    /// `toe_offset` its toe's offset from the ankle) stands on its toe: 0 flat or on its
+    /// heel, 1 once its ankle has risen [`PIVOT_RISE`] leg lengths higher above its ground
+    /// than the toe above the toe's, eased between. 0 for a foot without a toe.
+    pub fn toe_share(&self, side: usize, input_foot: (DVec3, DQuat), toe_offset: DVec3) -> f64 {
+        let (ankle_floor, Some(toe_floor)) = self.ground[side] else {
+            return 0.0;
+        };
+        let toe_at = input_foot.0 + input_foot.1 * toe_offset;
+        let rise = (input_foot.0.y - ankle_floor) - (toe_at.y - toe_floor);
+        smoothstep(rise / (PIVOT_RISE * self.body.leg_length))
     }
 
     /// The scaled posture delta at `at`, in the input's body frames: each key delta turned
@@ -734,7 +826,9 @@ impl<'a> FrameApplier<'a> {
             // toe-out, a flat foot): a turn held through the stance does not slide it. The
             // ground is checked again for the turned toe.
             let rotation = styled_q.normalize();
-            let at = styled.lerp(input_feet[s].0 + input.footprint_shift[s], w);
+            let footprint =
+                self.pivoted_footprint(s, input_feet[s], input.on_toe[s], rotation, &edit);
+            let at = styled.lerp(footprint + input.footprint_shift[s], w);
             (
                 self.above_ground(s, at, rotation, (at, rotation), &edit),
                 rotation,
@@ -936,6 +1030,11 @@ pub const PLANT_HOLD: f64 = 1.0 / 30.0;
 
 /// Seconds over which a foot eases between its footprint and its styled swing.
 pub const PLANT_EASE: f64 = 0.1;
+
+/// How far (leg lengths) a planted ankle rises above its toe, each over its own ground,
+/// while the foot passes from standing on its ankle to standing on its toe (see
+/// [`FrameApplier::toe_share`]).
+pub const PIVOT_RISE: f64 = 0.03;
 
 /// The share of its input's clearance above the ground a styled foot keeps at least.
 pub const CLEARANCE_KEPT: f64 = 0.5;
@@ -1279,6 +1378,8 @@ fn input_frame_at<'b>(
         footprints,
         footprint_shift: [DVec3::ZERO; 2],
         swing_shift: [DVec3::ZERO; 2],
+        // Worked out over the whole clip (see [`toe_shares`]).
+        on_toe: [0.0; 2],
     }
 }
 
@@ -1655,6 +1756,10 @@ pub fn apply_clip(
             t[carrier] += travel[f];
         }
     }
+    let cycle = plan.cycle.filter(|_| looping.is_some());
+    let on_toe = toe_shares(
+        &applier, roles, &inputs, &input_t, joints, cycle, frame_time,
+    );
     let styled_frames: Vec<InputFrame> = input_t
         .chunks_exact(joints)
         .zip(input_r.chunks_exact(joints))
@@ -1665,13 +1770,13 @@ pub fn apply_clip(
             pelvis_absolute: inputs[f].pelvis_absolute + travel[f],
             footprint_shift: [LEFT, RIGHT].map(|s| held_width[f][s] + held_travel[f][s]),
             swing_shift: [LEFT, RIGHT].map(|s| held_travel[f][s] - travel[f]),
+            on_toe: on_toe[f],
             ..inputs[f].clone()
         })
         .collect();
     // Each pose is made in two halves, keeping the feet's targets between them; then the
     // edit is smoothed in time and the planted feet put back on those targets (see
     // [`EDIT_SMOOTHING`]).
-    let cycle = plan.cycle.filter(|_| looping.is_some());
     let (feet, mut frames): (Vec<FootTargets>, Vec<Pose>) = styled_frames
         .par_iter()
         .with_min_len(FRAMES_PER_TASK)
