@@ -268,10 +268,7 @@ fn smooth_edit(
             let mut last = DQuat::IDENTITY;
             (0..span)
                 .map(|f| {
-                    let mut q = input_r[f * joints + j].inverse() * frames[f].1[j];
-                    if q.dot(last) < 0.0 {
-                        q = -q;
-                    }
+                    let q = beside(input_r[f * joints + j].inverse() * frames[f].1[j], last);
                     last = q;
                     q.to_array()
                 })
@@ -316,11 +313,7 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
         let rotations: Vec<[f64; 4]> = feet[..span]
             .iter()
             .map(|f| {
-                let q = if f[side].1.dot(last) < 0.0 {
-                    -f[side].1
-                } else {
-                    f[side].1
-                };
+                let q = beside(f[side].1, last);
                 last = q;
                 q.to_array()
             })
@@ -432,6 +425,19 @@ fn toe_shares(
                 .map(|v| v.clamp(0.0, 1.0))
         })
         .collect()
+}
+
+/// How much higher above its ankle a foot's toe (`toe_offset` from the ankle, in the foot's
+/// frame) stands turned to `styled` than turned to `input`: what a foot on its toe must come
+/// down by to stand on it still (see [`FrameApplier::toe_share`]).
+fn toe_lift(input: DQuat, styled: DQuat, toe_offset: DVec3) -> f64 {
+    (styled * toe_offset).y - (input * toe_offset).y
+}
+
+/// `q` or its negative (the same rotation), whichever lies in `last`'s hemisphere: a run of
+/// rotations kept so from one to the next averages as the rotations do.
+fn beside(q: DQuat, last: DQuat) -> DQuat {
+    if q.dot(last) < 0.0 { -q } else { q }
 }
 
 /// A pose half made by [`FrameApplier::reach_pose`]: what remains is the hips' drop and
@@ -581,8 +587,7 @@ impl<'a> FrameApplier<'a> {
         if on_toe <= 0.0 {
             return input_foot.0;
         }
-        let offset = edit.local_translations[toe];
-        let lift = (rotation * offset).y - (input_foot.1 * offset).y;
+        let lift = toe_lift(input_foot.1, rotation, edit.local_translations[toe]);
         input_foot.0 - DVec3::new(0.0, lift * on_toe.min(1.0), 0.0)
     }
 
@@ -1991,5 +1996,25 @@ mod tests {
             assert_eq!(frames[f].0[1], input_t[2 * f + 1]);
             assert_eq!(frames[f].1[1], input_r[2 * f + 1]);
         }
+    }
+
+    #[test]
+    fn a_foot_on_its_toe_comes_down_by_what_the_turn_lifts_the_toe() {
+        // A 0.2-long foot pointing along +z, its heel raised 30°: the toe is 0.1 below the
+        // ankle. Flattened by the style, the toe would be level with the ankle, 0.1 up.
+        let toe = DVec3::new(0.0, 0.0, 0.2);
+        let on_toe = DQuat::from_rotation_x(30f64.to_radians());
+        assert!(((on_toe * toe).y + 0.1).abs() < 1e-12);
+        assert!((toe_lift(on_toe, DQuat::IDENTITY, toe) - 0.1).abs() < 1e-12);
+        // Whatever the turn, the ankle brought down by the lift puts the toe at the input's
+        // height; a turn about the vertical lifts nothing.
+        for (a, b) in [(0.3, -0.2), (-0.5, 0.4), (0.1, 1.2)] {
+            let styled = DQuat::from_rotation_y(b) * DQuat::from_rotation_x(a);
+            let ankle = DVec3::new(0.3, 0.25, -1.0);
+            let lowered = ankle - DVec3::new(0.0, toe_lift(on_toe, styled, toe), 0.0);
+            assert!(((lowered + styled * toe).y - (ankle + on_toe * toe).y).abs() < 1e-12);
+        }
+        let twist = DQuat::from_rotation_y(0.7) * on_toe;
+        assert!(toe_lift(on_toe, twist, toe).abs() < 1e-12);
     }
 }
