@@ -61,6 +61,16 @@ impl Kernel {
         })
     }
 
+    /// How many samples the kernel smooths over.
+    pub fn samples(&self) -> usize {
+        self.len as usize
+    }
+
+    /// Whether the samples go round (a loop).
+    pub fn is_periodic(&self) -> bool {
+        self.periodic
+    }
+
     /// The weights and taps that make sample `f`'s smoothed value.
     pub fn taps(&self, f: usize) -> Vec<(f64, Tap)> {
         let n = self.len;

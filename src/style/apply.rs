@@ -227,6 +227,14 @@ pub const EDIT_SMOOTHING: f64 = 0.015;
 /// under a quarter of a frame, which smooths nothing.
 pub const FOOT_SMOOTHING: f64 = 0.008;
 
+/// A Gaussian of `seconds` over the `n` frames of a clip, or over the first `cycle` of them
+/// going round for a loop (a later frame takes its place in the cycle); `None` where it
+/// would smooth nothing.
+fn frames_kernel(seconds: f64, frame_time: f64, n: usize, cycle: Option<usize>) -> Option<Kernel> {
+    let cycle = cycle.filter(|&c| c >= 3 && c <= n);
+    Kernel::new(seconds / frame_time, cycle.unwrap_or(n), cycle.is_some())
+}
+
 /// Smooths in time what the style changes: each output frame is its input pose with the
 /// edit (per joint, the local rotation and translation that take the input's to the
 /// output's) smoothed over [`EDIT_SMOOTHING`]. A loop's first `cycle` frames go round.
@@ -237,12 +245,10 @@ fn smooth_edit(
     cycle: Option<usize>,
     frame_time: f64,
 ) {
-    let n = frames.len();
-    let cycle = cycle.filter(|&c| c >= 3 && c <= n);
-    let span = cycle.unwrap_or(n);
-    let Some(kernel) = Kernel::new(EDIT_SMOOTHING / frame_time, span, cycle.is_some()) else {
+    let Some(kernel) = frames_kernel(EDIT_SMOOTHING, frame_time, frames.len(), cycle) else {
         return;
     };
+    let span = kernel.samples();
     let joints = frames[0].0.len();
     // A joint the style leaves alone (a finger, a toe; the translation of most joints) keeps
     // its input's transforms exactly, and smoothing would change nothing.
@@ -298,15 +304,19 @@ fn smooth_edit(
 /// would otherwise touch) is rounded. A loop's first `cycle` targets go round, moved on by
 /// the foot's travel over the cycle.
 fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> Vec<FootTargets> {
-    let n = feet.len();
-    let cycle = cycle.filter(|&c| c >= 3 && c < n);
-    let span = cycle.unwrap_or(n);
     let mut out = feet.to_vec();
-    let Some(kernel) = Kernel::new(FOOT_SMOOTHING / frame_time, span, cycle.is_some()) else {
+    // A loop's travel is the foot's one cycle on, so that frame must be there.
+    let cycle = cycle.filter(|&c| c < feet.len());
+    let Some(kernel) = frames_kernel(FOOT_SMOOTHING, frame_time, feet.len(), cycle) else {
         return out;
     };
-    for side in [LEFT, RIGHT] {
-        let travel = cycle.map_or(DVec3::ZERO, |c| feet[c][side].0 - feet[0][side].0);
+    let span = kernel.samples();
+    let per_side = [LEFT, RIGHT].map(|side| {
+        let travel = if kernel.is_periodic() {
+            feet[span][side].0 - feet[0][side].0
+        } else {
+            DVec3::ZERO
+        };
         let positions: Vec<[f64; 3]> = feet[..span].iter().map(|f| f[side].0.to_array()).collect();
         // Rotations kept in one hemisphere from frame to frame, so that they average.
         let mut last = DQuat::IDENTITY;
@@ -318,11 +328,14 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
                 q.to_array()
             })
             .collect();
-        for (f, pair) in out[..span].iter_mut().enumerate() {
-            let taps = kernel.taps(f);
+        (travel, positions, rotations)
+    });
+    for (f, pair) in out[..span].iter_mut().enumerate() {
+        let taps = kernel.taps(f);
+        for (side, (travel, positions, rotations)) in per_side.iter().enumerate() {
             pair[side] = (
-                DVec3::from_array(kernel.apply(&taps, &positions, travel.to_array())),
-                DQuat::from_array(kernel.apply(&taps, &rotations, [0.0; 4])).normalize(),
+                DVec3::from_array(kernel.apply(&taps, positions, travel.to_array())),
+                DQuat::from_array(kernel.apply(&taps, rotations, [0.0; 4])).normalize(),
             );
         }
     }
@@ -361,11 +374,9 @@ fn replant(
             edit.local_translations.copy_from_slice(&frame.0);
             edit.local_rotations.copy_from_slice(&frame.1);
             edit.refresh_joints(&legs);
-            // The pelvis frame's lateral axis, as [`body_frames`] has it, from the hips alone.
-            let g = &edit.global_positions;
-            let knee_axis = -(g[roles.legs[LEFT].thigh] - g[roles.legs[RIGHT].thigh])
-                .try_normalize()
-                .unwrap_or(DVec3::X);
+            // The pelvis frame is made from the hips alone, which are up to date (the
+            // shoulders' frame, from stale arms, goes unused).
+            let knee_axis = -body_frames(roles, &edit.global_positions).pelvis.x_axis;
             for (s, ((target, rotation), &w)) in targets.iter().zip(weights).enumerate() {
                 let w = w.clamp(0.0, 1.0);
                 if w <= 0.0 {
@@ -384,11 +395,11 @@ fn replant(
 }
 
 /// Half-width of the smoothing in time of how far each foot stands on its toe, seconds.
-/// A planted foot that rolls onto its toe is turned about the toe (see
-/// [`FrameApplier::toe_share`]), and passing from the ankle to the toe moves the ankle by
-/// up to the style's turn times the foot's length. Made as fast as the input's heel rises
-/// at toe-off (a few hundredths of a second in a run) it jolted the leg; spread over a
-/// tenth of a second, about as long as a walk's roll onto the toe, it does so less.
+/// A planted foot that rolls onto its toe comes down by as much as the style's turn lifts
+/// the toe (see [`FrameApplier::toe_share`]), up to the turn times the foot's length. Made
+/// as fast as the input's heel rises at toe-off (a few hundredths of a second in a run) it
+/// jolted the leg; spread over a tenth of a second, about as long as a walk's roll onto the
+/// toe, it does so less.
 pub const PIVOT_SMOOTHING: f64 = 0.1;
 
 /// Per output frame and foot, [`FrameApplier::toe_share`] of the input's foot there,
@@ -412,13 +423,11 @@ fn toe_shares(
             })
         })
         .collect();
-    let n = raw.len();
-    let cycle = cycle.filter(|&c| c >= 3 && c <= n);
-    let span = cycle.unwrap_or(n);
-    let Some(kernel) = Kernel::new(PIVOT_SMOOTHING / frame_time, span, cycle.is_some()) else {
+    let Some(kernel) = frames_kernel(PIVOT_SMOOTHING, frame_time, raw.len(), cycle) else {
         return raw;
     };
-    (0..n)
+    let span = kernel.samples();
+    (0..raw.len())
         .map(|f| {
             kernel
                 .apply(&kernel.taps(f % span), &raw[..span], [0.0; 2])
