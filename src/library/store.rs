@@ -120,22 +120,27 @@ const OPEN_RETRIES: usize = 20;
 
 impl StoreError {
     /// Whether the error comes from another process holding the database at that moment.
-    /// ("already exists" from a migration is a race lost to another styledb creating the same
-    /// library only if that one has recorded its schema version since; a table of another
-    /// program is caught before migrating, see [`foreign_table`].)
+    /// "Already exists" from a migration, and a table in the way at schema version 0
+    /// ([`foreign_table`]), are a race lost to another styledb creating the same library
+    /// only if that one has recorded its schema version since: the version was read as 0
+    /// just before it committed its first migration, and its tables met just after. A table
+    /// of another program leaves the version at 0.
     fn is_contention(&self, path: &Path) -> bool {
+        let recorded = || {
+            Connection::open_with_flags(path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+                .and_then(|c| c.pragma_query_value(None, "user_version", |r| r.get::<_, i64>(0)))
+                .is_ok_and(|v| v > 0)
+        };
         let text = match self {
             StoreError::Sqlite { cause, .. } => cause.to_string(),
             StoreError::Migration { cause, .. } => cause.to_string(),
+            StoreError::Foreign { .. } => return recorded(),
             _ => return false,
         };
         if text.contains("locked") || text.contains("busy") {
             return true;
         }
-        text.contains("already exists")
-            && Connection::open_with_flags(path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
-                .and_then(|c| c.pragma_query_value(None, "user_version", |r| r.get::<_, i64>(0)))
-                .is_ok_and(|v| v > 0)
+        text.contains("already exists") && recorded()
     }
 }
 
