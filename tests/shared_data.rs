@@ -126,7 +126,18 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
             / results.len() as f64
     };
     let accel = mean("acceleration_ratio");
-    assert!(accel < 2.0, "mean acceleration ratio {accel:.2}");
+    assert!(accel < 1.7, "mean acceleration ratio {accel:.2}");
+    // The walks' feet then caught up with their styled places within the tenth of a second a
+    // plant eases off in (1.16, 1.17, 1.74); over the whole swing, 1.08, 1.10, 1.48. The
+    // angry case pairs two different gestures (its segments do not correspond) and stays
+    // at 2.65.
+    for case in results {
+        let name = case["case"].as_str().unwrap();
+        let accel = case["acceleration_ratio"].as_f64().unwrap();
+        if !name.contains("angry") {
+            assert!(accel < 1.6, "{name}: acceleration ratio {accel:.2}");
+        }
+    }
     // Regression: a planted foot on its toe that the style flattened lifted its toe, and the
     // foot hovered in 10 % of the input's stance frames; the foot now comes down onto its
     // toe (4.9 %).
@@ -150,4 +161,48 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
             "{name}: a foot {below:.3} leg lengths below the ground"
         );
     }
+}
+
+/// Regression: the old walk-back's long double support lifts and lands each foot at another
+/// moment of the step than the neutral one. Its features applied to their own base left
+/// each foot to catch up with its styled place within the tenth of a second a plant eases
+/// off in, and the feet landed at 1.88 times the input's p99 acceleration where the actor's
+/// own take moves at 0.63; the catch-up spread over the swing gives 0.70.
+#[test]
+fn the_old_walk_back_applied_to_its_own_base_lands_as_softly_as_the_actor() {
+    let Some(data) = common::shared_data(
+        "the_old_walk_back_applied_to_its_own_base_lands_as_softly_as_the_actor",
+    ) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let cases = dir.path().join("cases.tsv");
+    let (base, reference) = (
+        "bandai-namco-1/dataset-1_walk-back_normal_001.bvh",
+        "bandai-namco-1/dataset-1_walk-back_old_001.bvh",
+    );
+    std::fs::write(
+        &cases,
+        format!(
+            "case\tstyle\tbase\treference\tinput\ttruth\nold-walk-back\told\t{base}\t{reference}\t{base}\t{reference}\n"
+        ),
+    )
+    .unwrap();
+    let (out, _) = common::ok(common::styledb(dir.path()).args([
+        "eval",
+        cases.to_str().unwrap(),
+        "--data",
+        data.to_str().unwrap(),
+        "--json",
+    ]));
+    let results: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let case = &results[0];
+    let accel = case["acceleration_ratio"].as_f64().unwrap();
+    let truth = case["truth_acceleration_ratio"].as_f64().unwrap();
+    assert!(
+        accel < 1.0 && accel < 1.3 * truth,
+        "accel {accel:.2}, truth {truth:.2}"
+    );
+    let hover = case["stance_hover"].as_f64().unwrap();
+    assert!(hover < 0.08, "stance hover {hover:.3}");
 }

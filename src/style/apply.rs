@@ -11,6 +11,9 @@
 //! body travels that much further or less far per cycle along the input's path, from the
 //! input's start, each footprint moved on with it and each foot in the air making up the
 //! difference between its footprints as it goes, at its own pace ([`InputFrame::swing_shift`]).
+//! Where the style's foot is on its way while the input's still stands, or down while the
+//! input's still swings, a gait's swing foot makes up the gap over the whole swing
+//! ([`swing_gaps`]) rather than in the moment it leaves or meets its footprint.
 //!
 //! [`FrameApplier`] does one frame and is what an engine calls each tick; [`apply_clip`]
 //! drives it over a whole clip, with the time warps.
@@ -342,6 +345,85 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
     out
 }
 
+/// Per frame and foot, how far a foot that is not fully planted is moved, along the ground,
+/// from where the style puts it: between one full plant and the next, a cubic (Hermite) in
+/// time from the horizontal gap between its footprint and its styled place as it lifts,
+/// changing as fast as that gap does there, to the gap and its rate as it lands. The foot
+/// so leaves and meets its footprints at the pace the footprint and the style move there,
+/// and makes up the difference over the whole swing.
+///
+/// Where a style lifts or lands a foot at another moment of the step than the input (an old
+/// walk's long double support, a strut's early lift), its styled foot is already on its way
+/// while the input's still stands, or already down while the input's still swings. Eased
+/// from the one to the other within [`PLANT_EASE`], the foot caught up in a tenth of a
+/// second and the leg jolted: on the Xia walk at 120 fps, 1.68 times the input's p99
+/// acceleration. Heights are left to the ease and the ground checks: a foot held low
+/// through its swing lost the lift the style gives it.
+///
+/// `gaps` are, per frame and foot, footprint less styled place; where a foot is fully
+/// planted (`planted` 1) the result is zero, for the foot stands on its footprint. Before
+/// the first plant and after the last the gap there holds; in a loop (`cycle`: its first
+/// `cycle` frames going round, the rest repeating them) the swings go round the seam.
+fn swing_gaps(gaps: &[[DVec3; 2]], planted: &[[f64; 2]], cycle: Option<usize>) -> Vec<[DVec3; 2]> {
+    let n = gaps.len().min(planted.len());
+    let mut out = vec![[DVec3::ZERO; 2]; n];
+    let cycle = cycle.filter(|&c| c >= 2 && c <= n);
+    let span = cycle.unwrap_or(n);
+    for side in [LEFT, RIGHT] {
+        let gap = |f: usize| DVec3::new(gaps[f][side].x, 0.0, gaps[f][side].z);
+        let plants: Vec<usize> = (0..span).filter(|&f| planted[f][side] >= 1.0).collect();
+        let (Some(&first), Some(&last)) = (plants.first(), plants.last()) else {
+            continue;
+        };
+        // A frame `g` of the swing, which in a loop may lie a cycle before or after.
+        let at = |g: usize| match cycle {
+            Some(c) => g % c,
+            None => g.min(span - 1),
+        };
+        let mut swing = |from: usize, to: usize| {
+            let frames = (to - from) as f64;
+            let (g0, g1) = (gap(at(from)), gap(at(to)));
+            // The gap's rate at either end, one frame into its own stance, per swing.
+            let before = match cycle {
+                Some(c) => (from + c - 1) % c,
+                None => from.saturating_sub(1),
+            };
+            let m0 = (g0 - gap(before)) * frames;
+            let m1 = (gap(at(to + 1)) - g1) * frames;
+            for g in from + 1..to {
+                let t = (g - from) as f64 / frames;
+                let (t2, t3) = (t * t, t * t * t);
+                out[at(g)][side] = g0 * (2.0 * t3 - 3.0 * t2 + 1.0)
+                    + m0 * (t3 - 2.0 * t2 + t)
+                    + g1 * (3.0 * t2 - 2.0 * t3)
+                    + m1 * (t3 - t2);
+            }
+        };
+        for pair in plants.windows(2) {
+            if pair[1] > pair[0] + 1 {
+                swing(pair[0], pair[1]);
+            }
+        }
+        match cycle {
+            Some(c) => {
+                if first + c > last + 1 {
+                    swing(last, first + c);
+                }
+            }
+            None => {
+                for f in (0..first).chain(last + 1..span) {
+                    out[f][side] = gap(if f < first { first } else { last });
+                }
+            }
+        }
+    }
+    // A loop's frames past the cycle repeat its first ones.
+    for f in span..n {
+        out[f] = out[f - span];
+    }
+    out
+}
+
 /// Puts each planted foot of the smoothed `frames` back on its target (`feet`, per frame),
 /// as far as it is planted: the legs solved again from the smoothed hips. Smoothing the
 /// edit rounds a stance foot's path too, most where the edit changes fastest (as a contact
@@ -459,6 +541,10 @@ pub struct ReachPose<'a> {
     /// How far the hips come down for both feet to reach their targets, eased in before a
     /// leg reaches its limit (see [`DROP_SOFTNESS`]).
     drop: f64,
+    /// Per foot, where the style puts the ankle (above the ground), and its footprint: the
+    /// two that `foot_targets` blends as far as the foot is planted.
+    styled_feet: [DVec3; 2],
+    footprints: [DVec3; 2],
 }
 
 /// Applies features one frame at a time for one input motion.
@@ -827,6 +913,8 @@ impl<'a> FrameApplier<'a> {
         // Feet targets, and a pelvis low enough for the legs to reach them.
         let f = body_frames(roles, &edit.global_positions);
         let pelvis_q = DQuat::from_mat3(&f.pelvis);
+        let mut styled_feet = [DVec3::ZERO; 2];
+        let mut footprints = [DVec3::ZERO; 2];
         let foot_targets: [(DVec3, DQuat); 2] = std::array::from_fn(|s| {
             let leg = &roles.legs[s];
             let foot = Effector::foot(s);
@@ -842,7 +930,9 @@ impl<'a> FrameApplier<'a> {
             let rotation = styled_q.normalize();
             let footprint =
                 self.pivoted_footprint(s, input_feet[s], input.on_toe[s], rotation, &edit);
-            let at = styled.lerp(footprint + input.footprint_shift[s], w);
+            styled_feet[s] = styled;
+            footprints[s] = footprint + input.footprint_shift[s];
+            let at = styled.lerp(footprints[s], w);
             (
                 self.above_ground(s, at, rotation, (at, rotation), &edit),
                 rotation,
@@ -857,6 +947,26 @@ impl<'a> FrameApplier<'a> {
             edit,
             foot_targets,
             drop: hard.max(soft),
+            styled_feet,
+            footprints,
+        }
+    }
+
+    /// Moves each foot of `reach` not fully planted by `gap` (per foot, see [`swing_gaps`])
+    /// from where the style puts it, as far as it is not planted. The hips' drop stays as
+    /// the styled feet asked it: a foot in the air need not be reached exactly, and lowering
+    /// the hips for one moved off its styled place (by up to half a metre on dash → run)
+    /// jolted the whole body.
+    pub fn move_swing(&self, input: &InputFrame, reach: &mut ReachPose<'a>, gap: [DVec3; 2]) {
+        for s in [LEFT, RIGHT] {
+            let w = input.planted[s].clamp(0.0, 1.0);
+            if w >= 1.0 || gap[s] == DVec3::ZERO {
+                continue;
+            }
+            let rotation = reach.foot_targets[s].1;
+            let at = (reach.styled_feet[s] + gap[s]).lerp(reach.footprints[s], w);
+            reach.foot_targets[s].0 =
+                self.above_ground(s, at, rotation, (at, rotation), &reach.edit);
         }
     }
 
@@ -875,6 +985,7 @@ impl<'a> FrameApplier<'a> {
             mut edit,
             foot_targets,
             drop,
+            ..
         } = reach;
         if drop > 0.0 {
             edit.translate(self.carrier, DVec3::new(0.0, -drop, 0.0));
@@ -1791,12 +1902,31 @@ pub fn apply_clip(
     // Each pose is made in two halves, keeping the feet's targets between them; then the
     // edit is smoothed in time and the planted feet put back on those targets (see
     // [`EDIT_SMOOTHING`]).
-    let (feet, mut frames): (Vec<FootTargets>, Vec<Pose>) = styled_frames
+    let reaches: Vec<ReachPose> = styled_frames
         .par_iter()
         .with_min_len(FRAMES_PER_TASK)
         .zip(&targets)
-        .map(|(frame, target)| {
-            let reach = applier.reach_pose(frame, target);
+        .map(|(frame, target)| applier.reach_pose(frame, target))
+        .collect();
+    // A gait's swing goes from one footprint to the next; an action's free foot (a kick,
+    // a step aside) goes where the style puts it.
+    let gaps = if features.base.cyclic && input.cyclic {
+        let gaps: Vec<[DVec3; 2]> = reaches
+            .iter()
+            .map(|r| [LEFT, RIGHT].map(|s| r.footprints[s] - r.styled_feet[s]))
+            .collect();
+        swing_gaps(&gaps, &planted, cycle)
+    } else {
+        vec![[DVec3::ZERO; 2]; reaches.len()]
+    };
+    let (feet, mut frames): (Vec<FootTargets>, Vec<Pose>) = reaches
+        .into_par_iter()
+        .with_min_len(FRAMES_PER_TASK)
+        .zip(&styled_frames)
+        .zip(&targets)
+        .zip(gaps)
+        .map(|(((mut reach, frame), target), gap)| {
+            applier.move_swing(frame, &mut reach, gap);
             (
                 reach.foot_targets,
                 applier.finish_pose(frame, target, reach),
@@ -1931,6 +2061,94 @@ mod tests {
         let long = plan(60.0);
         let frames = long.times.len() as f64;
         assert!(frames <= MAX_TAKE_RATIO * 85.0 + 1.0, "{frames}");
+    }
+
+    #[test]
+    fn a_swing_between_two_equal_still_gaps_keeps_that_gap_and_a_plant_has_none() {
+        let g = DVec3::new(0.1, 0.5, -0.2);
+        let planted: Vec<[f64; 2]> = (0..10)
+            .map(|f| {
+                if (3..7).contains(&f) {
+                    [0.4, 1.0]
+                } else {
+                    [1.0, 1.0]
+                }
+            })
+            .collect();
+        let out = swing_gaps(&vec![[g, g]; 10], &planted, None);
+        for (f, pair) in out.iter().enumerate() {
+            assert_eq!(pair[RIGHT], DVec3::ZERO, "frame {f}: planted throughout");
+            let want = if (3..7).contains(&f) {
+                DVec3::new(0.1, 0.0, -0.2)
+            } else {
+                DVec3::ZERO
+            };
+            assert!(
+                (pair[LEFT] - want).length() < 1e-12,
+                "frame {f}: {}",
+                pair[LEFT]
+            );
+        }
+    }
+
+    #[test]
+    fn a_swing_passes_from_the_lifting_gap_to_the_landing_gap_at_their_own_rates() {
+        // The gap grows by 0.1 a frame into the lift and stands still at the landing.
+        let gaps: Vec<[DVec3; 2]> = (0..12)
+            .map(|f| {
+                let x = if f <= 2 {
+                    0.1 * f as f64
+                } else if f >= 8 {
+                    1.0
+                } else {
+                    0.5
+                };
+                [DVec3::new(x, 0.0, 0.0), DVec3::ZERO]
+            })
+            .collect();
+        let planted: Vec<[f64; 2]> = (0..12)
+            .map(|f| [if (3..8).contains(&f) { 0.0 } else { 1.0 }, 1.0])
+            .collect();
+        let out = swing_gaps(&gaps, &planted, None);
+        // From 0.2 at frame 2, rising at 0.1 a frame, to 1.0 at frame 8, still.
+        let x: Vec<f64> = out.iter().map(|p| p[LEFT].x).collect();
+        assert!((x[3] - 0.2 - 0.1).abs() < 0.05, "{x:?}");
+        assert!((x[7] - 1.0).abs() < 0.05, "{x:?}");
+        assert!(x[3..8].windows(2).all(|w| w[1] > w[0]), "{x:?}");
+        // One cubic over the swing's frames: its third difference is constant.
+        let d3: Vec<f64> = (3..5)
+            .map(|f| x[f + 3] - 3.0 * x[f + 2] + 3.0 * x[f + 1] - x[f])
+            .collect();
+        assert!((d3[1] - d3[0]).abs() < 1e-12, "{d3:?}");
+    }
+
+    #[test]
+    fn a_swing_across_a_loops_seam_goes_round_and_the_repeated_frame_follows() {
+        let g = DVec3::new(0.0, 0.0, 0.3);
+        // A cycle of 8 frames and its repeat; the foot swings over frames 6, 7, 0, 1.
+        let planted: Vec<[f64; 2]> = (0..9)
+            .map(|f| [if (2..6).contains(&(f % 8)) { 1.0 } else { 0.0 }, 1.0])
+            .collect();
+        let out = swing_gaps(&vec![[g, DVec3::ZERO]; 9], &planted, Some(8));
+        for f in [0, 1, 6, 7, 8] {
+            assert!(
+                (out[f][LEFT] - g).length() < 1e-12,
+                "frame {f}: {}",
+                out[f][LEFT]
+            );
+        }
+        assert!(out[2..6].iter().all(|p| p[LEFT] == DVec3::ZERO), "{out:?}");
+    }
+
+    #[test]
+    fn a_foot_never_planted_is_never_moved() {
+        let g = DVec3::new(1.0, 0.0, 1.0);
+        let out = swing_gaps(&[[g, g]; 5], &[[0.5, 0.0]; 5], None);
+        assert!(
+            out.iter()
+                .all(|p| p[LEFT] == DVec3::ZERO && p[RIGHT] == DVec3::ZERO)
+        );
+        assert!(swing_gaps(&[], &[], Some(4)).is_empty());
     }
 
     #[test]
