@@ -163,6 +163,40 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     }
 }
 
+/// `styledb eval --json` of one case on the Bandai data (`data`'s `bandai-namco-1`, names
+/// without the `dataset-1_` prefix and `.bvh`; `truth` may be `-`).
+fn bandai_case(
+    data: &std::path::Path,
+    [base, reference, input, truth]: [&str; 4],
+) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = dir.path().join("cases.tsv");
+    let path = |name: &str| match name {
+        "-" => "-".to_string(),
+        name => format!("bandai-namco-1/dataset-1_{name}.bvh"),
+    };
+    std::fs::write(
+        &cases,
+        format!(
+            "case\tstyle\tbase\treference\tinput\ttruth\none\tstyle\t{}\t{}\t{}\t{}\n",
+            path(base),
+            path(reference),
+            path(input),
+            path(truth)
+        ),
+    )
+    .unwrap();
+    let (out, _) = common::ok(common::styledb(dir.path()).args([
+        "eval",
+        cases.to_str().unwrap(),
+        "--data",
+        data.to_str().unwrap(),
+        "--json",
+    ]));
+    let results: serde_json::Value = serde_json::from_str(&out).unwrap();
+    results[0].clone()
+}
+
 /// Regression: the old walk-back's long double support lifts and lands each foot at another
 /// moment of the step than the neutral one. Its features applied to their own base left
 /// each foot to catch up with its styled place within the tenth of a second a plant eases
@@ -175,28 +209,8 @@ fn the_old_walk_back_applied_to_its_own_base_lands_as_softly_as_the_actor() {
     ) else {
         return;
     };
-    let dir = tempfile::tempdir().unwrap();
-    let cases = dir.path().join("cases.tsv");
-    let (base, reference) = (
-        "bandai-namco-1/dataset-1_walk-back_normal_001.bvh",
-        "bandai-namco-1/dataset-1_walk-back_old_001.bvh",
-    );
-    std::fs::write(
-        &cases,
-        format!(
-            "case\tstyle\tbase\treference\tinput\ttruth\nold-walk-back\told\t{base}\t{reference}\t{base}\t{reference}\n"
-        ),
-    )
-    .unwrap();
-    let (out, _) = common::ok(common::styledb(dir.path()).args([
-        "eval",
-        cases.to_str().unwrap(),
-        "--data",
-        data.to_str().unwrap(),
-        "--json",
-    ]));
-    let results: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let case = &results[0];
+    let (base, reference) = ("walk-back_normal_001", "walk-back_old_001");
+    let case = bandai_case(&data, [base, reference, base, reference]);
     let accel = case["acceleration_ratio"].as_f64().unwrap();
     let truth = case["truth_acceleration_ratio"].as_f64().unwrap();
     assert!(
@@ -205,4 +219,31 @@ fn the_old_walk_back_applied_to_its_own_base_lands_as_softly_as_the_actor() {
     );
     let hover = case["stance_hover"].as_f64().unwrap();
     assert!(hover < 0.08, "stance hover {hover:.3}");
+}
+
+/// The run's own contact detection counts a few frames of each landing and lift, foot still
+/// up, as stance: 0.15 of its stance frames "hover" in the input itself, which is what the
+/// styled runs show (0.14), and `eval` reports it beside theirs so that it is not read as
+/// the style's.
+#[test]
+fn a_styled_run_hovers_no_more_than_the_run_itself() {
+    let Some(data) = common::shared_data("a_styled_run_hovers_no_more_than_the_run_itself") else {
+        return;
+    };
+    let case = bandai_case(
+        &data,
+        [
+            "walk_normal_001",
+            "walk_tired_001",
+            "run_normal_001",
+            "run_tired_001",
+        ],
+    );
+    let own = case["input_stance_hover"].as_f64().unwrap();
+    let hover = case["stance_hover"].as_f64().unwrap();
+    assert!((0.1..0.2).contains(&own), "the run's own hover {own:.3}");
+    assert!(
+        hover <= own + 0.01,
+        "styled {hover:.3} against the run's own {own:.3}"
+    );
 }

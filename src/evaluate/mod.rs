@@ -285,6 +285,10 @@ pub struct CaseResult {
     pub below_ground: f64,
     /// Share of the input's stance frames in which the output's foot hovers.
     pub stance_hover: f64,
+    /// The same for the input itself, over its own frames: what its contact detection
+    /// counts as stance while the foot is still (or already) that far up, which the output
+    /// can only inherit (a run lands and lifts its feet in few frames: 0.14 of its stance).
+    pub input_stance_hover: f64,
     /// Output duration over input duration (one cycle each for a loop).
     pub duration_ratio: f64,
     /// Each posture field's share of the signature distances.
@@ -527,6 +531,12 @@ pub fn score_features(
             &output.poses,
             &styled.source_times,
         ),
+        input_stance_hover: {
+            let own: Vec<f64> = (0..input.analysis.poses.frame_count())
+                .map(|f| f as f64)
+                .collect();
+            clean::stance_hover(sk, roles, &input.analysis, &input.analysis.poses, &own)
+        },
         duration_ratio: styled.period.unwrap_or(styled.clip.frame_count()) as f64
             / input_frames.max(1) as f64,
         field_shares: scores.map(|s| s.5).unwrap_or_default(),
