@@ -1899,9 +1899,10 @@ pub fn apply_clip(
             ..inputs[f].clone()
         })
         .collect();
-    // Each pose is made in two halves, keeping the feet's targets between them; then the
-    // edit is smoothed in time and the planted feet put back on those targets (see
-    // [`EDIT_SMOOTHING`]).
+    // Each pose is made in two halves, keeping the feet's targets between them, where a
+    // gait's swing feet are moved to make up their gaps over the swing (see
+    // [`swing_gaps`]); then the edit is smoothed in time and the planted feet put back on
+    // those targets (see [`EDIT_SMOOTHING`]).
     let reaches: Vec<ReachPose> = styled_frames
         .par_iter()
         .with_min_len(FRAMES_PER_TASK)
