@@ -104,17 +104,9 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     };
     let cases =
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/xia-identity.tsv");
-    let dir = tempfile::tempdir().unwrap();
-    let (out, _) = common::ok(common::styledb(dir.path()).args([
-        "eval",
-        cases.to_str().unwrap(),
-        "--data",
-        data.to_str().unwrap(),
-        "--json",
-    ]));
-    let results: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let results = eval_json(&cases, &data);
     let results = results.as_array().unwrap();
-    assert_eq!(results.len(), 4, "{out}");
+    assert_eq!(results.len(), 4, "{results:?}");
     // Regression: at 120 fps every corner of the per-frame solve read as a jolt, 2.59 times
     // the input's p99 acceleration on average (the truth's own: 0.91); smoothing the
     // style's edit in seconds brought it to 1.67.
@@ -186,6 +178,12 @@ fn bandai_case(
         ),
     )
     .unwrap();
+    eval_json(&cases, data)[0].clone()
+}
+
+/// What `styledb eval CASES --data DATA --json` prints, run in a scratch folder.
+fn eval_json(cases: &std::path::Path, data: &std::path::Path) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
     let (out, _) = common::ok(common::styledb(dir.path()).args([
         "eval",
         cases.to_str().unwrap(),
@@ -193,8 +191,7 @@ fn bandai_case(
         data.to_str().unwrap(),
         "--json",
     ]));
-    let results: serde_json::Value = serde_json::from_str(&out).unwrap();
-    results[0].clone()
+    serde_json::from_str(&out).unwrap()
 }
 
 /// Regression: the old walk-back's long double support lifts and lands each foot at another

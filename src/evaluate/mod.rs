@@ -287,7 +287,7 @@ pub struct CaseResult {
     pub stance_hover: f64,
     /// The same for the input itself, over its own frames: what its contact detection
     /// counts as stance while the foot is still (or already) that far up, which the output
-    /// can only inherit (a run lands and lifts its feet in few frames: 0.14 of its stance).
+    /// can only inherit (a run lands and lifts its feet in few frames: 0.15 of its stance).
     pub input_stance_hover: f64,
     /// Output duration over input duration (one cycle each for a loop).
     pub duration_ratio: f64,
