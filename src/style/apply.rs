@@ -356,9 +356,11 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
 /// walk's long double support, a strut's early lift), its styled foot is already on its way
 /// while the input's still stands, or already down while the input's still swings. Eased
 /// from the one to the other within [`PLANT_EASE`], the foot caught up in a tenth of a
-/// second and the leg jolted: on the Xia walk at 120 fps, 1.68 times the input's p99
-/// acceleration. Heights are left to the ease and the ground checks: a foot held low
-/// through its swing lost the lift the style gives it.
+/// second and the leg jolted: the old walk-back applied to its own base moved at 1.88 times
+/// the input's p99 acceleration (the actor: 0.63; now 0.70), the Xia strut at 1.74 (now
+/// 1.48). Heights are left to the ease and the ground checks: carried too, the gap held the
+/// foot lower through its swing (its footprint is on the ground where the styled foot is
+/// already up), and the Bandai identity's body statistics fell from +0.741 to +0.712.
 ///
 /// `gaps` are, per frame and foot, footprint less styled place; where a foot is fully
 /// planted (`planted` 1) the result is zero, for the foot stands on its footprint. Before
