@@ -182,11 +182,12 @@ fn outputs_are_finite_with_bones_unchanged_and_feet_planted_for_any_scale() {
             // time stretch plays the input's landing and lift-off slowly enough to read as
             // contact. At extreme scales a styled swing foot can be pushed down to skim the
             // ground (it keeps half its clearance), which reads as a sliding contact too.
-            // And a swing foot makes up the gap to its footprint over the whole swing, so it
-            // glides the last few centimetres onto it slowing down (this run's own foot lands
-            // at 1.3 leg lengths a second), and a frame or two of that read as contact: the
-            // walk styles on this run slid in at most 0.077 of them (0.104 beyond) when the
-            // catch-up was made in the last tenth of a second, at 2.5 leg lengths a second.
+            // And a swing foot makes up the gap to its footprint over the half swing before it
+            // lands, so it glides the last few centimetres onto it slowing down (this run's
+            // own foot lands at 1.3 leg lengths a second), and a frame or two of that read as
+            // contact: the walk styles on this run slid in at most 0.077 of them (0.104
+            // beyond) when the catch-up was made in the last tenth of a second, at 2.5 leg
+            // lengths a second.
             let sliding = foot_sliding(&input.skeleton, &input.roles, &a);
             let allowed = if (-1.0..2.0).contains(&scale) {
                 0.12

@@ -12,8 +12,9 @@
 //! input's start, each footprint moved on with it and each foot in the air making up the
 //! difference between its footprints as it goes, at its own pace ([`InputFrame::swing_shift`]).
 //! Where the style's foot is on its way while the input's still stands, or down while the
-//! input's still swings, a gait's swing foot makes up the gap over the whole swing
-//! ([`swing_gaps`]) rather than in the moment it leaves or meets its footprint.
+//! input's still swings, a gait's swing foot makes up the gap over the half swing after it
+//! lifts and the half before it lands ([`swing_gaps`]), rather than in the moment it leaves
+//! or meets its footprint.
 //!
 //! [`FrameApplier`] does one frame and is what an engine calls each tick; [`apply_clip`]
 //! drives it over a whole clip, with the time warps.
@@ -346,11 +347,13 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
 }
 
 /// Per frame and foot, how far a foot that is not fully planted is moved, along the ground,
-/// from where the style puts it: between one full plant and the next, a cubic (Hermite) in
-/// time from the horizontal gap between its footprint and its styled place as it lifts,
-/// changing as fast as that gap does there, to the gap and its rate as it lands. The foot
-/// so leaves and meets its footprints at the pace the footprint and the style move there,
-/// and makes up the difference over the whole swing.
+/// from where the style puts it: the horizontal gap between its footprint and its styled
+/// place, made up over the half of the swing after it lifts and the half before it lands.
+/// Each half is a cubic (Hermite) in time: from the gap and its rate as the foot lifts down
+/// to nothing at mid-swing, and from nothing at mid-swing up to the gap and its rate as it
+/// lands. The foot so leaves and meets its footprints at the pace the footprint and the
+/// style move there, and passes mid-swing, where it is highest and fastest, on the style's
+/// own path.
 ///
 /// Where a style lifts or lands a foot at another moment of the step than the input (an old
 /// walk's long double support, a strut's early lift), its styled foot is already on its way
@@ -358,9 +361,13 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
 /// from the one to the other within [`PLANT_EASE`], the foot caught up in a tenth of a
 /// second and the leg jolted: the old walk-back applied to its own base moved at 1.88 times
 /// the input's p99 acceleration (the actor: 0.63; now 0.70), the Xia strut at 1.74 (now
-/// 1.48). Heights are left to the ease and the ground checks: carried too, the gap held the
-/// foot lower through its swing (its footprint is on the ground where the styled foot is
-/// already up), and the Bandai identity's body statistics fell from +0.741 to +0.712.
+/// 1.62). One cubic over the whole swing, from the lifting gap to the landing gap, jolted
+/// as little but moved the whole swing off the style's path: the Bandai identity's
+/// signature fell from +0.901 to +0.897 (the dash's from 0.832 to 0.817); through the
+/// style's path at mid-swing it is +0.902. Heights are left to the ease and the ground
+/// checks: carried too, the gap held the foot lower through its swing (its footprint is on
+/// the ground where the styled foot is already up), and the identity's body statistics fell
+/// from +0.741 to +0.712.
 ///
 /// `gaps` are, per frame and foot, footprint less styled place; where a foot is fully
 /// planted (`planted` 1) the result is zero, for the foot stands on its footprint. Before
@@ -390,15 +397,16 @@ fn swing_gaps(gaps: &[[DVec3; 2]], planted: &[[f64; 2]], cycle: Option<usize>) -
                 Some(c) => (from + c - 1) % c,
                 None => from.saturating_sub(1),
             };
-            let m0 = (g0 - gap(before)) * frames;
-            let m1 = (gap(at(to + 1)) - g1) * frames;
+            // Per half swing: the rates in units of half the swing's frames.
+            let m0 = (g0 - gap(before)) * (frames / 2.0);
+            let m1 = (gap(at(to + 1)) - g1) * (frames / 2.0);
             for g in from + 1..to {
                 let t = (g - from) as f64 / frames;
-                let (t2, t3) = (t * t, t * t * t);
-                out[at(g)][side] = g0 * (2.0 * t3 - 3.0 * t2 + 1.0)
-                    + m0 * (t3 - 2.0 * t2 + t)
-                    + g1 * (3.0 * t2 - 2.0 * t3)
-                    + m1 * (t3 - t2);
+                out[at(g)][side] = if t < 0.5 {
+                    hermite(2.0 * t, (g0, m0), (DVec3::ZERO, DVec3::ZERO))
+                } else {
+                    hermite(2.0 * t - 1.0, (DVec3::ZERO, DVec3::ZERO), (g1, m1))
+                };
             }
         };
         for pair in plants.windows(2) {
@@ -424,6 +432,16 @@ fn swing_gaps(gaps: &[[DVec3; 2]], planted: &[[f64; 2]], cycle: Option<usize>) -
         out[f] = out[f - span];
     }
     out
+}
+
+/// The cubic Hermite at `t` (0 to 1) from `start` to `end`, each a value and its rate (per
+/// unit of `t`).
+fn hermite(t: f64, start: (DVec3, DVec3), end: (DVec3, DVec3)) -> DVec3 {
+    let (t2, t3) = (t * t, t * t * t);
+    start.0 * (2.0 * t3 - 3.0 * t2 + 1.0)
+        + start.1 * (t3 - 2.0 * t2 + t)
+        + end.0 * (3.0 * t2 - 2.0 * t3)
+        + end.1 * (t3 - t2)
 }
 
 /// Puts each planted foot of the smoothed `frames` back on its target (`feet`, per frame),
@@ -1902,7 +1920,7 @@ pub fn apply_clip(
         })
         .collect();
     // Each pose is made in two halves, keeping the feet's targets between them, where a
-    // gait's swing feet are moved to make up their gaps over the swing (see
+    // gait's swing feet are moved to make up their gaps as they swing (see
     // [`swing_gaps`]); then the edit is smoothed in time and the planted feet put back on
     // those targets (see [`EDIT_SMOOTHING`]).
     let reaches: Vec<ReachPose> = styled_frames
@@ -2067,31 +2085,40 @@ mod tests {
     }
 
     #[test]
-    fn a_swing_between_two_equal_still_gaps_keeps_that_gap_and_a_plant_has_none() {
+    fn a_swing_leaves_a_still_gap_and_meets_it_again_through_the_styled_path_at_mid_swing() {
         let g = DVec3::new(0.1, 0.5, -0.2);
-        let planted: Vec<[f64; 2]> = (0..10)
+        let flat = DVec3::new(0.1, 0.0, -0.2);
+        // The left foot swings over frames 3..=7, between plants at 2 and 8.
+        let planted: Vec<[f64; 2]> = (0..11)
             .map(|f| {
-                if (3..7).contains(&f) {
+                if (3..8).contains(&f) {
                     [0.4, 1.0]
                 } else {
                     [1.0, 1.0]
                 }
             })
             .collect();
-        let out = swing_gaps(&vec![[g, g]; 10], &planted, None);
+        let out = swing_gaps(&vec![[g, g]; 11], &planted, None);
         for (f, pair) in out.iter().enumerate() {
             assert_eq!(pair[RIGHT], DVec3::ZERO, "frame {f}: planted throughout");
-            let want = if (3..7).contains(&f) {
-                DVec3::new(0.1, 0.0, -0.2)
-            } else {
-                DVec3::ZERO
-            };
-            assert!(
-                (pair[LEFT] - want).length() < 1e-12,
-                "frame {f}: {}",
-                pair[LEFT]
-            );
+            if !(3..8).contains(&f) {
+                assert_eq!(pair[LEFT], DVec3::ZERO, "frame {f}: planted");
+            }
         }
+        // Along the ground only; none at mid-swing; the same way out as back.
+        let x: Vec<f64> = out
+            .iter()
+            .map(|p| p[LEFT].dot(flat) / flat.length_squared())
+            .collect();
+        assert!(
+            out.iter()
+                .all(|p| p[LEFT].y == 0.0 && p[LEFT].cross(flat).length() < 1e-12)
+        );
+        assert!(x[5].abs() < 1e-12, "{x:?}");
+        for k in 1..3 {
+            assert!((x[5 - k] - x[5 + k]).abs() < 1e-12, "{x:?}");
+        }
+        assert!(x[3] > x[4] && x[4] > 0.0 && x[3] < 1.0, "{x:?}");
     }
 
     #[test]
@@ -2113,34 +2140,58 @@ mod tests {
             .map(|f| [if (3..8).contains(&f) { 0.0 } else { 1.0 }, 1.0])
             .collect();
         let out = swing_gaps(&gaps, &planted, None);
-        // From 0.2 at frame 2, rising at 0.1 a frame, to 1.0 at frame 8, still.
         let x: Vec<f64> = out.iter().map(|p| p[LEFT].x).collect();
-        assert!((x[3] - 0.2 - 0.1).abs() < 0.05, "{x:?}");
-        assert!((x[7] - 1.0).abs() < 0.05, "{x:?}");
-        assert!(x[3..8].windows(2).all(|w| w[1] > w[0]), "{x:?}");
-        // One cubic over the swing's frames: its third difference is constant.
-        let d3: Vec<f64> = (3..5)
-            .map(|f| x[f + 3] - 3.0 * x[f + 2] + 3.0 * x[f + 1] - x[f])
-            .collect();
-        assert!((d3[1] - d3[0]).abs() < 1e-12, "{d3:?}");
+        // From 0.2 at frame 2 (the plant), rising at 0.1 a frame: over the half swing of
+        // three frames, the cubic from (0.2, 0.1 a frame) to (0, 0) at frame 5.
+        let at = |t: f64| {
+            hermite(
+                t,
+                (DVec3::X * 0.2, DVec3::X * 0.3),
+                (DVec3::ZERO, DVec3::ZERO),
+            )
+            .x
+        };
+        assert!((x[3] - at(1.0 / 3.0)).abs() < 1e-12, "{x:?}");
+        assert!((x[4] - at(2.0 / 3.0)).abs() < 1e-12, "{x:?}");
+        assert!(x[5].abs() < 1e-12, "{x:?}");
+        // Still at the landing: up to 1.0 at frame 8 with no rate.
+        let up = |t: f64| hermite(t, (DVec3::ZERO, DVec3::ZERO), (DVec3::X, DVec3::ZERO)).x;
+        assert!((x[6] - up(1.0 / 3.0)).abs() < 1e-12, "{x:?}");
+        assert!((x[7] - up(2.0 / 3.0)).abs() < 1e-12, "{x:?}");
+    }
+
+    #[test]
+    fn a_hermite_meets_its_ends_and_their_rates() {
+        let (a, da, b, db) = (
+            DVec3::new(1.0, 2.0, 3.0),
+            DVec3::new(-1.0, 0.5, 0.0),
+            DVec3::new(4.0, 0.0, -2.0),
+            DVec3::new(0.0, 2.0, 1.0),
+        );
+        let h = |t: f64| hermite(t, (a, da), (b, db));
+        assert!((h(0.0) - a).length() < 1e-12 && (h(1.0) - b).length() < 1e-12);
+        let e = 1e-6;
+        assert!(((h(e) - h(0.0)) / e - da).length() < 1e-4);
+        assert!(((h(1.0) - h(1.0 - e)) / e - db).length() < 1e-4);
     }
 
     #[test]
     fn a_swing_across_a_loops_seam_goes_round_and_the_repeated_frame_follows() {
         let g = DVec3::new(0.0, 0.0, 0.3);
-        // A cycle of 8 frames and its repeat; the foot swings over frames 6, 7, 0, 1.
+        // A cycle of 8 frames and its repeat; the foot swings over frames 6, 7, 0, 1, between
+        // plants at 5 and 2, so its mid-swing falls between frames 7 and 0.
         let planted: Vec<[f64; 2]> = (0..9)
             .map(|f| [if (2..6).contains(&(f % 8)) { 1.0 } else { 0.0 }, 1.0])
             .collect();
         let out = swing_gaps(&vec![[g, DVec3::ZERO]; 9], &planted, Some(8));
-        for f in [0, 1, 6, 7, 8] {
-            assert!(
-                (out[f][LEFT] - g).length() < 1e-12,
-                "frame {f}: {}",
-                out[f][LEFT]
-            );
-        }
-        assert!(out[2..6].iter().all(|p| p[LEFT] == DVec3::ZERO), "{out:?}");
+        let z: Vec<f64> = out.iter().map(|p| p[LEFT].z).collect();
+        assert!(out[2..6].iter().all(|p| p[LEFT] == DVec3::ZERO), "{z:?}");
+        assert!(
+            (z[7] - z[0]).abs() < 1e-12 && (z[6] - z[1]).abs() < 1e-12,
+            "{z:?}"
+        );
+        assert!(z[6] > z[7] && z[7] > 0.0 && z[6] < 0.3, "{z:?}");
+        assert_eq!(out[8], out[0]);
     }
 
     #[test]
