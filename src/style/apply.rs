@@ -392,12 +392,11 @@ fn swing_gaps(gaps: &[[DVec3; 2]], planted: &[[f64; 2]], cycle: Option<usize>) -
         let mut swing = |from: usize, to: usize| {
             let frames = (to - from) as f64;
             let (g0, g1) = (gap(at(from)), gap(at(to)));
-            // The gap's rate at either end, one frame into its own stance, per swing.
+            // The gap's rate at either end, one frame into its own stance, per half swing.
             let before = match cycle {
                 Some(c) => (from + c - 1) % c,
                 None => from.saturating_sub(1),
             };
-            // Per half swing: the rates in units of half the swing's frames.
             let m0 = (g0 - gap(before)) * (frames / 2.0);
             let m1 = (gap(at(to + 1)) - g1) * (frames / 2.0);
             for g in from + 1..to {
