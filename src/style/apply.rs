@@ -275,14 +275,7 @@ fn smooth_edit(
     let turns: Vec<Vec<[f64; 4]>> = turned
         .iter()
         .map(|&j| {
-            let mut last = DQuat::IDENTITY;
-            (0..span)
-                .map(|f| {
-                    let q = beside(input_r[f * joints + j].inverse() * frames[f].1[j], last);
-                    last = q;
-                    q.to_array()
-                })
-                .collect()
+            in_one_hemisphere((0..span).map(|f| input_r[f * joints + j].inverse() * frames[f].1[j]))
         })
         .collect();
     frames[..span]
@@ -322,16 +315,7 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
             DVec3::ZERO
         };
         let positions: Vec<[f64; 3]> = feet[..span].iter().map(|f| f[side].0.to_array()).collect();
-        // Rotations kept in one hemisphere from frame to frame, so that they average.
-        let mut last = DQuat::IDENTITY;
-        let rotations: Vec<[f64; 4]> = feet[..span]
-            .iter()
-            .map(|f| {
-                let q = beside(f[side].1, last);
-                last = q;
-                q.to_array()
-            })
-            .collect();
+        let rotations = in_one_hemisphere(feet[..span].iter().map(|f| f[side].1));
         (travel, positions, rotations)
     });
     for (f, pair) in out[..span].iter_mut().enumerate() {
@@ -544,10 +528,18 @@ fn toe_lift(input: DQuat, styled: DQuat, toe_offset: DVec3) -> f64 {
     (styled * toe_offset).y - (input * toe_offset).y
 }
 
-/// `q` or its negative (the same rotation), whichever lies in `last`'s hemisphere: a run of
-/// rotations kept so from one to the next averages as the rotations do.
-fn beside(q: DQuat, last: DQuat) -> DQuat {
-    if q.dot(last) < 0.0 { -q } else { q }
+/// A run of rotations as quaternion components, each `q` or its negative (the same
+/// rotation), whichever lies in the hemisphere of the one before: so kept from one to the
+/// next, they average as the rotations do.
+fn in_one_hemisphere(rotations: impl IntoIterator<Item = DQuat>) -> Vec<[f64; 4]> {
+    let mut last = DQuat::IDENTITY;
+    rotations
+        .into_iter()
+        .map(|q| {
+            last = if q.dot(last) < 0.0 { -q } else { q };
+            last.to_array()
+        })
+        .collect()
 }
 
 /// A pose half made by [`FrameApplier::reach_pose`]: what remains is the hips' drop and
