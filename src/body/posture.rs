@@ -494,14 +494,20 @@ fn frame_from(x: DVec3, y: DVec3) -> DMat3 {
 pub fn body_frames(roles: &Roles, positions: &[DVec3]) -> BodyFrames {
     let hip_l = positions[roles.legs[0].thigh];
     let hip_r = positions[roles.legs[1].thigh];
-    let sh_l = positions[roles.arms[0].upper_arm];
-    let sh_r = positions[roles.arms[1].upper_arm];
     let centre = 0.5 * (hip_l + hip_r);
     BodyFrames {
         pelvis: frame_from(hip_l - hip_r, DVec3::Y),
-        shoulders: frame_from(sh_l - sh_r, 0.5 * (sh_l + sh_r) - centre),
+        shoulders: shoulder_frame(roles, positions, centre),
         pelvis_centre: centre,
     }
+}
+
+/// The shoulder frame of [`body_frames`], given the hips' centre: what a solve that turns
+/// the back alone changes.
+pub fn shoulder_frame(roles: &Roles, positions: &[DVec3], pelvis_centre: DVec3) -> DMat3 {
+    let sh_l = positions[roles.arms[0].upper_arm];
+    let sh_r = positions[roles.arms[1].upper_arm];
+    frame_from(sh_l - sh_r, 0.5 * (sh_l + sh_r) - pelvis_centre)
 }
 
 /// The body's lengths and planted ankle height over a clip.

@@ -18,9 +18,10 @@ pub struct PoseEdit<'a> {
     pub local_rotations: Vec<DQuat>,
     pub global_positions: Vec<DVec3>,
     pub global_rotations: Vec<DQuat>,
-    /// Joint `j`'s subtree is `j..subtree_end[j]` (joints are in depth-first order), so an
-    /// edit updates only the globals below it instead of running FK over the skeleton.
-    subtree_end: Vec<usize>,
+    /// Joint `j`'s subtree is `j..subtree_end[j]` (the skeleton's
+    /// [`Skeleton::subtree_ends`]), so an edit updates only the globals below it instead of
+    /// running FK over the skeleton.
+    subtree_end: &'a [usize],
 }
 
 /// The longest chain [`PoseEdit::rotate_chain`] turns in one pass (longer ones, rare, turn
@@ -44,13 +45,8 @@ impl<'a> PoseEdit<'a> {
             local_rotations: local_rotations[..n].to_vec(),
             global_positions: vec![DVec3::ZERO; n],
             global_rotations: vec![DQuat::IDENTITY; n],
-            subtree_end: (1..=n).collect(),
+            subtree_end: skeleton.subtree_ends(),
         };
-        for j in (0..n).rev() {
-            if let Some(p) = skeleton.parents()[j] {
-                edit.subtree_end[p] = edit.subtree_end[p].max(edit.subtree_end[j]);
-            }
-        }
         edit.refresh();
         edit
     }
@@ -116,9 +112,13 @@ impl<'a> PoseEdit<'a> {
             (self.parent_rotation(joint).inverse() * rotation).normalize();
         let turn = rotation * self.global_rotations[joint].inverse();
         let pivot = self.global_positions[joint];
-        for k in joint..self.subtree_end[joint] {
-            self.global_rotations[k] = turn * self.global_rotations[k];
-            self.global_positions[k] = pivot + turn * (self.global_positions[k] - pivot);
+        let subtree = joint..self.subtree_end[joint];
+        for (r, p) in self.global_rotations[subtree.clone()]
+            .iter_mut()
+            .zip(&mut self.global_positions[subtree])
+        {
+            *r = turn * *r;
+            *p = pivot + turn * (*p - pivot);
         }
         // The joint's own rotation exactly as forward kinematics would give it, so that
         // rounding does not build up over many edits.
@@ -136,8 +136,8 @@ impl<'a> PoseEdit<'a> {
     pub fn translate(&mut self, carrier: usize, delta: DVec3) {
         let parent = self.parent_rotation(carrier);
         self.local_translations[carrier] += parent.inverse() * delta;
-        for k in carrier..self.subtree_end[carrier] {
-            self.global_positions[k] += delta;
+        for p in &mut self.global_positions[carrier..self.subtree_end[carrier]] {
+            *p += delta;
         }
     }
 
@@ -191,6 +191,105 @@ impl<'a> PoseEdit<'a> {
                 (self.parent_rotation(j).inverse() * self.global_rotations[j]).normalize();
             self.global_rotations[j] = self.parent_rotation(j) * self.local_rotations[j];
         }
+    }
+
+    /// Turns `chain` (root first, nested as a spine is) step after step, as
+    /// [`PoseEdit::rotate_chain`] would, for as long as `next_step` asks: it is given the
+    /// joints' global positions and returns the next rotation to spread over the chain, or
+    /// `None` to stop. Returns the number of steps taken.
+    ///
+    /// Between steps only the chain's joints and `watched` (the joints `next_step` reads) are
+    /// brought up to date in the positions it is given (the edit's own, the rest of the
+    /// chain's subtree left behind); the rest is moved once, by all the steps together, at
+    /// the end. An iterative solve that reads the
+    /// shoulders alone so turns the arms and head once, not once per step. Joints outside
+    /// the chain's subtree are current throughout. The result is that of the steps taken
+    /// one by one with [`PoseEdit::rotate_chain`], to rounding.
+    pub fn turn_chain_until(
+        &mut self,
+        chain: &[usize],
+        watched: &[usize],
+        max_steps: usize,
+        mut next_step: impl FnMut(&[DVec3]) -> Option<DQuat>,
+    ) -> usize {
+        let nested = !chain.is_empty()
+            && chain.len() <= MAX_ONE_PASS_CHAIN
+            && chain
+                .windows(2)
+                .all(|w| w[0] < w[1] && w[1] < self.subtree_end[w[0]]);
+        if !nested {
+            for step in 0..max_steps {
+                let Some(rotation) = next_step(&self.global_positions) else {
+                    return step;
+                };
+                self.rotate_chain(chain, rotation);
+            }
+            return max_steps;
+        }
+        // A watched joint in the chain's subtree moves with the deepest chain joint above it
+        // (or itself), by that one's composed turn; one outside it does not move.
+        let level_of = |k: usize| {
+            (0..chain.len())
+                .rev()
+                .find(|&i| chain[i] <= k && k < self.subtree_end[chain[i]])
+        };
+        let moves_alone = |k: usize| !chain.contains(&k) && watched.contains(&k);
+        // Per level, all steps so far composed: x ↦ turn·x + shift.
+        let mut total = [(DQuat::IDENTITY, DVec3::ZERO); MAX_ONE_PASS_CHAIN];
+        let mut steps = 0;
+        while steps < max_steps {
+            let Some(rotation) = next_step(&self.global_positions) else {
+                break;
+            };
+            steps += 1;
+            let share = DQuat::IDENTITY.slerp(canonical(rotation), 1.0 / chain.len() as f64);
+            // This step's composed turns, each about its chain joint where the turns before
+            // it have put it (as in rotate_chain).
+            let mut composed = [(DQuat::IDENTITY, DVec3::ZERO); MAX_ONE_PASS_CHAIN];
+            let (mut turn, mut shift) = (DQuat::IDENTITY, DVec3::ZERO);
+            for (&j, c) in chain.iter().zip(composed.iter_mut()) {
+                let pivot = turn * self.global_positions[j] + shift;
+                turn = share * turn;
+                shift = share * shift + pivot - share * pivot;
+                *c = (turn, shift);
+            }
+            for (level, &j) in chain.iter().enumerate() {
+                let (turn, shift) = composed[level];
+                self.global_positions[j] = turn * self.global_positions[j] + shift;
+                let (t, s) = total[level];
+                total[level] = (turn * t, turn * s + shift);
+            }
+            for &k in watched {
+                if let (true, Some(level)) = (moves_alone(k), level_of(k)) {
+                    let (turn, shift) = composed[level];
+                    self.global_positions[k] = turn * self.global_positions[k] + shift;
+                }
+            }
+        }
+        if steps == 0 {
+            return 0;
+        }
+        // The rest of the subtree, and every rotation in it, once by all the steps.
+        let mut level = 0;
+        for k in chain[0]..self.subtree_end[chain[0]] {
+            while level > 0 && k >= self.subtree_end[chain[level]] {
+                level -= 1;
+            }
+            if level + 1 < chain.len() && k == chain[level + 1] {
+                level += 1;
+            }
+            let (turn, shift) = total[level];
+            self.global_rotations[k] = turn * self.global_rotations[k];
+            if !chain.contains(&k) && !moves_alone(k) {
+                self.global_positions[k] = turn * self.global_positions[k] + shift;
+            }
+        }
+        for &j in chain {
+            self.local_rotations[j] =
+                (self.parent_rotation(j).inverse() * self.global_rotations[j]).normalize();
+            self.global_rotations[j] = self.parent_rotation(j) * self.local_rotations[j];
+        }
+        steps
     }
 }
 
@@ -308,6 +407,7 @@ const DEFINED_SINE: f64 = 0.3;
 mod tests {
     use super::*;
     use crate::motion::skeleton::JointSpec;
+    use glam::DVec4;
 
     /// A joint without channels, for the skeletons below.
     fn j(name: &str, parent: Option<usize>, offset: DVec3) -> JointSpec {
@@ -484,6 +584,77 @@ mod tests {
                 "joint {j}"
             );
         }
+    }
+
+    /// Hips, a spine of three, two arms off the top of the spine and a head.
+    fn upper_body() -> Skeleton {
+        Skeleton::new(vec![
+            j("hips", None, DVec3::ZERO),
+            j("spine1", Some(0), DVec3::new(0.0, 1.0, 0.0)),
+            j("spine2", Some(1), DVec3::new(0.0, 1.0, 0.1)),
+            j("spine3", Some(2), DVec3::new(0.0, 1.0, -0.1)),
+            j("shoulder_l", Some(3), DVec3::new(1.0, 0.5, 0.0)),
+            j("elbow_l", Some(4), DVec3::new(1.0, -0.5, 0.0)),
+            j("shoulder_r", Some(3), DVec3::new(-1.0, 0.5, 0.0)),
+            j("elbow_r", Some(6), DVec3::new(-1.0, -0.5, 0.0)),
+            j("head", Some(3), DVec3::new(0.0, 1.0, 0.0)),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn turning_a_chain_until_done_is_turning_it_step_by_step() {
+        let s = upper_body();
+        let start: Vec<DQuat> = (0..s.joint_count())
+            .map(|k| DQuat::from_rotation_y(0.1 * k as f64) * DQuat::from_rotation_x(0.05))
+            .collect();
+        let steps = [
+            DQuat::from_scaled_axis(DVec3::new(0.3, -0.2, 0.1)),
+            DQuat::from_scaled_axis(DVec3::new(-0.1, 0.4, 0.2)),
+            DQuat::from_scaled_axis(DVec3::new(0.05, 0.0, -0.3)),
+        ];
+        let (chain, watched) = ([1, 2, 3], [4, 6]);
+        let mut one_by_one = PoseEdit::new(&s, s.offsets(), &start);
+        let mut seen_one_by_one = Vec::new();
+        for &step in &steps {
+            seen_one_by_one.push(watched.map(|k| one_by_one.global_positions[k]));
+            one_by_one.rotate_chain(&chain, step);
+        }
+        seen_one_by_one.push(watched.map(|k| one_by_one.global_positions[k]));
+        let mut until = PoseEdit::new(&s, s.offsets(), &start);
+        let mut seen = Vec::new();
+        let taken = until.turn_chain_until(&chain, &watched, 8, |positions| {
+            seen.push(watched.map(|k| positions[k]));
+            steps.get(seen.len() - 1).copied()
+        });
+        assert_eq!(taken, steps.len());
+        for (a, b) in seen.iter().zip(&seen_one_by_one) {
+            for (p, q) in a.iter().zip(b) {
+                assert!((*p - *q).length() < 1e-12, "watched {p} against {q}");
+            }
+        }
+        for k in 0..s.joint_count() {
+            let (p, q) = (until.global_positions[k], one_by_one.global_positions[k]);
+            assert!((p - q).length() < 1e-12, "joint {k}: {p} against {q}");
+            let (a, b) = (until.local_rotations[k], one_by_one.local_rotations[k]);
+            // Compared as numbers: near the identity an angle from acos is too coarse.
+            let apart = (DVec4::from(a) - DVec4::from(b)).length();
+            assert!(apart < 1e-12, "joint {k}: {a} against {b}");
+        }
+        let kept = until.global_positions.clone();
+        until.refresh();
+        for k in 0..s.joint_count() {
+            assert!((kept[k] - until.global_positions[k]).length() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn turning_a_chain_until_done_takes_no_step_when_none_is_asked() {
+        let s = upper_body();
+        let mut e = PoseEdit::new(&s, s.offsets(), &[DQuat::IDENTITY; 9]);
+        let before = e.global_positions.clone();
+        assert_eq!(e.turn_chain_until(&[1, 2, 3], &[4, 6], 8, |_| None), 0);
+        assert_eq!(e.global_positions, before);
     }
 
     #[test]

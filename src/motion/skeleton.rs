@@ -65,6 +65,9 @@ pub struct Skeleton {
     /// joints, which made role finding and `info` quadratic in the joint count.
     children: Vec<Vec<usize>>,
     by_name: std::collections::HashMap<String, usize>,
+    /// Joint `j`'s subtree is `j..subtree_ends[j]` (joints are in depth-first order): kept
+    /// because every IK edit of every output frame needs it.
+    subtree_ends: Vec<usize>,
 }
 
 /// One joint's description, the input to [`Skeleton::new`].
@@ -161,9 +164,16 @@ impl Skeleton {
             .enumerate()
             .map(|(i, j)| (j.name.clone(), i))
             .collect();
+        let mut subtree_ends: Vec<usize> = (1..=joints.len()).collect();
+        for (index, joint) in joints.iter().enumerate().rev() {
+            if let Some(p) = joint.parent {
+                subtree_ends[p] = subtree_ends[p].max(subtree_ends[index]);
+            }
+        }
         Ok(Skeleton {
             children,
             by_name,
+            subtree_ends,
             names: joints.iter().map(|j| j.name.clone()).collect(),
             parents: joints.iter().map(|j| j.parent).collect(),
             offsets: joints.iter().map(|j| j.offset).collect(),
@@ -229,6 +239,12 @@ impl Skeleton {
 
     pub fn parents(&self) -> &[Option<usize>] {
         &self.parents
+    }
+
+    /// Per joint, the end of its subtree: joint `j` and everything below it are the joints
+    /// `j..subtree_ends()[j]`.
+    pub fn subtree_ends(&self) -> &[usize] {
+        &self.subtree_ends
     }
 
     /// Rest offsets from each joint's parent (for a root, from the origin).

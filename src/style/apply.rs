@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use glam::{DMat3, DQuat, DVec3};
 
 use crate::body::posture::{
-    self, Body, Effector, Field, Posture, body_frames, from_rotation_vector,
+    self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, shoulder_frame,
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
 use crate::motion::ik::{PoseEdit, canonical, two_bone};
@@ -893,15 +893,18 @@ impl<'a> FrameApplier<'a> {
         // Turning the chain about its own joints, not the hip centre the shoulder frame is
         // measured from, achieves only part of each correction; dividing by the part last
         // achieved (a secant step) converges in a few rounds.
+        // The shoulder frame is all the solve reads, so only the shoulders follow each step;
+        // the hips stay where they are.
         let mut gain = 1.0;
         let mut last: Option<(DVec3, DVec3)> = None;
-        for _ in 0..8 {
-            let f = body_frames(roles, &edit.global_positions);
-            let want = DQuat::from_mat3(&f.pelvis) * back_target;
-            let have = DQuat::from_mat3(&f.shoulders);
+        let shoulders = roles.arms.each_ref().map(|a| a.upper_arm);
+        let hips = body_frames(roles, &edit.global_positions);
+        let want = DQuat::from_mat3(&hips.pelvis) * back_target;
+        edit.turn_chain_until(&roles.back, &shoulders, 8, |positions| {
+            let have = DQuat::from_mat3(&shoulder_frame(roles, positions, hips.pelvis_centre));
             let error = canonical(want * have.inverse()).to_scaled_axis();
             if error.length() < 1e-7 {
-                break;
+                return None;
             }
             if let Some((before, applied)) = last {
                 let achieved = (before - error).dot(applied) / applied.length_squared().max(1e-300);
@@ -911,8 +914,8 @@ impl<'a> FrameApplier<'a> {
             }
             let step = error / gain;
             last = Some((error, step));
-            edit.rotate_chain(&roles.back, DQuat::from_scaled_axis(step));
-        }
+            Some(DQuat::from_scaled_axis(step))
+        });
         // Neck: the head's orientation in the shoulder frame.
         let f = body_frames(roles, &edit.global_positions);
         let head_target =
