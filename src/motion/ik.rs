@@ -643,8 +643,8 @@ mod tests {
         }
         let kept = until.global_positions.clone();
         until.refresh();
-        for k in 0..s.joint_count() {
-            assert!((kept[k] - until.global_positions[k]).length() < 1e-12);
+        for (k, (a, b)) in kept.iter().zip(&until.global_positions).enumerate() {
+            assert!((*a - *b).length() < 1e-12, "joint {k} against forward kinematics");
         }
     }
 

@@ -201,10 +201,11 @@ pub struct InputFrame<'a> {
 /// Per foot, the global position and rotation its leg is solved to.
 type FootTargets = [(DVec3, DQuat); 2];
 
-/// The fewest frames one parallel task of [`apply_clip`] makes: a frame takes some tens of
-/// microseconds, and a short loop split frame by frame spends more on handing the work out
-/// than the second core gains.
-const FRAMES_PER_TASK: usize = 4;
+/// The fewest frames one parallel task of [`apply_clip`] makes. A frame takes about ten
+/// microseconds; on the 27-frame styled run of the criterion bench, two frames per task
+/// gave 86–99 thousand frames a second against 72–92 thousand for four (two cores, noisy:
+/// the second core joins a short pass late, and smaller tasks leave it more to take).
+const FRAMES_PER_TASK: usize = 2;
 
 /// Half-width (one standard deviation) of the smoothing of the style's edit, seconds.
 ///
@@ -242,58 +243,83 @@ fn frames_kernel(seconds: f64, frame_time: f64, n: usize, cycle: Option<usize>) 
 /// Smooths in time what the style changes: each output frame is its input pose with the
 /// edit (per joint, the local rotation and translation that take the input's to the
 /// output's) smoothed over [`EDIT_SMOOTHING`]. A loop's first `cycle` frames go round.
-fn smooth_edit(
-    frames: &mut [Pose],
-    input_t: &[DVec3],
-    input_r: &[DQuat],
-    cycle: Option<usize>,
-    frame_time: f64,
-) {
-    let Some(kernel) = frames_kernel(EDIT_SMOOTHING, frame_time, frames.len(), cycle) else {
-        return;
-    };
-    let span = kernel.samples();
-    let joints = frames[0].0.len();
-    // A joint the style leaves alone (a finger, a toe; the translation of most joints) keeps
-    // its input's transforms exactly, and smoothing would change nothing.
-    let moved: Vec<usize> = (0..joints)
-        .filter(|&j| (0..span).any(|f| frames[f].0[j] != input_t[f * joints + j]))
-        .collect();
-    let turned: Vec<usize> = (0..joints)
-        .filter(|&j| (0..span).any(|f| frames[f].1[j] != input_r[f * joints + j]))
-        .collect();
-    // Per joint and frame, the edit: the translation's change, and the rotation's, kept in
-    // one hemisphere from frame to frame so that it averages.
-    let moves: Vec<Vec<[f64; 3]>> = moved
-        .iter()
-        .map(|&j| {
-            (0..span)
-                .map(|f| (frames[f].0[j] - input_t[f * joints + j]).to_array())
-                .collect()
+/// Made from the whole clip ([`EditSmoothing::new`]), applied frame by frame
+/// ([`EditSmoothing::smooth`]).
+struct EditSmoothing {
+    kernel: Kernel,
+    /// The joints whose translation, and those whose rotation, the style changes.
+    moved: Vec<usize>,
+    turned: Vec<usize>,
+    /// Per such joint and frame, the edit: the translation's change, and the rotation's,
+    /// kept in one hemisphere from frame to frame so that it averages.
+    moves: Vec<Vec<[f64; 3]>>,
+    turns: Vec<Vec<[f64; 4]>>,
+}
+
+impl EditSmoothing {
+    /// `None` where there is nothing to smooth over (too few frames).
+    fn new(
+        frames: &[Pose],
+        input_t: &[DVec3],
+        input_r: &[DQuat],
+        cycle: Option<usize>,
+        frame_time: f64,
+    ) -> Option<EditSmoothing> {
+        let kernel = frames_kernel(EDIT_SMOOTHING, frame_time, frames.len(), cycle)?;
+        let span = kernel.samples();
+        let joints = frames[0].0.len();
+        // A joint the style leaves alone (a finger, a toe; the translation of most joints)
+        // keeps its input's transforms exactly, and smoothing would change nothing.
+        let moved: Vec<usize> = (0..joints)
+            .filter(|&j| (0..span).any(|f| frames[f].0[j] != input_t[f * joints + j]))
+            .collect();
+        let turned: Vec<usize> = (0..joints)
+            .filter(|&j| (0..span).any(|f| frames[f].1[j] != input_r[f * joints + j]))
+            .collect();
+        let moves = moved
+            .iter()
+            .map(|&j| {
+                (0..span)
+                    .map(|f| (frames[f].0[j] - input_t[f * joints + j]).to_array())
+                    .collect()
+            })
+            .collect();
+        let turns = turned
+            .iter()
+            .map(|&j| {
+                in_one_hemisphere(
+                    (0..span).map(|f| input_r[f * joints + j].inverse() * frames[f].1[j]),
+                )
+            })
+            .collect();
+        Some(EditSmoothing {
+            kernel,
+            moved,
+            turned,
+            moves,
+            turns,
         })
-        .collect();
-    let turns: Vec<Vec<[f64; 4]>> = turned
-        .iter()
-        .map(|&j| {
-            in_one_hemisphere((0..span).map(|f| input_r[f * joints + j].inverse() * frames[f].1[j]))
-        })
-        .collect();
-    frames[..span]
-        .par_iter_mut()
-        .with_min_len(FRAMES_PER_TASK)
-        .enumerate()
-        .for_each(|(f, frame)| {
-            let taps = kernel.taps(f);
-            for (&j, values) in moved.iter().zip(&moves) {
-                let d = kernel.apply(&taps, values, [0.0; 3]);
-                frame.0[j] = input_t[f * joints + j] + DVec3::from_array(d);
-            }
-            for (&j, values) in turned.iter().zip(&turns) {
-                let q = DQuat::from_array(kernel.apply(&taps, values, [0.0; 4]));
-                // The input's rotation is a unit one: normalising the product normalises `q`.
-                frame.1[j] = (input_r[f * joints + j] * q).normalize();
-            }
-        });
+    }
+
+    /// Output frame `f` (`frame`, whose input pose is frame `f` of `input_t` and `input_r`)
+    /// with its edit smoothed. Frames past the kernel's (a loop's closing frame) are left
+    /// as they are.
+    fn smooth(&self, f: usize, frame: &mut Pose, input_t: &[DVec3], input_r: &[DQuat]) {
+        if f >= self.kernel.samples() {
+            return;
+        }
+        let joints = frame.0.len();
+        let taps = self.kernel.taps(f);
+        for (&j, values) in self.moved.iter().zip(&self.moves) {
+            let d = self.kernel.apply(&taps, values, [0.0; 3]);
+            frame.0[j] = input_t[f * joints + j] + DVec3::from_array(d);
+        }
+        for (&j, values) in self.turned.iter().zip(&self.turns) {
+            let q = DQuat::from_array(self.kernel.apply(&taps, values, [0.0; 4]));
+            // The input's rotation is a unit one: normalising the product normalises `q`.
+            frame.1[j] = (input_r[f * joints + j] * q).normalize();
+        }
+    }
 }
 
 /// The feet's targets smoothed in time over [`FOOT_SMOOTHING`], as the edit is: a foot
@@ -427,56 +453,59 @@ fn hermite(t: f64, start: (DVec3, DVec3), end: (DVec3, DVec3)) -> DVec3 {
         + end.1 * (t3 - t2)
 }
 
-/// Puts each planted foot of the smoothed `frames` back on its target (`feet`, per frame),
-/// as far as it is planted: the legs solved again from the smoothed hips. Smoothing the
-/// edit rounds a stance foot's path too, most where the edit changes fastest (as a contact
-/// begins or the heel rises), and a foot on the ground must stay on it.
-fn replant(
-    frames: &mut [Pose],
-    skeleton: &Skeleton,
-    roles: &Roles,
-    feet: &[FootTargets],
-    planted: &[[f64; 2]],
-) {
-    let Some(first) = frames.first() else {
-        return;
-    };
-    // One edit per worker, its transforms replaced frame by frame; only the legs and what
-    // carries them are read and moved.
-    let start = PoseEdit::new(skeleton, &first.0, &first.1);
-    let legs = start.lineage(&[roles.legs[LEFT].thigh, roles.legs[RIGHT].thigh]);
-    let work = frames
-        .par_iter_mut()
-        .zip(feet)
-        .zip(planted)
-        .with_min_len(FRAMES_PER_TASK);
-    work.for_each_init(
-        || start.clone(),
-        |edit, ((frame, targets), weights)| {
-            if weights.iter().all(|&w| w <= 0.0) {
-                return;
+/// Puts each planted foot of a smoothed frame back on its target, as far as it is planted:
+/// the legs solved again from the smoothed hips. Smoothing the edit rounds a stance foot's
+/// path too, most where the edit changes fastest (as a contact begins or the heel rises),
+/// and a foot on the ground must stay on it.
+struct Replanting<'a> {
+    roles: &'a Roles,
+    /// An edit of the first frame, which each worker copies once and reuses frame by frame.
+    start: PoseEdit<'a>,
+    /// The legs and what carries them: all that is read and moved.
+    legs: Vec<usize>,
+}
+
+impl<'a> Replanting<'a> {
+    fn new(skeleton: &'a Skeleton, roles: &'a Roles, first: &Pose) -> Replanting<'a> {
+        let start = PoseEdit::new(skeleton, &first.0, &first.1);
+        let legs = start.lineage(&[roles.legs[LEFT].thigh, roles.legs[RIGHT].thigh]);
+        Replanting { roles, start, legs }
+    }
+
+    /// `frame`'s feet put on `targets` as far as `weights` plant them, solved in `edit` (a
+    /// copy of `start`, whose transforms are replaced).
+    fn replant(
+        &self,
+        edit: &mut PoseEdit<'a>,
+        frame: &mut Pose,
+        targets: &FootTargets,
+        weights: &[f64; 2],
+    ) {
+        if weights.iter().all(|&w| w <= 0.0) {
+            return;
+        }
+        edit.local_translations.copy_from_slice(&frame.0);
+        edit.local_rotations.copy_from_slice(&frame.1);
+        edit.refresh_joints(&self.legs);
+        // The pelvis frame is made from the hips alone, which are up to date (the
+        // shoulders' frame, from stale arms, goes unused).
+        let knee_axis = -body_frames(self.roles, &edit.global_positions)
+            .pelvis
+            .x_axis;
+        for (s, ((target, rotation), &w)) in targets.iter().zip(weights).enumerate() {
+            let w = w.clamp(0.0, 1.0);
+            if w <= 0.0 {
+                continue;
             }
-            edit.local_translations.copy_from_slice(&frame.0);
-            edit.local_rotations.copy_from_slice(&frame.1);
-            edit.refresh_joints(&legs);
-            // The pelvis frame is made from the hips alone, which are up to date (the
-            // shoulders' frame, from stale arms, goes unused).
-            let knee_axis = -body_frames(roles, &edit.global_positions).pelvis.x_axis;
-            for (s, ((target, rotation), &w)) in targets.iter().zip(weights).enumerate() {
-                let w = w.clamp(0.0, 1.0);
-                if w <= 0.0 {
-                    continue;
-                }
-                let leg = &roles.legs[s];
-                let at = edit.global_positions[leg.foot].lerp(*target, w);
-                let turn = edit.global_rotations[leg.foot].slerp(*rotation, w);
-                two_bone(edit, leg.thigh, leg.knee, leg.foot, at, knee_axis);
-                edit.set_global_rotation(leg.foot, turn.normalize());
-            }
-            frame.0.copy_from_slice(&edit.local_translations);
-            frame.1.copy_from_slice(&edit.local_rotations);
-        },
-    );
+            let leg = &self.roles.legs[s];
+            let at = edit.global_positions[leg.foot].lerp(*target, w);
+            let turn = edit.global_rotations[leg.foot].slerp(*rotation, w);
+            two_bone(edit, leg.thigh, leg.knee, leg.foot, at, knee_axis);
+            edit.set_global_rotation(leg.foot, turn.normalize());
+        }
+        frame.0.copy_from_slice(&edit.local_translations);
+        frame.1.copy_from_slice(&edit.local_rotations);
+    }
 }
 
 /// Half-width of the smoothing in time of how far each foot stands on its toe, seconds.
@@ -1949,8 +1978,26 @@ pub fn apply_clip(
         })
         .unzip();
     let feet = smooth_feet(&feet, cycle, frame_time);
-    smooth_edit(&mut frames, &input_t, &input_r, cycle, frame_time);
-    replant(&mut frames, skeleton, roles, &feet, &planted);
+    // Then, frame by frame, the edit smoothed and the planted feet put back (one pass).
+    let smoothing = EditSmoothing::new(&frames, &input_t, &input_r, cycle, frame_time);
+    if let Some(first) = frames.first() {
+        let replanting = Replanting::new(skeleton, roles, first);
+        frames
+            .par_iter_mut()
+            .enumerate()
+            .zip(&feet)
+            .zip(&planted)
+            .with_min_len(FRAMES_PER_TASK)
+            .for_each_init(
+                || replanting.start.clone(),
+                |edit, (((f, frame), targets), weights)| {
+                    if let Some(smoothing) = &smoothing {
+                        smoothing.smooth(f, frame, &input_t, &input_r);
+                    }
+                    replanting.replant(edit, frame, targets, weights);
+                },
+            );
+    }
     let mut source_times = plan.times.clone();
     let mut out_keys: Vec<usize> = plan.out_keys.iter().map(|k| k.round() as usize).collect();
     let mut period = None;
@@ -2250,7 +2297,11 @@ mod tests {
                 ],
             ));
         }
-        smooth_edit(&mut frames, &input_t, &input_r, None, frame_time);
+        let smoothing = EditSmoothing::new(&frames, &input_t, &input_r, None, frame_time)
+            .expect("enough frames");
+        for (f, frame) in frames.iter_mut().enumerate() {
+            smoothing.smooth(f, frame, &input_t, &input_r);
+        }
         let shift = |f: usize| frames[f].0[0].x - input_t[2 * f].x;
         let turn = |f: usize| {
             (input_r[2 * f].inverse() * frames[f].1[0])
