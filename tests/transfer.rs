@@ -745,6 +745,41 @@ fn the_hips_drop_for_an_out_of_reach_foot_without_jolting_the_knees() {
     );
 }
 
+/// The hips never fall for a foot at the edge of its reach. (How far they must come down
+/// for a foot to be reached steepens without bound as the foot nears the leg's reach off
+/// the hip and then stops being possible, so the need jumped from the hip's whole height
+/// above the foot to nothing: the synthetic walk's tired style laid, trajectories and all,
+/// on the synthetic run dropped the hips by 42 cm for the run's second frame, a height
+/// jolt of 0.79 leg lengths a frame squared against the run's own 0.016.)
+#[test]
+fn the_hips_never_fall_for_a_foot_at_the_edge_of_its_reach() {
+    use styledb::apply::Transfer;
+    let f = features(
+        &prepare(&sample("walk_neutral.bvh")),
+        &prepare(&sample("walk_tired.bvh")),
+    );
+    let input = prepare(&sample("run_neutral.bvh"));
+    let out = styled(
+        &f,
+        &input,
+        ApplyOptions {
+            transfer: Transfer::Paper,
+            ..ApplyOptions::default()
+        },
+    );
+    let leg = styledb::contacts::mean_leg_length(&input.skeleton, &input.roles);
+    let pelvis = input.roles.pelvis;
+    let poses = forward_clip(&input.skeleton, &out.clip);
+    let height = |f: usize| poses.global_positions(f)[pelvis].y / leg;
+    let jolt = (1..poses.frame_count() - 1)
+        .map(|f| (height(f - 1) - 2.0 * height(f) + height(f + 1)).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        jolt < 0.15,
+        "the hips' height jolts by {jolt:.3} leg lengths a frame squared"
+    );
+}
+
 /// A rig whose root is a fixed reference joint without channels, the hips below it
 /// carrying the translation, travels as the same rig without it: a changed stride (and a
 /// loop's travel) goes to the joint whose translation the file keeps. (The stride went into

@@ -1428,24 +1428,34 @@ fn leg_reach(edit: &PoseEdit, leg: &crate::body::roles::Leg) -> f64 {
 pub const DROP_SOFTNESS: f64 = 0.01;
 
 /// How far the hips must come down for each leg to reach its foot's place in `feet`
-/// (negative: with room to spare; minus infinity where the foot is further off horizontally
-/// than the leg reaches, which lowering cannot help), after a zero: what the drop is the
-/// (smooth) maximum of.
+/// (negative: with room to spare), after a zero: what the drop is the (smooth) maximum of.
+///
+/// A foot `h` off the hip horizontally and `v` below it is reached by a leg of reach `R` once
+/// the hips come down by `v − √(R² − h²)`, which steepens without bound as `h` nears `R`
+/// and then is impossible: the need jumped from the whole height of the hip above the foot
+/// to nothing as a foot passed the edge of its reach (the hips fell by 42 cm for one frame
+/// of a walk's swing laid on a run). Past the point where the hips would come down twice as
+/// fast as the foot moves off ([`DROP_STEEPEST`] of the reach), the need is taken as there:
+/// continuous, and a foot further off is left to the pull towards it (planted) or to fall
+/// short (in the air).
 fn drop_needs(roles: &Roles, edit: &PoseEdit, feet: [DVec3; 2]) -> [f64; 3] {
     let mut needs = [0.0; 3];
     for (s, foot) in feet.iter().enumerate() {
         let leg = &roles.legs[s];
         let to = *foot - edit.global_positions[leg.thigh];
         let reach = leg_reach(edit, leg);
-        let horizontal = DVec3::new(to.x, 0.0, to.z).length();
-        needs[s + 1] = if reach > horizontal {
-            -to.y - (reach * reach - horizontal * horizontal).sqrt()
-        } else {
-            f64::NEG_INFINITY
-        };
+        let horizontal = DVec3::new(to.x, 0.0, to.z)
+            .length()
+            .min(DROP_STEEPEST * reach);
+        needs[s + 1] = -to.y - (reach * reach - horizontal * horizontal).sqrt();
     }
     needs
 }
+
+/// The share of a leg's reach off the hip horizontally beyond which lowering the hips stops
+/// counting as a way to reach a foot: where `d/dh (v − √(R² − h²)) = h / √(R² − h²)` is two,
+/// `h = 2R/√5`.
+const DROP_STEEPEST: f64 = 0.894_427_190_999_915_9;
 
 /// The log-sum-exp smooth maximum of `values` at `width` (the hard maximum for a width of
 /// zero); never below the largest, and within `width · ln(n)` of it. Negative infinities
