@@ -780,6 +780,95 @@ fn the_hips_never_fall_for_a_foot_at_the_edge_of_its_reach() {
     );
 }
 
+/// A style means the same whatever a skeleton's joint axes: every joint's local frame
+/// turned by a rotation of its own (offsets, rotations and end sites re-expressed, the
+/// motion in the world unchanged) gives the same styled motion in the world, for the
+/// input and for the example alike, with the paper's transfer and with the shift.
+#[test]
+fn a_style_means_the_same_whatever_the_joint_axes() {
+    use glam::DQuat;
+    use styledb::Skeleton;
+    use styledb::apply::Transfer;
+    fn reaxed(m: &AnalysedMotion) -> AnalysedMotion {
+        let (s, c) = (&m.skeleton, &m.source_clip);
+        let n = s.joint_count();
+        let turn: Vec<DQuat> = (0..n)
+            .map(|j| {
+                let j = j as f64;
+                DQuat::from_scaled_axis(DVec3::new(
+                    0.7 * j.sin(),
+                    1.3 * (3.0 * j).cos(),
+                    0.4 + 0.1 * j,
+                ))
+            })
+            .collect();
+        let parent_turn = |j: usize| s.parents()[j].map_or(DQuat::IDENTITY, |p| turn[p]);
+        let mut specs = s.to_joint_specs();
+        for (j, spec) in specs.iter_mut().enumerate() {
+            spec.offset = parent_turn(j).inverse() * spec.offset;
+            spec.end_site = spec.end_site.map(|e| turn[j].inverse() * e);
+        }
+        let mut t = c.all_local_translations().to_vec();
+        let mut q = c.all_local_rotations().to_vec();
+        for f in 0..c.frame_count() {
+            for j in 0..n {
+                t[f * n + j] = parent_turn(j).inverse() * t[f * n + j];
+                q[f * n + j] = (parent_turn(j).inverse() * q[f * n + j] * turn[j]).normalize();
+            }
+        }
+        let clip = styledb::Clip::new(c.frame_time(), n, t, q).unwrap();
+        AnalysedMotion::automatic(&m.name, Skeleton::new(specs).unwrap(), &clip).unwrap()
+    }
+    for (base, reference, input) in [
+        ("walk_neutral.bvh", "walk_happy.bvh", "run_neutral.bvh"),
+        (
+            "punch_straight.bvh",
+            "punch_strong.bvh",
+            "punch_uppercut.bvh",
+        ),
+    ] {
+        let (base, reference, input) = (
+            prepare(&sample(base)),
+            prepare(&sample(reference)),
+            prepare(&sample(input)),
+        );
+        let f = features(&base, &reference);
+        let f_reaxed = features(&reaxed(&base), &reaxed(&reference));
+        let input_reaxed = reaxed(&input);
+        let leg = styledb::contacts::mean_leg_length(&input.skeleton, &input.roles);
+        for transfer in [Transfer::Paper, Transfer::Shift] {
+            let options = ApplyOptions {
+                transfer,
+                ..ApplyOptions::default()
+            };
+            let world = |m: &AnalysedMotion, f: &StyleFeatures| {
+                forward_clip(&m.skeleton, &styled(f, m, options).clip)
+            };
+            let plain = world(&input, &f);
+            for (what, other) in [
+                ("input", world(&input_reaxed, &f)),
+                ("example", world(&input, &f_reaxed)),
+            ] {
+                assert_eq!(other.frame_count(), plain.frame_count(), "{what} re-axed");
+                for k in 0..plain.frame_count() {
+                    for (a, b) in plain
+                        .global_positions(k)
+                        .iter()
+                        .zip(other.global_positions(k))
+                    {
+                        let apart = (*a - *b).length() / leg;
+                        assert!(
+                            apart < 1e-9,
+                            "{} {transfer:?}, {what} re-axed: frame {k} {apart:e} leg lengths apart",
+                            input.name
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// A rig whose root is a fixed reference joint without channels, the hips below it
 /// carrying the translation, travels as the same rig without it: a changed stride (and a
 /// loop's travel) goes to the joint whose translation the file keeps. (The stride went into
