@@ -869,6 +869,65 @@ fn a_style_means_the_same_whatever_the_joint_axes() {
     }
 }
 
+/// A style behaves alike at 30 and at 120 frames per second: the same synthetic walks and
+/// run sampled at both rates give styled motions that agree in the world (at the 30 fps
+/// frames) and jolt alike against their inputs. What differs is the keytimes' rounding to
+/// whole frames (a third of a 30 fps frame here), not smoothing, easing or holding counted
+/// in frames.
+#[test]
+fn a_style_behaves_alike_at_30_and_120_frames_per_second() {
+    use styledb::apply::Transfer;
+    use styledb::evaluate::clean::p99_acceleration;
+    use styledb::synth::{self, GaitStyle};
+    let s = synth::humanoid();
+    let analysed =
+        |clip: &styledb::Clip| AnalysedMotion::automatic("synthetic", s.clone(), clip).unwrap();
+    for (reference, input) in [
+        (GaitStyle::happy_walk(), GaitStyle::neutral_walk()),
+        (GaitStyle::tired_walk(), GaitStyle::neutral_run()),
+    ] {
+        for transfer in [Transfer::Paper, Transfer::Shift] {
+            let options = ApplyOptions {
+                transfer,
+                ..ApplyOptions::default()
+            };
+            let at = |fps: f64| {
+                let gait = |style: &GaitStyle| analysed(&synth::gait(&s, style, 3.0, fps));
+                let input = gait(&input);
+                let f = features(&gait(&GaitStyle::neutral_walk()), &gait(&reference));
+                let out = styled(&f, &input, options);
+                let leg = styledb::contacts::mean_leg_length(&s, &input.roles);
+                let time = 1.0 / fps;
+                let poses = forward_clip(&s, &out.clip);
+                let jolt = p99_acceleration(&poses, time, leg)
+                    / p99_acceleration(&forward_clip(&s, &input.source_clip), time, leg);
+                (poses, jolt, leg)
+            };
+            let ((slow, slow_jolt, leg), (fast, fast_jolt, _)) = (at(30.0), at(120.0));
+            let (mut apart, mut count) = (0.0, 0);
+            for f in 0..slow.frame_count().min(fast.frame_count() / 4) {
+                for (a, b) in slow
+                    .global_positions(f)
+                    .iter()
+                    .zip(fast.global_positions(4 * f))
+                {
+                    apart += (*a - *b).length() / leg;
+                    count += 1;
+                }
+            }
+            let apart = apart / count as f64;
+            assert!(
+                apart < 0.025,
+                "{transfer:?}: {apart:.4} leg lengths apart on average"
+            );
+            assert!(
+                (fast_jolt / slow_jolt - 1.0).abs() < 0.2,
+                "{transfer:?}: p99 acceleration ratio {slow_jolt:.2} at 30 fps, {fast_jolt:.2} at 120"
+            );
+        }
+    }
+}
+
 /// A rig whose root is a fixed reference joint without channels, the hips below it
 /// carrying the translation, travels as the same rig without it: a changed stride (and a
 /// loop's travel) goes to the joint whose translation the file keeps. (The stride went into
