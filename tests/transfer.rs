@@ -869,6 +869,73 @@ fn a_style_means_the_same_whatever_the_joint_axes() {
     }
 }
 
+/// A style means the same in any unit: an input in metres (or inches) rather than
+/// centimetres, styled with features from centimetres, is the same motion scaled.
+#[test]
+fn a_style_means_the_same_in_any_unit() {
+    use styledb::Skeleton;
+    fn scaled(m: &AnalysedMotion, k: f64) -> AnalysedMotion {
+        let mut specs = m.skeleton.to_joint_specs();
+        for spec in specs.iter_mut() {
+            spec.offset *= k;
+            spec.end_site = spec.end_site.map(|e| e * k);
+        }
+        let c = &m.source_clip;
+        let t = c.all_local_translations().iter().map(|v| *v * k).collect();
+        let clip = styledb::Clip::new(
+            c.frame_time(),
+            c.joint_count(),
+            t,
+            c.all_local_rotations().to_vec(),
+        )
+        .unwrap();
+        AnalysedMotion::automatic(&m.name, Skeleton::new(specs).unwrap(), &clip).unwrap()
+    }
+    for (base, reference, input) in [
+        ("walk_neutral.bvh", "walk_sad.bvh", "run_neutral.bvh"),
+        (
+            "punch_straight.bvh",
+            "punch_strong.bvh",
+            "punch_uppercut.bvh",
+        ),
+    ] {
+        let f = features(&prepare(&sample(base)), &prepare(&sample(reference)));
+        let input = prepare(&sample(input));
+        let leg = styledb::contacts::mean_leg_length(&input.skeleton, &input.roles);
+        let plain = forward_clip(
+            &input.skeleton,
+            &styled(&f, &input, ApplyOptions::default()).clip,
+        );
+        for k in [0.01, 2.54] {
+            let other = scaled(&input, k);
+            let out = forward_clip(
+                &other.skeleton,
+                &styled(&f, &other, ApplyOptions::default()).clip,
+            );
+            assert_eq!(
+                out.frame_count(),
+                plain.frame_count(),
+                "{} at {k}",
+                input.name
+            );
+            for f in 0..plain.frame_count() {
+                for (a, b) in plain
+                    .global_positions(f)
+                    .iter()
+                    .zip(out.global_positions(f))
+                {
+                    let apart = (*a - *b / k).length() / leg;
+                    assert!(
+                        apart < 1e-9,
+                        "{} at {k}: frame {f} {apart:e} leg lengths apart",
+                        input.name
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// A style behaves alike at 30 and at 120 frames per second: the same synthetic walks and
 /// run sampled at both rates give styled motions that agree in the world (at the 30 fps
 /// frames) and jolt alike against their inputs. What differs is the keytimes' rounding to
