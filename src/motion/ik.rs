@@ -644,7 +644,10 @@ mod tests {
         let kept = until.global_positions.clone();
         until.refresh();
         for (k, (a, b)) in kept.iter().zip(&until.global_positions).enumerate() {
-            assert!((*a - *b).length() < 1e-12, "joint {k} against forward kinematics");
+            assert!(
+                (*a - *b).length() < 1e-12,
+                "joint {k} against forward kinematics"
+            );
         }
     }
 
