@@ -834,6 +834,37 @@ fn a_byte_order_mark_is_skipped_and_utf16_is_named() {
     assert!(!err.contains('\0'), "{err:?}");
 }
 
+/// A file streamed through `BvhReader` reads as the same file held in memory, byte-order
+/// mark and UTF-16 included. (The streaming reader took the mark for part of the first word:
+/// "expected HIERARCHY, found '\u{feff}HIERARCHY'", where `from_bytes` read the file; the
+/// property test of the two readers found it.)
+#[test]
+fn a_streamed_file_with_a_byte_order_mark_or_in_utf16_reads_as_in_memory() {
+    use std::io::BufReader;
+    use styledb::bvh::{self, BvhReader};
+    let text = std::fs::read_to_string(sample("walk_neutral.bvh")).unwrap();
+    let mut bom = b"\xEF\xBB\xBF".to_vec();
+    bom.extend_from_slice(text.as_bytes());
+    let mut utf16 = vec![0xFF, 0xFE];
+    for u in text.encode_utf16() {
+        utf16.extend_from_slice(&u.to_le_bytes());
+    }
+    let plain = bvh::from_bytes(text.as_bytes(), "walk.bvh").unwrap();
+    for capacity in [2, 8, 4096] {
+        let streamed = |bytes: &[u8]| {
+            BvhReader::new(BufReader::with_capacity(capacity, bytes), "walk.bvh").read_all()
+        };
+        assert_eq!(streamed(&bom).unwrap(), plain, "capacity {capacity}");
+        assert_eq!(bvh::from_bytes(&bom, "walk.bvh").unwrap(), plain);
+        let (a, b) = (
+            streamed(&utf16).unwrap_err().to_string(),
+            bvh::from_bytes(&utf16, "walk.bvh").unwrap_err().to_string(),
+        );
+        assert_eq!(a, b, "capacity {capacity}");
+        assert!(a.contains("UTF-16"), "{a}");
+    }
+}
+
 #[test]
 fn an_unknown_style_in_a_large_library_gives_a_short_error_with_a_suggestion() {
     let dir = tempfile::tempdir().unwrap();

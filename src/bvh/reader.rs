@@ -267,6 +267,24 @@ impl<R: BufRead> BvhReader<R> {
             return Ok(false);
         }
         self.line_no += 1;
+        if self.line_no == 1 {
+            // A byte-order mark is skipped; UTF-16 text is refused as such (it would
+            // otherwise be read as bytes with a NUL between every letter and reported as
+            // nonsense). Here rather than in `from_bytes` alone, so that a streamed file
+            // reads as the same file held in memory.
+            if self.line.starts_with(UTF8_BOM) {
+                self.line.drain(..UTF8_BOM.len());
+            }
+            if let Some(order) = utf16_order(&self.line) {
+                return Err(self.error(
+                    1,
+                    1,
+                    format!(
+                        "expected UTF-8 or ASCII text, found UTF-16 ({order}): convert the file to UTF-8"
+                    ),
+                ));
+            }
+        }
         while matches!(self.line.last(), Some(b'\n' | b'\r')) {
             self.line.pop();
         }
@@ -957,17 +975,6 @@ impl BvhReader<&[u8]> {
 /// A byte-order mark is skipped; UTF-16 text is refused as such (it would otherwise be read
 /// as bytes with a NUL between every letter and reported as nonsense).
 pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Bvh, BvhError> {
-    let bytes = bytes.strip_prefix(UTF8_BOM).unwrap_or(bytes);
-    if let Some(order) = utf16_order(bytes) {
-        return Err(BvhError::Syntax {
-            file: file.to_string(),
-            line: 1,
-            col: 1,
-            message: format!(
-                "expected UTF-8 or ASCII text, found UTF-16 ({order}): convert the file to UTF-8"
-            ),
-        });
-    }
     BvhReader::new(bytes, file).read_all_with(BvhReader::read_frame_in_place)
 }
 
