@@ -90,6 +90,67 @@ fn the_nearest_alone_is_the_stored_set_and_a_blend_weighs_the_nearest_most() {
     ));
 }
 
+/// A set much further from the input than the nearest joins no blend: a backward walk's pair
+/// is two further from a run than the forward walk's, and adding it leaves the run's choice
+/// as the walk's alone. (At the ninth of the weight its distance gave it, it still shrank
+/// every posture number the two pairs change in opposite ways: on the Bandai runs a
+/// library of the walk and the backward walk scored +0.082 against the walk's +0.144.)
+#[test]
+fn a_set_far_beyond_the_nearest_joins_no_blend() {
+    use styledb::synth::{self, GaitStyle};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = synth::humanoid();
+    for (name, style) in [
+        ("back_neutral.bvh", GaitStyle::neutral_walk()),
+        ("back_tired.bvh", GaitStyle::tired_walk()),
+    ] {
+        let clip = synth::reversed(&synth::gait(&s, &style, 3.0, 30.0));
+        styledb::bvh::write_file(&clip.to_bvh(&s, None).unwrap(), d.join(name)).unwrap();
+    }
+    let add = |base: &Path, reference: &Path, action: &str| {
+        ok(styledb(d)
+            .args([
+                "--db",
+                "lib.sqlite",
+                "add",
+                "--style",
+                "tired",
+                "--action",
+                action,
+            ])
+            .arg("--base")
+            .arg(base)
+            .arg("--reference")
+            .arg(reference));
+    };
+    add(
+        &sample("walk_neutral.bvh"),
+        &sample("walk_tired.bvh"),
+        "walk",
+    );
+    let input = descriptors_of("run_neutral.bvh");
+    let alone = choose_blended(
+        &Store::open(d.join("lib.sqlite")).unwrap(),
+        &request("tired", &input),
+        3,
+    )
+    .unwrap();
+    add(
+        &d.join("back_neutral.bvh"),
+        &d.join("back_tired.bvh"),
+        "walk-back",
+    );
+    let store = Store::open(d.join("lib.sqlite")).unwrap();
+    let both = choose_blended(&store, &request("tired", &input), 3).unwrap();
+    assert_eq!(both.ranked.len(), 2, "both pairs are ranked");
+    let beyond = both.ranked[1].distance - both.ranked[0].distance;
+    assert!(beyond > 1.5, "the backward walk is {beyond:.2} further");
+    assert_eq!(both.used.len(), 1, "{:?}", both.used);
+    assert_eq!(both.skipped.len(), 1);
+    assert_eq!(both.features, alone.features);
+}
+
 #[test]
 fn a_mix_of_styles_is_the_weighted_sum_of_their_choices() {
     let dir = tempfile::tempdir().unwrap();

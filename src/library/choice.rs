@@ -10,6 +10,11 @@
 //!   segment structure (keytimes and segments) join: key `j` of a walk and of a bow are
 //!   different events, so they cannot be blended key by key, and a set of another structure
 //!   is skipped (it is also a cyclic mismatch, 100 away, so its weight would be nil anyway).
+//!   Nor does a set more than [`FAR`] further from the input than the nearest: it is another
+//!   movement than the nearest's (a backward walk is two further from a run than the forward
+//!   walk), and even at the ninth of the weight its distance gives it, its disagreement
+//!   shrank every field the two change in opposite ways (below): a library of the walk and
+//!   the backward walk scored +0.082 / +0.010 on the runs, the walk alone +0.144 / +0.033.
 //! - **Weights**: `wᵢ ∝ exp(−(dᵢ − d₀))`, `d₀` the nearest's distance, normalised to sum to
 //!   one: each unit of descriptor distance (a reversed direction is two, a speed ratio of e
 //!   is one) costs a factor e. The nearest always weighs most.
@@ -69,21 +74,29 @@
 //!
 //! | | run | walk-back |
 //! | --- | --- | --- |
-//! | the walk pair alone (library of one action) | +0.135 / +0.051 | −0.126 / +0.095 |
-//! | `k = 1` (the nearest: the dash for a run) | +0.030 / −0.176 | −0.126 / +0.095 |
-//! | `k = 2` | +0.174 / +0.131 | −0.135 / +0.104 |
-//! | `k = 3` | +0.139 / +0.117 | −0.121 / +0.115 |
-//! | `k = 3` without the shrink | +0.164 / +0.140 | −0.117 / +0.111 |
+//! | the walk pair alone (library of one action) | +0.144 / +0.033 | −0.126 / +0.089 |
+//! | `k = 1` (the nearest: the dash for a run) | +0.031 / −0.148 | −0.126 / +0.089 |
+//! | `k = 2` | +0.179 / +0.137 | −0.126 / +0.089 |
+//! | `k = 3` | +0.179 / +0.137 | −0.126 / +0.089 |
+//! | `k = 3` without the shrink | +0.188 / +0.147 | −0.126 / +0.089 |
+//! | `k = 3`, sets more than [`FAR`] beyond the nearest blended too (the rule before) | +0.142 / +0.125 | −0.120 / +0.107 |
 //!
-//! `k = 3` is the default: the only `k` at which the full library scores at least the walk
-//! pair alone on both measures for both left-out actions (`k = 2` is better on the run and
-//! loses 0.009 of signature on the walk-back; sets beyond the third are non-cyclic here and
-//! skipped, so larger `k` gives the same). The nearest set is the best single one in 3 of
-//! 14 run cases and 4 (signature) or 9 (body) of 14 walk-back cases: the descriptors alone
-//! do not predict quality well, which is why the blend, not the nearest, is applied. The
-//! shrink as defined costs a little on these cases (last row); it is kept because it is
-//! what keeps a style's action-specific changes from stacking up when the examples are many
-//! and disagree, which two or three examples rarely show.
+//! By library size (the first 1, 2, 3 and 5 actions of each style: walk, the other of run
+//! and walk-back, dash, bow, guide), `k = 3`: runs +0.144 / +0.033, +0.144 / +0.033,
+//! +0.179 / +0.137, +0.179 / +0.137; walk-backs −0.126 / +0.089 at every size. Adding
+//! examples never lowers the mean on either measure; blending the further sets too, the
+//! runs fell to +0.082 / +0.010 at two actions and the walk-backs to −0.135 at two, and
+//! the walk-backs rose to −0.120 / +0.107 at three (the run and the dash pairs, 0.7 and
+//! more beyond the walk, carried something of use there).
+//!
+//! `k = 3` is the default: with the cut above, `k = 2` and `k = 3` are the same here (the
+//! third nearest is further than [`FAR`] beyond the nearest, or non-cyclic), and 3 leaves
+//! room for libraries with more near examples. The nearest set is the best single one in
+//! 2 of 14 run cases on the signature (6 on the body statistics): the descriptors alone
+//! do not predict quality well, which is why the blend of the near ones, not the nearest,
+//! is applied. The shrink as defined costs a little on these cases (the row without it);
+//! it is kept because it is what keeps a style's action-specific changes from stacking up
+//! when the examples are many and disagree, which two or three examples rarely show.
 //!
 //! `query`, `preview`, `demo` and `sheet` all choose through [`choose`] (with
 //! [`DEFAULT_BLEND`]), so they agree.
@@ -145,7 +158,8 @@ pub struct Choice {
     pub features: StyleFeatures,
     /// The sets blended, nearest first, with their weights.
     pub used: Vec<Used>,
-    /// Sets among the `k` nearest left out of the blend for their different segments.
+    /// Sets among the `k` nearest left out of the blend: of other segments than the
+    /// nearest's, or more than [`FAR`] further from the input.
     pub skipped: Vec<i64>,
     /// The nearest candidates, nearest first.
     pub ranked: Vec<Ranked>,
@@ -281,9 +295,10 @@ pub fn blend_nearest(
     let Some((_, nearest)) = candidates.first() else {
         return Err(BlendError::Empty.into());
     };
-    let (joined, skipped): (Vec<_>, Vec<_>) = candidates
-        .iter()
-        .partition(|(_, f)| blend::same_structure(nearest, f));
+    let nearest_distance = candidates[0].0.distance;
+    let (joined, skipped): (Vec<_>, Vec<_>) = candidates.iter().partition(|(r, f)| {
+        blend::same_structure(nearest, f) && r.distance - nearest_distance <= FAR
+    });
     let distances: Vec<f64> = joined.iter().map(|(r, _)| r.distance).collect();
     let w = weights(&distances);
     let sets: Vec<(&StyleFeatures, f64)> =

@@ -4,7 +4,7 @@ use std::sync::Mutex;
 use anyhow::{Context, Result, bail};
 use styledb::apply::Parts;
 use styledb::library::choice::{
-    Choice, ChoiceError, ChoiceRequest, DEFAULT_BLEND, choose_blended, choose_mix,
+    Choice, ChoiceError, ChoiceRequest, DEFAULT_BLEND, FAR, choose_blended, choose_mix,
 };
 use styledb::library::validate::printable;
 use styledb::store::Store;
@@ -230,7 +230,7 @@ fn explain(
         say(
             to_stderr,
             &format!(
-                "  not blended (other segments than the nearest's): {:?}",
+                "  not blended (other segments than the nearest's, or more than {FAR} further): {:?}",
                 choice.skipped
             ),
         )?;
