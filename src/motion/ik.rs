@@ -602,9 +602,33 @@ mod tests {
         .unwrap()
     }
 
+    /// A spine of `n` joints with two arms off its top.
+    fn long_spine(n: usize) -> Skeleton {
+        let mut joints = vec![j("hips", None, DVec3::ZERO)];
+        for k in 0..n {
+            joints.push(j(&format!("spine{k}"), Some(k), DVec3::new(0.0, 0.5, 0.05)));
+        }
+        joints.push(j("shoulder_l", Some(n), DVec3::new(1.0, 0.5, 0.0)));
+        joints.push(j("shoulder_r", Some(n), DVec3::new(-1.0, 0.5, 0.0)));
+        Skeleton::new(joints).unwrap()
+    }
+
     #[test]
     fn turning_a_chain_until_done_is_turning_it_step_by_step() {
-        let s = upper_body();
+        let (upper, long) = (upper_body(), long_spine(10));
+        // A spine turned in one pass; one too long for it and two joints side by side, each
+        // turned joint by joint.
+        let cases: [(&Skeleton, Vec<usize>, Vec<usize>); 3] = [
+            (&upper, vec![1, 2, 3], vec![4, 6]),
+            (&long, (1..=10).collect(), vec![11, 12]),
+            (&upper, vec![4, 6], vec![5, 7]),
+        ];
+        for (s, chain, watched) in cases {
+            turns_as_step_by_step(s, &chain, &watched);
+        }
+    }
+
+    fn turns_as_step_by_step(s: &Skeleton, chain: &[usize], watched: &[usize]) {
         let start: Vec<DQuat> = (0..s.joint_count())
             .map(|k| DQuat::from_rotation_y(0.1 * k as f64) * DQuat::from_rotation_x(0.05))
             .collect();
@@ -613,40 +637,50 @@ mod tests {
             DQuat::from_scaled_axis(DVec3::new(-0.1, 0.4, 0.2)),
             DQuat::from_scaled_axis(DVec3::new(0.05, 0.0, -0.3)),
         ];
-        let (chain, watched) = ([1, 2, 3], [4, 6]);
-        let mut one_by_one = PoseEdit::new(&s, s.offsets(), &start);
+        let look = |e: &PoseEdit| -> Vec<DVec3> {
+            watched.iter().map(|&k| e.global_positions[k]).collect()
+        };
+        let mut one_by_one = PoseEdit::new(s, s.offsets(), &start);
         let mut seen_one_by_one = Vec::new();
         for &step in &steps {
-            seen_one_by_one.push(watched.map(|k| one_by_one.global_positions[k]));
-            one_by_one.rotate_chain(&chain, step);
+            seen_one_by_one.push(look(&one_by_one));
+            one_by_one.rotate_chain(chain, step);
         }
-        seen_one_by_one.push(watched.map(|k| one_by_one.global_positions[k]));
-        let mut until = PoseEdit::new(&s, s.offsets(), &start);
-        let mut seen = Vec::new();
-        let taken = until.turn_chain_until(&chain, &watched, 8, |positions| {
-            seen.push(watched.map(|k| positions[k]));
+        seen_one_by_one.push(look(&one_by_one));
+        let mut until = PoseEdit::new(s, s.offsets(), &start);
+        let mut seen: Vec<Vec<DVec3>> = Vec::new();
+        let taken = until.turn_chain_until(chain, watched, 8, |positions| {
+            seen.push(watched.iter().map(|&k| positions[k]).collect());
             steps.get(seen.len() - 1).copied()
         });
-        assert_eq!(taken, steps.len());
+        assert_eq!(taken, steps.len(), "{chain:?}");
         for (a, b) in seen.iter().zip(&seen_one_by_one) {
             for (p, q) in a.iter().zip(b) {
-                assert!((*p - *q).length() < 1e-12, "watched {p} against {q}");
+                assert!(
+                    (*p - *q).length() < 1e-12,
+                    "{chain:?}: watched {p} against {q}"
+                );
             }
         }
         for k in 0..s.joint_count() {
             let (p, q) = (until.global_positions[k], one_by_one.global_positions[k]);
-            assert!((p - q).length() < 1e-12, "joint {k}: {p} against {q}");
+            assert!(
+                (p - q).length() < 1e-12,
+                "{chain:?}: joint {k}: {p} against {q}"
+            );
             let (a, b) = (until.local_rotations[k], one_by_one.local_rotations[k]);
             // Compared as numbers: near the identity an angle from acos is too coarse.
             let apart = (DVec4::from(a) - DVec4::from(b)).length();
-            assert!(apart < 1e-12, "joint {k}: {a} against {b}");
+            assert!(apart < 1e-12, "{chain:?}: joint {k}: {a} against {b}");
         }
+        // Joint by joint, rounding builds up over a long chain's turns (to some 1e-12 here).
         let kept = until.global_positions.clone();
         until.refresh();
         for (k, (a, b)) in kept.iter().zip(&until.global_positions).enumerate() {
             assert!(
-                (*a - *b).length() < 1e-12,
-                "joint {k} against forward kinematics"
+                (*a - *b).length() < 1e-10,
+                "{chain:?}: joint {k} against forward kinematics: {}",
+                (*a - *b).length()
             );
         }
     }
