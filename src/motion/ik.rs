@@ -147,50 +147,29 @@ impl<'a> PoseEdit<'a> {
         if chain.is_empty() {
             return;
         }
-        let share = DQuat::IDENTITY.slerp(canonical(rotation), 1.0 / chain.len() as f64);
-        // Each joint of a nested chain (each below the one before, as a spine is) lies under
-        // the chain joints above it, and turning them one by one would turn it again for
-        // each; instead every joint of the first one's subtree is moved once, by the
-        // composition of the turns of the chain joints above it.
-        let nested = chain
-            .windows(2)
-            .all(|w| w[0] < w[1] && w[1] < self.subtree_end[w[0]]);
-        if !nested || chain.len() > MAX_ONE_PASS_CHAIN {
+        if !self.turns_in_one_pass(chain) {
+            let share = DQuat::IDENTITY.slerp(canonical(rotation), 1.0 / chain.len() as f64);
             for &j in chain {
                 self.rotate(j, share);
             }
             return;
         }
-        // The composition of the first i turns, x ↦ turn·x + shift: each turns about its
-        // joint where the turns before it have put it.
-        let mut composed = [(DQuat::IDENTITY, DVec3::ZERO); MAX_ONE_PASS_CHAIN];
-        let (mut turn, mut shift) = (DQuat::IDENTITY, DVec3::ZERO);
-        for (&j, c) in chain.iter().zip(composed.iter_mut()) {
-            let pivot = turn * self.global_positions[j] + shift;
-            turn = share * turn;
-            shift = share * shift + pivot - share * pivot;
-            *c = (turn, shift);
-        }
-        // Joints are in depth-first order, so walking the first joint's subtree enters each
-        // deeper chain joint's subtree at that joint and leaves it at its end, for good.
-        let mut level = 0;
-        for k in chain[0]..self.subtree_end[chain[0]] {
-            while level > 0 && k >= self.subtree_end[chain[level]] {
-                level -= 1;
-            }
-            if level + 1 < chain.len() && k == chain[level + 1] {
-                level += 1;
-            }
-            let (turn, shift) = composed[level];
-            self.global_rotations[k] = turn * self.global_rotations[k];
-            self.global_positions[k] = turn * self.global_positions[k] + shift;
-        }
-        // The chain joints' own rotations, exactly as forward kinematics would give them.
-        for &j in chain {
-            self.local_rotations[j] =
-                (self.parent_rotation(j).inverse() * self.global_rotations[j]).normalize();
-            self.global_rotations[j] = self.parent_rotation(j) * self.local_rotations[j];
-        }
+        let mut step = Some(rotation);
+        self.turn_chain_until(chain, &[], 1, |_| step.take());
+    }
+
+    /// Whether `chain` is nested (each joint below the one before, as a spine is) and short
+    /// enough ([`MAX_ONE_PASS_CHAIN`]) to be turned in one pass over its first joint's
+    /// subtree. Each joint of a nested chain lies under the chain joints above it, and
+    /// turning them one by one would turn it again for each; in one pass every joint of the
+    /// first one's subtree is moved once, by the composition of the turns of the chain
+    /// joints above it.
+    fn turns_in_one_pass(&self, chain: &[usize]) -> bool {
+        !chain.is_empty()
+            && chain.len() <= MAX_ONE_PASS_CHAIN
+            && chain
+                .windows(2)
+                .all(|w| w[0] < w[1] && w[1] < self.subtree_end[w[0]])
     }
 
     /// Turns `chain` (root first, nested as a spine is) step after step, as
@@ -212,12 +191,7 @@ impl<'a> PoseEdit<'a> {
         max_steps: usize,
         mut next_step: impl FnMut(&[DVec3]) -> Option<DQuat>,
     ) -> usize {
-        let nested = !chain.is_empty()
-            && chain.len() <= MAX_ONE_PASS_CHAIN
-            && chain
-                .windows(2)
-                .all(|w| w[0] < w[1] && w[1] < self.subtree_end[w[0]]);
-        if !nested {
+        if !self.turns_in_one_pass(chain) {
             for step in 0..max_steps {
                 let Some(rotation) = next_step(&self.global_positions) else {
                     return step;
@@ -243,8 +217,8 @@ impl<'a> PoseEdit<'a> {
             };
             steps += 1;
             let share = DQuat::IDENTITY.slerp(canonical(rotation), 1.0 / chain.len() as f64);
-            // This step's composed turns, each about its chain joint where the turns before
-            // it have put it (as in rotate_chain).
+            // This step's composition of the first i turns, x ↦ turn·x + shift: each turns
+            // about its chain joint where the turns before it have put it.
             let mut composed = [(DQuat::IDENTITY, DVec3::ZERO); MAX_ONE_PASS_CHAIN];
             let (mut turn, mut shift) = (DQuat::IDENTITY, DVec3::ZERO);
             for (&j, c) in chain.iter().zip(composed.iter_mut()) {
@@ -269,7 +243,9 @@ impl<'a> PoseEdit<'a> {
         if steps == 0 {
             return 0;
         }
-        // The rest of the subtree, and every rotation in it, once by all the steps.
+        // The rest of the subtree, and every rotation in it, once by all the steps. Joints
+        // are in depth-first order, so walking the first joint's subtree enters each deeper
+        // chain joint's subtree at that joint and leaves it at its end, for good.
         let mut level = 0;
         for k in chain[0]..self.subtree_end[chain[0]] {
             while level > 0 && k >= self.subtree_end[chain[level]] {
@@ -284,6 +260,7 @@ impl<'a> PoseEdit<'a> {
                 self.global_positions[k] = turn * self.global_positions[k] + shift;
             }
         }
+        // The chain joints' own rotations, exactly as forward kinematics would give them.
         for &j in chain {
             self.local_rotations[j] =
                 (self.parent_rotation(j).inverse() * self.global_rotations[j]).normalize();
