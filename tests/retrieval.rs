@@ -12,28 +12,40 @@ use styledb::library::choice::{ChoiceError, ChoiceRequest, choose_blended, choos
 use styledb::store::Store;
 use styledb::style::blend::BlendError;
 
+/// Adds the pair (`base`, `reference`) to the library `lib.sqlite` in `dir` as `style` with
+/// `action`, through the CLI as a user would.
+fn add_pair(dir: &Path, style: &str, action: &str, base: &Path, reference: &Path) {
+    ok(styledb(dir)
+        .args([
+            "--db",
+            "lib.sqlite",
+            "add",
+            "--style",
+            style,
+            "--action",
+            action,
+        ])
+        .arg("--base")
+        .arg(base)
+        .arg("--reference")
+        .arg(reference));
+}
+
 /// A library in `dir` with two sets of "tired" (two references of the walk, standing for two
-/// examples of one style) and one of "happy", added through the CLI as a user would.
+/// examples of one style) and one of "happy".
 fn library(dir: &Path) {
     for (style, reference, action) in [
         ("tired", "walk_tired.bvh", "walk"),
         ("tired", "walk_sad.bvh", "stroll"),
         ("happy", "walk_happy.bvh", "walk"),
     ] {
-        ok(styledb(dir)
-            .args([
-                "--db",
-                "lib.sqlite",
-                "add",
-                "--style",
-                style,
-                "--action",
-                action,
-            ])
-            .arg("--base")
-            .arg(sample("walk_neutral.bvh"))
-            .arg("--reference")
-            .arg(sample(reference)));
+        add_pair(
+            dir,
+            style,
+            action,
+            &sample("walk_neutral.bvh"),
+            &sample(reference),
+        );
     }
 }
 
@@ -108,26 +120,12 @@ fn a_set_far_beyond_the_nearest_joins_no_blend() {
         let clip = synth::reversed(&synth::gait(&s, &style, 3.0, 30.0));
         styledb::bvh::write_file(&clip.to_bvh(&s, None).unwrap(), d.join(name)).unwrap();
     }
-    let add = |base: &Path, reference: &Path, action: &str| {
-        ok(styledb(d)
-            .args([
-                "--db",
-                "lib.sqlite",
-                "add",
-                "--style",
-                "tired",
-                "--action",
-                action,
-            ])
-            .arg("--base")
-            .arg(base)
-            .arg("--reference")
-            .arg(reference));
-    };
-    add(
+    add_pair(
+        d,
+        "tired",
+        "walk",
         &sample("walk_neutral.bvh"),
         &sample("walk_tired.bvh"),
-        "walk",
     );
     let input = descriptors_of("run_neutral.bvh");
     let alone = choose_blended(
@@ -136,11 +134,8 @@ fn a_set_far_beyond_the_nearest_joins_no_blend() {
         3,
     )
     .unwrap();
-    add(
-        &d.join("back_neutral.bvh"),
-        &d.join("back_tired.bvh"),
-        "walk-back",
-    );
+    let (base, reference) = (d.join("back_neutral.bvh"), d.join("back_tired.bvh"));
+    add_pair(d, "tired", "walk-back", &base, &reference);
     let store = Store::open(d.join("lib.sqlite")).unwrap();
     let both = choose_blended(&store, &request("tired", &input), 3).unwrap();
     assert_eq!(both.ranked.len(), 2, "both pairs are ranked");
