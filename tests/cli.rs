@@ -3,7 +3,7 @@
 mod common;
 
 use assert_cmd::Command;
-use common::{assert_rel, fixture, sample, styledb};
+use common::{assert_rel, fixture, ok, sample, styledb};
 
 fn stdout_of(cmd: &mut Command) -> String {
     let out = cmd.assert().success().get_output().stdout.clone();
@@ -351,6 +351,32 @@ fn render_draws_a_filmstrip_png_and_eval_plots_a_chart() {
         .code(2);
     let err = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
     assert!(err.contains("side, front, top and auto"), "{err}");
+}
+
+#[test]
+fn eval_reports_the_worst_frame_beside_the_99th_percentile() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases = format!(
+        "case\tstyle\tbase\treference\tinput\ttruth\nsad-run\tsad\t{}\t{}\t{}\t-\n",
+        sample("walk_neutral.bvh").display(),
+        sample("walk_sad.bvh").display(),
+        sample("run_neutral.bvh").display()
+    );
+    std::fs::write(d.join("cases.tsv"), cases).unwrap();
+    let (table, _) = ok(styledb(d).args(["eval", "cases.tsv"]));
+    let header = table.lines().next().unwrap();
+    assert!(
+        header.contains(" peak ") && header.contains(" p.true "),
+        "{header}"
+    );
+    assert!(table.contains("worst peak"), "{table}");
+    let (json, _) = ok(styledb(d).args(["eval", "cases.tsv", "--json"]));
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let peak = report[0]["peak_acceleration_ratio"].as_f64().unwrap();
+    let p99 = report[0]["acceleration_ratio"].as_f64().unwrap();
+    assert!(peak.is_finite() && peak > 0.0 && p99 > 0.0, "{peak} {p99}");
+    assert!(report[0]["truth_peak_acceleration_ratio"].is_null());
 }
 
 #[test]

@@ -8,6 +8,8 @@
 //!   the second difference of world joint positions, over leg length and frame time². A pop
 //!   or jitter raises it far above the input's; a style changes it little (the actor's own
 //!   styled takes are 0.7–1.1× their neutral take's).
+//! - **Peak acceleration** ([`peak_acceleration`]): the largest of those, the single worst
+//!   joint and frame: a one-frame pop that the percentile averages away.
 //! - **Below the ground** ([`deepest_below_ground`]): how far the output's lowest ankle or toe
 //!   point goes under the input's ground (each point's planted height in the input).
 //! - **Stance hover** ([`stance_hover`]): the share of the input's stance frames in which the
@@ -23,12 +25,12 @@ use crate::motion::skeleton::Skeleton;
 /// A stance foot further above its ground than this share of leg length hovers.
 pub const HOVER: f64 = 0.02;
 
-/// The 99th percentile of joint acceleration magnitudes over `poses`, in leg lengths per
-/// second², over every joint and every frame that has both neighbours.
-pub fn p99_acceleration(poses: &ClipPoses, frame_time: f64, leg_length: f64) -> f64 {
+/// Joint acceleration magnitudes over `poses`, in leg lengths per second², for every joint
+/// of every frame that has both neighbours.
+fn accelerations(poses: &ClipPoses, frame_time: f64, leg_length: f64) -> Vec<f64> {
     let n = poses.frame_count();
     if n < 3 {
-        return 0.0;
+        return Vec::new();
     }
     let scale = 1.0 / (leg_length * frame_time * frame_time);
     let mut values = Vec::with_capacity((n - 2) * poses.joint_count());
@@ -42,7 +44,26 @@ pub fn p99_acceleration(poses: &ClipPoses, frame_time: f64, leg_length: f64) -> 
             values.push((a[j] - 2.0 * b[j] + c[j]).length() * scale);
         }
     }
+    values
+}
+
+/// The 99th percentile of joint acceleration magnitudes over `poses`, in leg lengths per
+/// second², over every joint and every frame that has both neighbours.
+pub fn p99_acceleration(poses: &ClipPoses, frame_time: f64, leg_length: f64) -> f64 {
+    let mut values = accelerations(poses, frame_time, leg_length);
+    if values.is_empty() {
+        return 0.0;
+    }
     percentile(&mut values, 0.99)
+}
+
+/// The largest joint acceleration over `poses`, as [`p99_acceleration`]: the one worst
+/// frame, which the 99th percentile does not see (a pop of one joint in one frame of a
+/// 100-frame clip of 25 joints is one value in 2,500).
+pub fn peak_acceleration(poses: &ClipPoses, frame_time: f64, leg_length: f64) -> f64 {
+    accelerations(poses, frame_time, leg_length)
+        .into_iter()
+        .fold(0.0, f64::max)
 }
 
 /// The points of a foot that touch the ground: the ankle, and the toe when there is one.
@@ -139,5 +160,32 @@ mod tests {
         let mut v: Vec<f64> = (0..101).map(f64::from).collect();
         v.reverse();
         assert_eq!(percentile(&mut v, 0.99), 99.0);
+    }
+
+    #[test]
+    fn a_one_frame_pop_is_the_peak_and_not_the_99th_percentile() {
+        use crate::motion::kinematics::forward_clip;
+        use crate::motion::skeleton::{Clip, JointSpec};
+        use glam::{DQuat, DVec3};
+        let skeleton = Skeleton::new(vec![JointSpec {
+            name: "root".into(),
+            parent: None,
+            offset: DVec3::ZERO,
+            channels: Vec::new(),
+            end_site: None,
+        }])
+        .unwrap();
+        // A steady glide of 1000 frames, one of them 3 cm off its path.
+        let (frames, dt) = (1000, 0.01);
+        let t: Vec<DVec3> = (0..frames)
+            .map(|f| DVec3::new(f as f64, 0.0, if f == 500 { 0.03 } else { 0.0 }))
+            .collect();
+        let clip = Clip::new(dt, 1, t, vec![DQuat::IDENTITY; frames]).unwrap();
+        let poses = forward_clip(&skeleton, &clip);
+        let leg = 0.9;
+        // The pop's three second differences are 0.03, 0.06 and 0.03: 3 of 998 values.
+        assert!(p99_acceleration(&poses, dt, leg) < 1e-9);
+        let peak = peak_acceleration(&poses, dt, leg);
+        assert!((peak - 0.06 / (leg * dt * dt)).abs() < 1e-6, "{peak}");
     }
 }

@@ -281,6 +281,11 @@ pub struct CaseResult {
     /// it where it was recorded, what a case without truth can be held to (a faster style
     /// plays the same movement faster, and its accelerations grow with the square).
     pub example_acceleration_ratio: f64,
+    /// The largest joint acceleration of the output over the input's
+    /// ([`clean::peak_acceleration`]): the worst single frame.
+    pub peak_acceleration_ratio: f64,
+    /// The same for the truth against the input (a long take has more frames to peak in).
+    pub truth_peak_acceleration_ratio: Option<f64>,
     /// Deepest foot point below the input's ground, leg lengths.
     pub below_ground: f64,
     /// Share of the input's stance frames in which the output's foot hovers.
@@ -498,6 +503,14 @@ pub fn score_features(
         )
     };
     let input_p99 = p99_of(input).max(1e-12);
+    let peak_of = |m: &AnalysedMotion| {
+        clean::peak_acceleration(
+            &m.analysis.poses,
+            m.analysis.clip.frame_time(),
+            mean_leg_length(&m.skeleton, &m.roles),
+        )
+    };
+    let input_peak = peak_of(input).max(1e-12);
     let result = CaseResult {
         case: case.into(),
         style: style.into(),
@@ -523,6 +536,9 @@ pub fn score_features(
         acceleration_ratio: clean::p99_acceleration(&output.poses, frame_time, leg) / input_p99,
         truth_acceleration_ratio: truth.map(|t| p99_of(t) / input_p99),
         example_acceleration_ratio: p99_of(reference) / p99_of(base).max(1e-12),
+        peak_acceleration_ratio: clean::peak_acceleration(&output.poses, frame_time, leg)
+            / input_peak,
+        truth_peak_acceleration_ratio: truth.map(|t| peak_of(t) / input_peak),
         below_ground: clean::deepest_below_ground(sk, roles, &input.analysis, &output.poses),
         stance_hover: clean::stance_hover(
             sk,

@@ -157,7 +157,7 @@ pub(crate) fn opt(v: Option<f64>, width: usize, precision: usize, signed: bool) 
 type Measure = fn(&CaseResult) -> Option<f64>;
 
 /// The table's columns after the case name: measure, width, decimals, signed.
-const COLUMNS: [(Measure, usize, usize, bool); 17] = [
+const COLUMNS: [(Measure, usize, usize, bool); 19] = [
     (|c| c.input_distance, 7, 4, false),
     (|c| c.improvement, 7, 3, true),
     (|c| c.ceiling_improvement, 7, 3, true),
@@ -170,6 +170,8 @@ const COLUMNS: [(Measure, usize, usize, bool); 17] = [
     (|c| Some(c.acceleration_ratio), 6, 2, false),
     (|c| c.truth_acceleration_ratio, 6, 2, false),
     (|c| Some(c.example_acceleration_ratio), 6, 2, false),
+    (|c| Some(c.peak_acceleration_ratio), 6, 2, false),
+    (|c| c.truth_peak_acceleration_ratio, 6, 2, false),
     (|c| Some(c.below_ground), 6, 3, false),
     (|c| Some(c.stance_hover), 6, 3, false),
     (|c| Some(c.input_stance_hover), 6, 3, false),
@@ -198,7 +200,7 @@ fn mean_of(results: &[CaseResult], f: impl Fn(&CaseResult) -> Option<f64>) -> Op
 /// where ours beats the naive baseline; then each posture field's share of the distance.
 pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
     outln!(
-        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
+        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
         "case",
         "d(in)",
         "ours",
@@ -212,6 +214,8 @@ pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
         "accel",
         "a.true",
         "a.ex",
+        "peak",
+        "p.true",
         "below",
         "hover",
         "hov.in",
@@ -243,9 +247,13 @@ pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
         .iter()
         .map(|c| c.acceleration_ratio)
         .fold(0.0, f64::max);
+    let worst_peak = results
+        .iter()
+        .map(|c| c.peak_acceleration_ratio)
+        .fold(0.0, f64::max);
     let worst_below = results.iter().map(|c| c.below_ground).fold(0.0, f64::max);
     outln!(
-        "beats naive: {} of cases on the signature, {} on the body statistics; worst accel {:.2}, deepest below ground {:.3}",
+        "beats naive: {} of cases on the signature, {} on the body statistics; worst accel {:.2}, worst peak {:.2}, deepest below ground {:.3}",
         opt(
             beats(|c| c.improvement, |c| c.naive_improvement),
             4,
@@ -259,6 +267,7 @@ pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
             false
         ),
         worst_accel,
+        worst_peak,
         worst_below
     )?;
     let with_shares: Vec<&CaseResult> = results
