@@ -3,7 +3,7 @@
 mod common;
 
 use assert_cmd::Command;
-use common::{assert_rel, fixture, ok, sample, styledb};
+use common::{assert_rel, fixture, ok, sample, styledb, write_sample_case};
 
 fn stdout_of(cmd: &mut Command) -> String {
     let out = cmd.assert().success().get_output().stdout.clone();
@@ -357,13 +357,7 @@ fn render_draws_a_filmstrip_png_and_eval_plots_a_chart() {
 fn eval_reports_the_worst_frame_beside_the_99th_percentile() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let cases = format!(
-        "case\tstyle\tbase\treference\tinput\ttruth\nsad-run\tsad\t{}\t{}\t{}\t-\n",
-        sample("walk_neutral.bvh").display(),
-        sample("walk_sad.bvh").display(),
-        sample("run_neutral.bvh").display()
-    );
-    std::fs::write(d.join("cases.tsv"), cases).unwrap();
+    write_sample_case(d);
     let (table, _) = ok(styledb(d).args(["eval", "cases.tsv"]));
     let header = table.lines().next().unwrap();
     assert!(

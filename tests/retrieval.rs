@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{fails, ok, sample, shared_data, styledb};
+use common::{fails, ok, sample, shared_data, styledb, write_sample_case};
 use styledb::body::analysis::AnalysedMotion;
 use styledb::descriptors::{describe, distance, distance_terms};
 use styledb::library::choice::{ChoiceError, ChoiceRequest, choose_blended, choose_mix};
@@ -385,13 +385,7 @@ fn eval_library_reports_the_choice_against_each_set_and_the_sizes() {
 fn eval_library_and_query_json_refuse_what_they_cannot_do() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let cases = format!(
-        "case\tstyle\tbase\treference\tinput\ttruth\nsad-run\tsad\t{}\t{}\t{}\t-\n",
-        sample("walk_neutral.bvh").display(),
-        sample("walk_sad.bvh").display(),
-        sample("run_neutral.bvh").display()
-    );
-    std::fs::write(d.join("cases.tsv"), cases).unwrap();
+    write_sample_case(d);
     let (_, err) = fails(styledb(d).args(["eval", "cases.tsv", "--library", "missing.tsv"]));
     assert!(err.contains("missing.tsv"), "{err}");
     std::fs::write(

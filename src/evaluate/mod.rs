@@ -494,22 +494,19 @@ pub fn score_features(
     let frame_time = input.analysis.clip.frame_time();
     let input_frames = input.period.unwrap_or(input.source_clip.frame_count());
     let (sk, roles) = (&input.skeleton, &input.roles);
-    // A motion's p99 joint acceleration, each in its own frame time and leg length.
-    let p99_of = |m: &AnalysedMotion| {
-        clean::p99_acceleration(
+    // A motion's acceleration measure (p99 or peak), each in its own frame time and leg
+    // length.
+    type Acceleration = fn(&crate::motion::kinematics::ClipPoses, f64, f64) -> f64;
+    let of = |measure: Acceleration, m: &AnalysedMotion| {
+        measure(
             &m.analysis.poses,
             m.analysis.clip.frame_time(),
             mean_leg_length(&m.skeleton, &m.roles),
         )
     };
+    let p99_of = |m: &AnalysedMotion| of(clean::p99_acceleration, m);
+    let peak_of = |m: &AnalysedMotion| of(clean::peak_acceleration, m);
     let input_p99 = p99_of(input).max(1e-12);
-    let peak_of = |m: &AnalysedMotion| {
-        clean::peak_acceleration(
-            &m.analysis.poses,
-            m.analysis.clip.frame_time(),
-            mean_leg_length(&m.skeleton, &m.roles),
-        )
-    };
     let input_peak = peak_of(input).max(1e-12);
     let result = CaseResult {
         case: case.into(),

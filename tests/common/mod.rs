@@ -102,6 +102,18 @@ pub fn sample(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// Writes `cases.tsv` into `dir`: one eval case on the sample motions without a truth, the
+/// sad walk's style onto the neutral run.
+pub fn write_sample_case(dir: &std::path::Path) {
+    let cases = format!(
+        "case\tstyle\tbase\treference\tinput\ttruth\nsad-run\tsad\t{}\t{}\t{}\t-\n",
+        sample("walk_neutral.bvh").display(),
+        sample("walk_sad.bvh").display(),
+        sample("run_neutral.bvh").display()
+    );
+    std::fs::write(dir.join("cases.tsv"), cases).unwrap();
+}
+
 /// The `styledb` binary, run in `dir`, with no `STYLEDB_DB` from the environment and a
 /// timeout, so that a regression that reads forever fails instead of hanging CI.
 pub fn styledb(dir: &std::path::Path) -> assert_cmd::Command {
