@@ -292,12 +292,11 @@ pub fn blend_nearest(
     candidates: &[(&Ranked, StyleFeatures)],
     style: &str,
 ) -> Result<(StyleFeatures, Vec<Used>, Vec<i64>), ChoiceError> {
-    let Some((_, nearest)) = candidates.first() else {
+    let Some((first, nearest)) = candidates.first() else {
         return Err(BlendError::Empty.into());
     };
-    let nearest_distance = candidates[0].0.distance;
     let (joined, skipped): (Vec<_>, Vec<_>) = candidates.iter().partition(|(r, f)| {
-        blend::same_structure(nearest, f) && r.distance - nearest_distance <= FAR
+        blend::same_structure(nearest, f) && r.distance - first.distance <= FAR
     });
     let distances: Vec<f64> = joined.iter().map(|(r, _)| r.distance).collect();
     let w = weights(&distances);
