@@ -106,7 +106,7 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/xia-identity.tsv");
     let results = eval_json(&cases, &data);
     let results = results.as_array().unwrap();
-    assert_eq!(results.len(), 4, "{results:?}");
+    assert_eq!(results.len(), 3, "{results:?}");
     // Regression: at 120 fps every corner of the per-frame solve read as a jolt, 2.59 times
     // the input's p99 acceleration on average (the truth's own: 0.91); smoothing the
     // style's edit in seconds brought it to 1.67.
@@ -121,14 +121,11 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     assert!(accel < 1.7, "mean acceleration ratio {accel:.2}");
     // The walks' feet then caught up with their styled places within the tenth of a second a
     // plant eases off in (1.16, 1.17, 1.74); over the half swings after lifting and before
-    // landing, 1.11, 1.13, 1.62. The angry case pairs two different gestures (its segments
-    // do not correspond) and stays at 2.65.
+    // landing, 1.11, 1.13, 1.62.
     for case in results {
         let name = case["case"].as_str().unwrap();
         let accel = case["acceleration_ratio"].as_f64().unwrap();
-        if !name.contains("angry") {
-            assert!(accel < 1.7, "{name}: acceleration ratio {accel:.2}");
-        }
+        assert!(accel < 1.7, "{name}: acceleration ratio {accel:.2}");
     }
     // Regression: a planted foot on its toe that the style flattened lifted its toe, and the
     // foot hovered in 10 % of the input's stance frames; the foot now comes down onto its

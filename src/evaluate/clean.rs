@@ -14,6 +14,11 @@
 //!   point goes under the input's ground (each point's planted height in the input).
 //! - **Stance hover** ([`stance_hover`]): the share of the input's stance frames in which the
 //!   output's foot is more than [`HOVER`] leg lengths above the ground.
+//! - **New sliding** ([`stance_sliding`]): the share of the input's stance frames in which the
+//!   output's foot slides (its part on the ground moves faster than [`SLIDING_SPEED`]) while
+//!   the input's, at the same moment, does not. The output's own contact detection would
+//!   count a foot rolling onto its heel a few frames earlier as sliding stance; held to the
+//!   input's stance, only sliding the style added is counted.
 
 use crate::body::analysis::Analysis;
 use crate::body::contacts::mean_leg_length;
@@ -24,6 +29,10 @@ use crate::motion::skeleton::Skeleton;
 
 /// A stance foot further above its ground than this share of leg length hovers.
 pub const HOVER: f64 = 0.02;
+
+/// A foot on the ground moving horizontally faster than this many leg lengths per second
+/// slides (as [`crate::evaluate::foot_sliding`] counts it).
+pub const SLIDING_SPEED: f64 = 0.1;
 
 /// Joint acceleration magnitudes over `poses`, in leg lengths per second², for every joint
 /// of every frame that has both neighbours.
@@ -149,6 +158,74 @@ pub fn stance_hover(
     }
 }
 
+/// The share of the input's stance frames (by foot, both ends of a frame step in stance) in
+/// which the output's foot slides while the input's does not: its part on the ground (the
+/// lower of ankle and toe above their planted heights) moves horizontally faster than
+/// [`SLIDING_SPEED`] leg lengths per second of output time, while the input's, over the
+/// input frame step the output was made from, moves slower. `source_times` as for
+/// [`stance_hover`]; `output_frame_time` is the output's frame time in seconds.
+pub fn stance_sliding(
+    skeleton: &Skeleton,
+    roles: &Roles,
+    input: &Analysis,
+    output: &ClipPoses,
+    output_frame_time: f64,
+    source_times: &[f64],
+) -> f64 {
+    let limit = SLIDING_SPEED * mean_leg_length(skeleton, roles);
+    let ground = ground(input, roles);
+    let n_in = input.contacts.frame_count().min(input.poses.frame_count());
+    if n_in < 2 || output_frame_time <= 0.0 {
+        return 0.0;
+    }
+    let input_time = input.clip.frame_time();
+    // The foot point lowest above its own ground in a pose.
+    let on_ground = |points: &[(usize, f64)], gp: &[glam::DVec3]| {
+        points
+            .iter()
+            .min_by(|a, b| (gp[a.0].y - a.1).total_cmp(&(gp[b.0].y - b.1)))
+            .map(|&(j, _)| j)
+    };
+    let horizontal = |d: glam::DVec3| glam::DVec3::new(d.x, 0.0, d.z).length();
+    let (mut stance, mut sliding) = (0usize, 0usize);
+    let frames = output.frame_count().min(source_times.len());
+    for f in 1..frames {
+        let index = |t: f64| (t.round().max(0.0) as usize).min(n_in - 1);
+        let (i0, i1) = (index(source_times[f - 1]), index(source_times[f]));
+        let (a, b) = (output.global_positions(f - 1), output.global_positions(f));
+        for (side, points) in ground.iter().enumerate() {
+            let feet = &input.contacts.feet[side];
+            if !(feet[i0] && feet[i1]) {
+                continue;
+            }
+            let Some(j) = on_ground(points, b) else {
+                continue;
+            };
+            stance += 1;
+            let out_speed = horizontal(b[j] - a[j]) / output_frame_time;
+            // The input's frame step around the middle of the input times this output step
+            // was made from.
+            let middle = 0.5 * (source_times[f - 1] + source_times[f]);
+            let t0 = (middle.floor().max(0.0) as usize).min(n_in - 2);
+            let (ia, ib) = (
+                input.poses.global_positions(t0),
+                input.poses.global_positions(t0 + 1),
+            );
+            let in_speed = on_ground(points, ib)
+                .map(|k| horizontal(ib[k] - ia[k]) / input_time)
+                .unwrap_or(0.0);
+            if out_speed > limit && in_speed <= limit {
+                sliding += 1;
+            }
+        }
+    }
+    if stance == 0 {
+        0.0
+    } else {
+        sliding as f64 / stance as f64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -187,5 +264,53 @@ mod tests {
         assert!(p99_acceleration(&poses, dt, leg) < 1e-9);
         let peak = peak_acceleration(&poses, dt, leg);
         assert!((peak - 0.06 / (leg * dt * dt)).abs() < 1e-6, "{peak}");
+    }
+
+    /// A steady drift of the whole body over the ground: `speed` leg lengths per second
+    /// added to the root's translation, frame by frame.
+    fn drifted(
+        clip: &crate::motion::skeleton::Clip,
+        speed: f64,
+        leg: f64,
+    ) -> crate::motion::skeleton::Clip {
+        let joints = clip.joint_count();
+        let mut t = clip.all_local_translations().to_vec();
+        for (f, frame) in t.chunks_exact_mut(joints).enumerate() {
+            frame[0].x += speed * leg * clip.frame_time() * f as f64;
+        }
+        crate::motion::skeleton::Clip::new(
+            clip.frame_time(),
+            joints,
+            t,
+            clip.all_local_rotations().to_vec(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn only_sliding_the_input_does_not_do_counts_as_new_and_at_any_frame_rate() {
+        use crate::body::analysis::AnalysedMotion;
+        use crate::motion::kinematics::forward_clip;
+        use crate::synth::{GaitStyle, gait, humanoid};
+        for fps in [30.0, 120.0] {
+            let skeleton = humanoid();
+            let clip = gait(&skeleton, &GaitStyle::neutral_walk(), 2.0, fps);
+            let input = AnalysedMotion::automatic("walk", skeleton, &clip).unwrap();
+            let (sk, roles, a) = (&input.skeleton, &input.roles, &input.analysis);
+            let leg = mean_leg_length(sk, roles);
+            let own: Vec<f64> = (0..clip.frame_count()).map(|f| f as f64).collect();
+            let share = |speed: f64| {
+                let poses = forward_clip(sk, &drifted(&clip, speed, leg));
+                stance_sliding(sk, roles, a, &poses, clip.frame_time(), &own)
+            };
+            // The input itself adds none; a drift too slow to be sliding adds none but where
+            // the input's foot already creeps at nearly the limit (landing, lifting).
+            assert_eq!(share(0.0), 0.0, "{fps} fps");
+            let slow = share(0.5 * SLIDING_SPEED);
+            assert!(slow < 0.05, "{fps} fps: {slow:.3}");
+            // A drift past it slides every planted foot, wherever the input's stands still.
+            let sliding = share(3.0 * SLIDING_SPEED);
+            assert!(sliding > 0.9, "{fps} fps: {sliding:.3}");
+        }
     }
 }

@@ -176,7 +176,7 @@ pub fn foot_sliding(skeleton: &Skeleton, roles: &Roles, a: &Analysis) -> f64 {
                 };
                 let d = a.poses.global_positions(f)[j] - a.poses.global_positions(f - 1)[j];
                 let speed = glam::DVec3::new(d.x, 0.0, d.z).length() / a.clip.frame_time();
-                if speed > 0.1 * leg {
+                if speed > clean::SLIDING_SPEED * leg {
                     sliding += 1;
                 }
             }
@@ -268,9 +268,13 @@ pub struct CaseResult {
     /// `|log(cycle duration / truth's)|` for the input and the output.
     pub input_timing_error: Option<f64>,
     pub output_timing_error: Option<f64>,
-    /// Foot sliding (share of contact frames) of input and output.
+    /// Foot sliding (share of contact frames) of input and output, each over its own
+    /// detected contacts.
     pub input_sliding: f64,
     pub output_sliding: f64,
+    /// Share of the input's stance frames in which the output's foot slides and the input's
+    /// does not ([`clean::stance_sliding`]): sliding the style added.
+    pub new_sliding: f64,
     /// Largest relative bone-length change from input to output.
     pub bone_length_change: f64,
     /// p99 joint acceleration of the output over the input's ([`clean::p99_acceleration`]).
@@ -529,6 +533,14 @@ pub fn score_features(
         output_timing_error: scores.as_ref().map(|s| s.4),
         input_sliding: foot_sliding(sk, roles, &input.analysis),
         output_sliding: foot_sliding(sk, roles, &output),
+        new_sliding: clean::stance_sliding(
+            sk,
+            roles,
+            &input.analysis,
+            &output.poses,
+            output.clip.frame_time(),
+            &styled.source_times,
+        ),
         bone_length_change: bone_length_change(sk, &input.analysis, &output),
         acceleration_ratio: clean::p99_acceleration(&output.poses, frame_time, leg) / input_p99,
         truth_acceleration_ratio: truth.map(|t| p99_of(t) / input_p99),

@@ -157,7 +157,7 @@ pub(crate) fn opt(v: Option<f64>, width: usize, precision: usize, signed: bool) 
 type Measure = fn(&CaseResult) -> Option<f64>;
 
 /// The table's columns after the case name: measure, width, decimals, signed.
-const COLUMNS: [(Measure, usize, usize, bool); 19] = [
+const COLUMNS: [(Measure, usize, usize, bool); 20] = [
     (|c| c.input_distance, 7, 4, false),
     (|c| c.improvement, 7, 3, true),
     (|c| c.ceiling_improvement, 7, 3, true),
@@ -176,6 +176,7 @@ const COLUMNS: [(Measure, usize, usize, bool); 19] = [
     (|c| Some(c.stance_hover), 6, 3, false),
     (|c| Some(c.input_stance_hover), 6, 3, false),
     (|c| Some(c.output_sliding - c.input_sliding), 6, 3, true),
+    (|c| Some(c.new_sliding), 6, 3, false),
     (|c| Some(c.duration_ratio), 6, 2, false),
 ];
 
@@ -200,7 +201,7 @@ fn mean_of(results: &[CaseResult], f: impl Fn(&CaseResult) -> Option<f64>) -> Op
 /// where ours beats the naive baseline; then each posture field's share of the distance.
 pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
     outln!(
-        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
+        "{:<30} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}",
         "case",
         "d(in)",
         "ours",
@@ -220,6 +221,7 @@ pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
         "hover",
         "hov.in",
         "slide+",
+        "slide.n",
         "dur",
         "ms"
     )?;
