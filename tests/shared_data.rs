@@ -121,17 +121,25 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     assert!(accel < 1.7, "mean acceleration ratio {accel:.2}");
     // The walks' feet then caught up with their styled places within the tenth of a second a
     // plant eases off in (1.16, 1.17, 1.74); over the half swings after lifting and before
-    // landing, 1.11, 1.13, 1.62.
+    // landing, 1.11, 1.13, 1.62. Rolled about its toe rather than sliding (below), the
+    // strut's foot, which its style lifts early, stands until the input's lifts and then
+    // catches up: 1.76.
     for case in results {
         let name = case["case"].as_str().unwrap();
         let accel = case["acceleration_ratio"].as_f64().unwrap();
-        assert!(accel < 1.7, "{name}: acceleration ratio {accel:.2}");
+        assert!(accel < 1.8, "{name}: acceleration ratio {accel:.2}");
     }
     // Regression: a planted foot on its toe that the style flattened lifted its toe, and the
     // foot hovered in 10 % of the input's stance frames; the foot now comes down onto its
     // toe (4.9 %).
     let hover = mean("stance_hover");
     assert!(hover < 0.08, "mean stance hover {hover:.3}");
+    // Regression: a planted foot that the style rolled onto its toe earlier than the input
+    // turned about its ankle and dragged its toe along the ground: the output's feet slid in
+    // 24 % of the input's stance frames where the input's stood still; rolled about the toe,
+    // 0.6 %.
+    let sliding = mean("new_sliding");
+    assert!(sliding < 0.05, "mean new sliding {sliding:.3}");
     for case in results {
         let name = case["case"].as_str().unwrap();
         let improvement = case["improvement"].as_f64().unwrap();

@@ -550,6 +550,91 @@ fn toe_shares(
         .collect()
 }
 
+/// Rolls each planted foot that the style stands on its toe about that toe: while a foot is
+/// fully planted, its footprint (the ankle) moves by as much as the style's turn moves the
+/// toe relative to the ankle beyond the input's own turn, as far as the styled foot stands
+/// on its toe ([`FrameApplier::styled_toe_share`]), and keeps what it has moved until the
+/// foot lifts. Turned about the ankle alone, a foot that the style rolls onto its toe
+/// earlier or further than the input (a happy walk's bounce, a strut) dragged its toe back
+/// along the ground by the foot's length times the turn: on the Xia walks the styled feet
+/// slid in 24 % of the input's stance frames where the input's stood still (now 0.6 %),
+/// with the Bandai styles on the CMU walk 11 % (now 5 %).
+///
+/// Only the difference from the input's own turn rolls the foot, so where the style turns
+/// the foot as the input does, nothing moves (the input's own roll is already in its
+/// footprints); a foot that the style keeps flat while the input rolls onto its toe stays
+/// as [`FrameApplier::pivoted_footprint`] has it. What has rolled is kept, not taken back as
+/// the foot comes down off its toe (a backward walk lands on its toes): taken back, the
+/// ankle slid to the input's footprint and the walk-backs jolted at 1.5 times the input's
+/// p99 acceleration. Easing in, a foot does not roll (the input's is still on its way
+/// down); once fully planted it rolls until it lifts, easing off included (stopped there,
+/// the ankle's pace broke as it eased off: the Bandai identity's p99 acceleration went
+/// from 1.20 to 1.21 times the input's, against 1.20 rolling on). Horizontally only: heights
+/// are the ground checks'. Frames are walked in order from one where the foot is in the air
+/// (in a loop, `cycle`, round the seam; frames past the cycle repeat the first ones' shifts).
+///
+/// A foot that the style lifts early (a strut) now stands where the input's stands until
+/// it lifts, and then catches up with the style's swing: the Xia walks' p99 acceleration
+/// went from 1.28 to 1.38 times the input's (the strut from 1.62 to 1.76), the Bandai
+/// styles on the CMU walk from 1.42 to 1.45.
+fn stand_on_styled_toes(
+    applier: &FrameApplier,
+    frames: &[InputFrame],
+    reaches: &mut [ReachPose],
+    cycle: Option<usize>,
+) {
+    let n = reaches.len().min(frames.len());
+    if n == 0 {
+        return;
+    }
+    let span = cycle.filter(|&c| c >= 2 && c <= n).unwrap_or(n);
+    for side in [LEFT, RIGHT] {
+        let Some(toe) = applier.roles.legs[side].toe else {
+            continue;
+        };
+        let start = if cycle.is_some() {
+            (0..span)
+                .find(|&f| frames[f].planted[side] <= 0.0)
+                .unwrap_or(0)
+        } else {
+            0
+        };
+        let mut shifts = vec![DVec3::ZERO; span];
+        // The shift so far, and the last frame's toe offsets, styled and input.
+        let mut held: Option<(DVec3, DVec3, DVec3)> = None;
+        let mut planted_yet = false;
+        for k in 0..span {
+            let f = (start + k) % span;
+            let w = frames[f].planted[side];
+            if w <= 0.0 {
+                held = None;
+                planted_yet = false;
+                continue;
+            }
+            let reach = &reaches[f];
+            let rotation = reach.foot_targets[side].1;
+            let offset = reach.edit.local_translations[toe];
+            let (styled_toe, input_toe) =
+                (rotation * offset, frames[f].footprints[side].1 * offset);
+            planted_yet |= w >= 1.0;
+            let shift = match held {
+                Some((shift, styled_was, input_was)) if planted_yet => {
+                    let share = applier.styled_toe_share(side, rotation, offset);
+                    let roll = (styled_toe - styled_was) - (input_toe - input_was);
+                    shift - DVec3::new(roll.x, 0.0, roll.z) * share
+                }
+                Some((shift, ..)) => shift,
+                None => DVec3::ZERO,
+            };
+            held = Some((shift, styled_toe, input_toe));
+            shifts[f] = shift;
+        }
+        for f in 0..n {
+            applier.shift_footprint(&frames[f], &mut reaches[f], side, shifts[f % span]);
+        }
+    }
+}
+
 /// How much higher above its ankle a foot's toe (`toe_offset` from the ankle, in the foot's
 /// frame) stands turned to `styled` than turned to `input`: what a foot on its toe must come
 /// down by to stand on it still (see [`FrameApplier::toe_share`]).
@@ -585,6 +670,8 @@ pub struct ReachPose<'a> {
     /// two that `foot_targets` blends as far as the foot is planted.
     styled_feet: [DVec3; 2],
     footprints: [DVec3; 2],
+    /// What easing the drop in would take off the input's own pose (see [`DROP_SOFTNESS`]).
+    input_ease: f64,
 }
 
 /// Applies features one frame at a time for one input motion.
@@ -983,16 +1070,57 @@ impl<'a> FrameApplier<'a> {
         });
         // How far the hips must come down for each leg to reach its target (see
         // [`DROP_SOFTNESS`]), eased in as the input's own legs would need it eased.
-        let wanted = drop_needs(roles, &edit, foot_targets.map(|(target, _)| target));
-        let hard = smooth_max(&wanted, 0.0);
-        let soft = smooth_max(&wanted, width) - input_ease;
+        let drop = self.drop_for(&edit, &foot_targets, input_ease);
         ReachPose {
             edit,
             foot_targets,
-            drop: hard.max(soft),
+            drop,
             styled_feet,
             footprints,
+            input_ease,
         }
+    }
+
+    /// How far the hips must come down in `edit` for the legs to reach `foot_targets`,
+    /// eased in before a leg reaches its limit less `input_ease` (see [`DROP_SOFTNESS`]).
+    fn drop_for(&self, edit: &PoseEdit, foot_targets: &FootTargets, input_ease: f64) -> f64 {
+        let wanted = drop_needs(self.roles, edit, foot_targets.map(|(target, _)| target));
+        let hard = smooth_max(&wanted, 0.0);
+        let soft = smooth_max(&wanted, DROP_SOFTNESS * self.body.leg_length) - input_ease;
+        hard.max(soft)
+    }
+
+    /// How far the styled foot `side`, turned to `rotation` (its toe `toe_offset` from the
+    /// ankle), stands on its toe by its turn alone: 0 while its toe hangs below its ankle no
+    /// further than standing flat (ankle and toe each on its own ground), 1 once it hangs
+    /// [`PIVOT_RISE`] leg lengths further, eased between. 0 for a foot without a toe.
+    pub fn styled_toe_share(&self, side: usize, rotation: DQuat, toe_offset: DVec3) -> f64 {
+        let (ankle_floor, Some(toe_floor)) = self.ground[side] else {
+            return 0.0;
+        };
+        let rise = -(rotation * toe_offset).y - (ankle_floor - toe_floor);
+        smoothstep(rise / (PIVOT_RISE * self.body.leg_length))
+    }
+
+    /// Moves the footprint of foot `side` of `reach` by `shift`, and the foot's target and
+    /// the hips' drop with it, as far as the foot is planted.
+    fn shift_footprint(
+        &self,
+        input: &InputFrame,
+        reach: &mut ReachPose,
+        side: usize,
+        shift: DVec3,
+    ) {
+        if shift == DVec3::ZERO {
+            return;
+        }
+        let rotation = reach.foot_targets[side].1;
+        let w = input.planted[side].clamp(0.0, 1.0);
+        reach.footprints[side] += shift;
+        let at = reach.styled_feet[side].lerp(reach.footprints[side], w);
+        reach.foot_targets[side].0 =
+            self.above_ground(side, at, rotation, (at, rotation), &reach.edit);
+        reach.drop = self.drop_for(&reach.edit, &reach.foot_targets, reach.input_ease);
     }
 
     /// Moves each foot of `reach` not fully planted by `gap` (per foot, see [`swing_gaps`])
@@ -1956,12 +2084,13 @@ pub fn apply_clip(
     // gait's swing feet are moved to make up their gaps as they swing (see
     // [`swing_gaps`]); then the edit is smoothed in time and the planted feet put back on
     // those targets (see [`EDIT_SMOOTHING`]).
-    let reaches: Vec<ReachPose> = styled_frames
+    let mut reaches: Vec<ReachPose> = styled_frames
         .par_iter()
         .with_min_len(FRAMES_PER_TASK)
         .zip(&targets)
         .map(|(frame, target)| applier.reach_pose(frame, target))
         .collect();
+    stand_on_styled_toes(&applier, &styled_frames, &mut reaches, cycle);
     // A gait's swing goes from one footprint to the next; an action's free foot (a kick,
     // a step aside) goes where the style puts it.
     let gaps = if features.base.cyclic && input.cyclic {
