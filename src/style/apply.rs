@@ -532,7 +532,7 @@ fn toe_shares(
         .enumerate()
         .map(|(f, frame)| {
             [LEFT, RIGHT].map(|s| match roles.legs[s].toe {
-                Some(toe) => applier.toe_share(s, frame.footprints[s], input_t[f * joints + toe]),
+                Some(toe) => applier.toe_share(s, frame.footprints[s].1, input_t[f * joints + toe]),
                 None => 0.0,
             })
         })
@@ -553,7 +553,7 @@ fn toe_shares(
 /// Rolls each planted foot that the style stands on its toe about that toe: while a foot is
 /// fully planted, its footprint (the ankle) moves by as much as the style's turn moves the
 /// toe relative to the ankle beyond the input's own turn, as far as the styled foot stands
-/// on its toe ([`FrameApplier::styled_toe_share`]), and keeps what it has moved until the
+/// on its toe ([`FrameApplier::toe_share`]), and keeps what it has moved until the
 /// foot lifts. Turned about the ankle alone, a foot that the style rolls onto its toe
 /// earlier or further than the input (a happy walk's bounce, a strut) dragged its toe back
 /// along the ground by the foot's length times the turn: on the Xia walks the styled feet
@@ -619,7 +619,7 @@ fn stand_on_styled_toes(
             planted_yet |= w >= 1.0;
             let shift = match held {
                 Some((shift, styled_was, input_was)) if planted_yet => {
-                    let share = applier.styled_toe_share(side, rotation, offset);
+                    let share = applier.toe_share(side, rotation, offset);
                     let roll = (styled_toe - styled_was) - (input_toe - input_was);
                     shift - DVec3::new(roll.x, 0.0, roll.z) * share
                 }
@@ -813,16 +813,17 @@ impl<'a> FrameApplier<'a> {
         input_foot.0 - DVec3::new(0.0, lift * on_toe.min(1.0), 0.0)
     }
 
-    /// How far the input's foot `side` (`input_foot`: ankle position and rotation;
-    /// `toe_offset` its toe's offset from the ankle) stands on its toe: 0 flat or on its
-    /// heel, 1 once its ankle has risen [`PIVOT_RISE`] leg lengths higher above its ground
-    /// than the toe above the toe's, eased between. 0 for a foot without a toe.
-    pub fn toe_share(&self, side: usize, input_foot: (DVec3, DQuat), toe_offset: DVec3) -> f64 {
+    /// How far foot `side`, turned to `rotation` (its toe `toe_offset` from the ankle),
+    /// stands on its toe by its turn alone: 0 while its toe hangs below its ankle no further
+    /// than standing flat (ankle and toe each on its own ground: flat or on its heel), 1 once
+    /// it hangs [`PIVOT_RISE`] leg lengths further (its ankle risen that much higher above
+    /// its ground than the toe above the toe's), eased between. The same measure serves the
+    /// input's foot and the styled one. 0 for a foot without a toe.
+    pub fn toe_share(&self, side: usize, rotation: DQuat, toe_offset: DVec3) -> f64 {
         let (ankle_floor, Some(toe_floor)) = self.ground[side] else {
             return 0.0;
         };
-        let toe_at = input_foot.0 + input_foot.1 * toe_offset;
-        let rise = (input_foot.0.y - ankle_floor) - (toe_at.y - toe_floor);
+        let rise = -(rotation * toe_offset).y - (ankle_floor - toe_floor);
         smoothstep(rise / (PIVOT_RISE * self.body.leg_length))
     }
 
@@ -1088,18 +1089,6 @@ impl<'a> FrameApplier<'a> {
         let hard = smooth_max(&wanted, 0.0);
         let soft = smooth_max(&wanted, DROP_SOFTNESS * self.body.leg_length) - input_ease;
         hard.max(soft)
-    }
-
-    /// How far the styled foot `side`, turned to `rotation` (its toe `toe_offset` from the
-    /// ankle), stands on its toe by its turn alone: 0 while its toe hangs below its ankle no
-    /// further than standing flat (ankle and toe each on its own ground), 1 once it hangs
-    /// [`PIVOT_RISE`] leg lengths further, eased between. 0 for a foot without a toe.
-    pub fn styled_toe_share(&self, side: usize, rotation: DQuat, toe_offset: DVec3) -> f64 {
-        let (ankle_floor, Some(toe_floor)) = self.ground[side] else {
-            return 0.0;
-        };
-        let rise = -(rotation * toe_offset).y - (ankle_floor - toe_floor);
-        smoothstep(rise / (PIVOT_RISE * self.body.leg_length))
     }
 
     /// Moves the footprint of foot `side` of `reach` by `shift`, and the foot's target and
