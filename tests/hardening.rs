@@ -14,6 +14,7 @@ use proptest::prelude::*;
 use rusqlite::Connection;
 use styledb::codec::{self, CodecError};
 use styledb::features::StyleFeatures;
+use styledb::posture::Field;
 use styledb::store::Store;
 
 fn bin() -> PathBuf {
@@ -282,13 +283,36 @@ fn extract_writes_no_feature_file_that_apply_would_refuse() {
 #[test]
 fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     let (f, bytes) = tired_features();
-    assert_eq!(bytes[5], 3);
-    assert_eq!(codec::FORMAT_VERSION, 3);
+    assert_eq!(bytes[5], 4);
+    assert_eq!(codec::FORMAT_VERSION, 4);
     assert!(f.statistics.is_some());
-    // Versions 1 (no checksum) and 2 (checksum) have no statistics: they read without.
+    // Versions 1 to 3 have no elbows: they read with elbows that the style does not change
+    // (zero deltas, the same statistics in base and reference).
+    let mut no_elbows = f.clone();
+    let elbows = [Field::LeftElbowPosition, Field::RightElbowPosition];
+    for d in &mut no_elbows.key_deltas {
+        elbows.iter().for_each(|e| d[e.range()].fill(0.0));
+    }
+    for q in &mut no_elbows.trajectory_deltas {
+        for e in elbows {
+            q.slice_mut(ndarray::s![.., e.range()]).fill(0.0);
+        }
+    }
+    if let Some((base, reference)) = &mut no_elbows.statistics {
+        for st in [base, reference] {
+            for e in elbows {
+                st.mean[e.range()].fill(0.0);
+                st.spread[e.range()].fill(0.0);
+            }
+        }
+    }
+    let old = codec::encode_as(f, 3).unwrap();
+    assert_eq!(old[5], 3);
+    assert_eq!(codec::decode(&old).unwrap(), no_elbows, "version 3");
+    // Versions 1 (no checksum) and 2 (checksum) have no statistics either: they read without.
     let without = StyleFeatures {
         statistics: None,
-        ..f.clone()
+        ..no_elbows
     };
     for version in [1, 2] {
         let old = codec::encode_as(f, version).unwrap();

@@ -277,13 +277,14 @@ fn is_effector_orientation(field: Field) -> bool {
     )
 }
 
-/// The 39 numbers of `v` with the hand and foot orientations zeroed.
+/// The posture numbers of `v` with what an exchange of arms and legs does not carry zeroed:
+/// the hand and foot orientations, and the elbows (the posture has no knees).
 fn without_effector_orientations(v: &[f64]) -> Vec<f64> {
     let mut out = v.to_vec();
-    for f in Field::ALL
-        .into_iter()
-        .filter(|&f| is_effector_orientation(f))
-    {
+    for f in Field::ALL.into_iter().filter(|&f| {
+        is_effector_orientation(f)
+            || matches!(f, Field::LeftElbowPosition | Field::RightElbowPosition)
+    }) {
         out[f.range()].fill(0.0);
     }
     out

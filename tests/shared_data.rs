@@ -223,6 +223,33 @@ fn the_old_walk_back_applied_to_its_own_base_lands_as_softly_as_the_actor() {
     assert!(hover < 0.08, "stance hover {hover:.3}");
 }
 
+/// Regression: the posture said where a hand goes but not where its elbow points, so the
+/// arm kept the input's own elbow, played at the reference's pace, and on the identity of
+/// the bows the elbows swept 60–90° about the shoulder–hand line within a few frames: the
+/// masculinity bow moved at 1.77 times the input's p99 acceleration (the actor's own take:
+/// 0.64), the not-confident bow peaked at 4.08. With the elbow in the posture, 1.10 and
+/// 1.03.
+#[test]
+fn a_bow_applied_to_its_own_base_keeps_the_actors_elbows() {
+    let Some(data) = common::shared_data("a_bow_applied_to_its_own_base_keeps_the_actors_elbows")
+    else {
+        return;
+    };
+    let base = "bow_normal_001";
+    let case = bandai_case(
+        &data,
+        [base, "bow_masculinity_001", base, "bow_masculinity_001"],
+    );
+    let accel = case["acceleration_ratio"].as_f64().unwrap();
+    assert!(accel < 1.3, "masculinity bow: accel {accel:.2}");
+    let case = bandai_case(
+        &data,
+        [base, "bow_not-confident_001", base, "bow_not-confident_001"],
+    );
+    let peak = case["peak_acceleration_ratio"].as_f64().unwrap();
+    assert!(peak < 2.0, "not-confident bow: peak {peak:.2}");
+}
+
 /// The run's own contact detection counts a few frames of each landing and lift, foot still
 /// up, as stance: 0.15 of its stance frames "hover" in the input itself, which is what the
 /// styled runs show (0.14), and `eval` reports it beside theirs so that it is not read as

@@ -382,7 +382,8 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
         ApplyOptions::default(),
     );
     let track = &input.analysis.track;
-    let mut worst = [0.0f64; 13];
+    let mut worst = [0.0f64; styledb::posture::FIELDS.len()];
+    let mut checked_elbows = 0;
     for frame in keys[0]..keys[2] {
         let seg = usize::from(frame >= keys[1]);
         let t = (frame - keys[seg]) as f64 / (keys[seg + 1] - keys[seg]) as f64;
@@ -422,8 +423,32 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
             let e = field.range().map(|i| d[i] * d[i]).sum::<f64>().sqrt();
             worst[k] = worst[k].max(e);
         }
+        // An elbow is not placed (its place follows from the hand's and the bones'): it is
+        // turned about the line from shoulder to hand to point where the wanted one does,
+        // exactly once that stands a tenth of the arm's length off the line.
+        for side in 0..2 {
+            let hand = want.get(styledb::posture::Effector::hand(side).position());
+            let elbow = styledb::posture::Field::elbow(side);
+            let Some(line) = hand.try_normalize() else {
+                continue;
+            };
+            let off = |e: DVec3| e - line * e.dot(line);
+            let (wanted, made) = (off(want.get(elbow)), off(got.get(elbow)));
+            if wanted.length() >= 0.1 {
+                let turn = wanted.angle_between(made);
+                assert!(
+                    turn < 1e-3,
+                    "elbow {side} at frame {frame} off by {turn:.2e} rad"
+                );
+                checked_elbows += 1;
+            }
+        }
     }
+    assert!(checked_elbows > 0, "no elbow stood clear of its arm's line");
     for (k, field) in styledb::posture::FIELDS.iter().enumerate() {
+        if field.name().contains("elbow") {
+            continue;
+        }
         // Hands and feet can be asked for more reach than the limb has (the pelvis is then
         // lowered or the limb straightened); everything else is met to rounding.
         let tol = if field.name().contains("hand_position") {

@@ -1,5 +1,5 @@
-//! The abstract posture P(t): 39 numbers per frame that describe a pose independently of the
-//! skeleton it was recorded on (§5.1, 5.3, 5.4 of the paper).
+//! The abstract posture P(t): 45 numbers per frame that describe a pose independently of the
+//! skeleton it was recorded on (§5.1, 5.3, 5.4 of the paper, and the elbows).
 //!
 //! # Layout
 //!
@@ -18,7 +18,15 @@
 //! | 30..33 | `pelvis_relative_orientation` | heading frame | rotation vector |
 //! | 33..36 | `back_rotation` | shoulder frame in the pelvis frame | rotation vector |
 //! | 36..39 | `neck_rotation` | head in the shoulder frame | rotation vector |
+//! | 39..42 | `left_elbow_position` | shoulder frame, from the left shoulder | arm lengths |
+//! | 42..45 | `right_elbow_position` | shoulder frame, from the right shoulder | arm lengths |
 //!
+//! The elbows are not in the paper's posture: a hand's place and turn leave open where its
+//! elbow points (the arm can swing about the line from shoulder to hand), and the inverse
+//! kinematics then took that from the input's own arm. Played at the style's pace, the
+//! input's arm swung its elbow where the style's does not: on the identity of the bows,
+//! elbows swept 60–90° about that line within five frames. With the elbow in the posture the
+//! style says where it points, and application turns the arm towards it.//!
 //! # Body frames
 //!
 //! Built from joint positions, never from a skeleton's private joint axes, so that a style
@@ -43,7 +51,7 @@
 //! # Orientations as rotation vectors
 //!
 //! Each orientation is stored as the rotation vector (axis × angle, angle ≤ π) of a rotation
-//! relative to a body frame, so P is 39 plain numbers that can be printed, plotted and
+//! relative to a body frame, so P is 45 plain numbers that can be printed, plotted and
 //! sampled. The stored value of a hand or foot orientation still depends on how the rig's
 //! joint axes are set up; what never does is a *difference*: [`difference`] takes the
 //! left quotient `log(q_a · q_b⁻¹)` in the body frame, in which a rig's fixed axis convention
@@ -69,7 +77,11 @@ use crate::motion::signal::{gaussian, smoothstep};
 use crate::motion::skeleton::Skeleton;
 
 /// Numbers per posture.
-pub const POSTURE_LEN: usize = 39;
+pub const POSTURE_LEN: usize = 45;
+
+/// Numbers of the paper's thirteen fields, which come first: what postures had before the
+/// elbows joined them (feature files of format 3 and older hold this many).
+pub const PAPER_POSTURE_LEN: usize = 39;
 
 /// Whether a field is a position-like vector (differences subtract) or a rotation vector
 /// (differences are left quotients).
@@ -79,7 +91,7 @@ pub enum FieldKind {
     Rotation,
 }
 
-/// The thirteen three-number fields of a [`Posture`], in layout order (see the module
+/// The fifteen three-number fields of a [`Posture`], in layout order (see the module
 /// documentation for their frames and units).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 pub enum Field {
@@ -96,11 +108,13 @@ pub enum Field {
     PelvisRelativeOrientation,
     BackRotation,
     NeckRotation,
+    LeftElbowPosition,
+    RightElbowPosition,
 }
 
 impl Field {
     /// Every field, in layout order.
-    pub const ALL: [Field; 13] = [
+    pub const ALL: [Field; 15] = [
         Field::LeftHandPosition,
         Field::LeftHandOrientation,
         Field::RightHandPosition,
@@ -114,6 +128,8 @@ impl Field {
         Field::PelvisRelativeOrientation,
         Field::BackRotation,
         Field::NeckRotation,
+        Field::LeftElbowPosition,
+        Field::RightElbowPosition,
     ];
 
     /// The field's name in CSV headers and reports: `left_hand_position`, ….
@@ -132,6 +148,8 @@ impl Field {
             Field::PelvisRelativeOrientation => "pelvis_relative_orientation",
             Field::BackRotation => "back_rotation",
             Field::NeckRotation => "neck_rotation",
+            Field::LeftElbowPosition => "left_elbow_position",
+            Field::RightElbowPosition => "right_elbow_position",
         }
     }
 
@@ -164,17 +182,33 @@ impl Field {
         matches!(self, Field::PelvisAbsoluteVelocity)
     }
 
-    /// The field a posture number `index` (0..39) belongs to.
+    /// Whether the field is one of the paper's thirteen, which the evaluation's posture
+    /// signature compares (the elbows came later; left out, the signature reads as it
+    /// always has).
+    pub const fn is_paper(self) -> bool {
+        !matches!(self, Field::LeftElbowPosition | Field::RightElbowPosition)
+    }
+
+    /// The elbow of `side` (0 left, 1 right).
+    pub fn elbow(side: usize) -> Field {
+        if side == 0 {
+            Field::LeftElbowPosition
+        } else {
+            Field::RightElbowPosition
+        }
+    }
+
+    /// The field a posture number `index` (0..45) belongs to.
     ///
     /// # Panics
-    /// If `index` is 39 or more.
+    /// If `index` is 45 or more.
     pub fn of_index(index: usize) -> Field {
         Field::ALL[index / 3]
     }
 }
 
-/// The thirteen fields of a posture, in order.
-pub const FIELDS: [Field; 13] = Field::ALL;
+/// The fifteen fields of a posture, in order.
+pub const FIELDS: [Field; 15] = Field::ALL;
 
 /// The four end effectors: hands in the shoulder frame, feet in the pelvis frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -275,7 +309,7 @@ impl Mover {
     }
 }
 
-/// One posture: 39 numbers in [`Field`] order. Read and write it by field
+/// One posture: 45 numbers in [`Field`] order. Read and write it by field
 /// ([`Posture::get`], [`Posture::set`]); the numbers themselves are open (`p[k]`, `iter`) for
 /// what treats them all alike (interpolation, scaling, distances).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -309,7 +343,7 @@ impl Posture {
         Posture(values)
     }
 
-    /// The posture of 39 numbers, if `values` has that many.
+    /// The posture of 45 numbers, if `values` has that many.
     pub fn from_slice(values: &[f64]) -> Option<Posture> {
         values.try_into().ok().map(Posture)
     }
@@ -363,7 +397,7 @@ impl Posture {
     }
 }
 
-/// The 39 column names: `left_hand_position.x`, ….
+/// The 45 column names: `left_hand_position.x`, ….
 pub fn column_names() -> Vec<String> {
     FIELDS
         .iter()
@@ -717,6 +751,11 @@ pub fn posture_of(
         p.set(
             hand.orientation(),
             to_rotation_vector(shoulder_q.inverse() * rotations[arm.hand]),
+        );
+        p.set(
+            Field::elbow(side),
+            frames.shoulders.transpose() * (positions[arm.elbow] - positions[arm.upper_arm])
+                / body.arm_length,
         );
         let leg = &roles.legs[side];
         let foot = Effector::foot(side);

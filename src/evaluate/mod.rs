@@ -31,7 +31,7 @@ use crate::evaluate::body_stats::{BodyStats, Spreads, body_stats};
 
 use crate::body::analysis::{AnalysedMotion, Analysis, analyse};
 use crate::body::contacts::mean_leg_length;
-use crate::body::posture::{self, POSTURE_LEN, Posture};
+use crate::body::posture::{self, Posture};
 use crate::body::roles::Roles;
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::apply::{ApplyOptions, Styled};
@@ -92,7 +92,7 @@ pub fn distance(a: &[Posture], b: &[Posture]) -> f64 {
     for (x, y) in a.iter().zip(b) {
         let d = posture::difference(x, y);
         for (k, v) in d.iter().enumerate() {
-            if posture::Field::of_index(k).is_travel() {
+            if !in_signature(posture::Field::of_index(k)) {
                 continue;
             }
             sum += v * v;
@@ -359,12 +359,12 @@ fn stats_of(skeleton: &Skeleton, roles: &Roles, a: &Analysis) -> BodyStats {
 }
 
 /// Each field's share of the squared signature distance of `a` from `b`.
-fn field_shares(a: &[Posture], b: &[Posture]) -> [f64; 13] {
-    let mut sums = [0.0; 13];
+fn field_shares(a: &[Posture], b: &[Posture]) -> [f64; posture::FIELDS.len()] {
+    let mut sums = [0.0; posture::FIELDS.len()];
     for (x, y) in a.iter().zip(b) {
         let d = posture::difference(x, y);
         for (k, f) in posture::FIELDS.iter().enumerate() {
-            if !f.is_travel() {
+            if in_signature(*f) {
                 sums[k] += d.get(*f).length_squared();
             }
         }
@@ -477,7 +477,7 @@ pub fn score_features(
         let shares = posture::FIELDS
             .iter()
             .enumerate()
-            .filter(|(_, f)| !f.is_travel())
+            .filter(|(_, f)| in_signature(**f))
             .map(|(k, f)| FieldShare {
                 field: f.name(),
                 input: shares_in[k],
@@ -629,5 +629,13 @@ pub fn score_body_stats(results: &mut [CaseResult]) {
     }
 }
 
+/// Whether the signature compares `field`: the paper's fields but the travel (the absolute
+/// pelvis velocity). The elbows, added to the posture later, are left out, so that the
+/// signature reads as it always has and stays comparable across versions; the body
+/// statistics see the arms whole.
+pub fn in_signature(field: posture::Field) -> bool {
+    field.is_paper() && !field.is_travel()
+}
+
 /// Number of posture numbers the distance uses.
-pub const DISTANCE_DIMENSIONS: usize = POSTURE_LEN - 3;
+pub const DISTANCE_DIMENSIONS: usize = 3 * (posture::FIELDS.len() - 3);

@@ -310,6 +310,23 @@ pub fn two_bone(
     target: DVec3,
     bend_axis: DVec3,
 ) -> f64 {
+    two_bone_toward(edit, root, mid, end, target, bend_axis, None)
+}
+
+/// [`two_bone`], with the joint turned about the line from root to target towards where
+/// `toward` (a place for `mid`) stands off that line, as far as it stands clearly off it
+/// (fully from [`TOWARD_CLEAR`] of the limb's length on): a style's elbow says which way the
+/// elbow points, which the hand's place leaves open. Nearer the line than that, its
+/// direction is noise and the rule of [`two_bone`] takes over, smoothly.
+pub fn two_bone_toward(
+    edit: &mut PoseEdit,
+    root: usize,
+    mid: usize,
+    end: usize,
+    target: DVec3,
+    bend_axis: DVec3,
+    toward: Option<DVec3>,
+) -> f64 {
     let s = edit.global_positions[root];
     let e = edit.global_positions[mid];
     let h = edit.global_positions[end];
@@ -360,6 +377,19 @@ pub fn two_bone(
         .try_normalize()
         .or_else(|| towards.try_normalize())
         .unwrap_or_else(|| line.any_orthonormal_vector());
+    let direction = match toward.filter(|t| t.is_finite()) {
+        Some(place) => {
+            let away = (place - s) - line * (place - s).dot(line);
+            let weight = smooth_unit(away.length() / (TOWARD_CLEAR * (l1 + l2)));
+            match away.try_normalize() {
+                Some(unit) if weight > 0.0 => (direction * (1.0 - weight) + unit * weight)
+                    .try_normalize()
+                    .unwrap_or(direction),
+                _ => direction,
+            }
+        }
+        None => direction,
+    };
     let joint = s + line * along + direction * off;
     if let (Some(from), Some(to)) = ((e - s).try_normalize(), (joint - s).try_normalize()) {
         edit.rotate(root, DQuat::from_rotation_arc(from, to));
@@ -373,6 +403,16 @@ pub fn two_bone(
         edit.rotate(mid, DQuat::from_rotation_arc(from, to));
     }
     (edit.global_positions[end] - target).length()
+}
+
+/// How far off the line from root to target (a share of the limb's length) a joint's wanted
+/// place must stand for [`two_bone_toward`] to follow it fully.
+pub const TOWARD_CLEAR: f64 = 0.1;
+
+/// `3x² − 2x³` of `x` clamped to 0..1.
+fn smooth_unit(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
 }
 
 /// Below this sine of the angle between the bend axis and the line from root to target, the
@@ -437,6 +477,36 @@ mod tests {
         assert!((miss - 5.0).abs() < 0.01, "{miss}");
         let dir = (e.global_positions[2] - e.global_positions[0]).normalize();
         assert!((dir - DVec3::Z).length() < 1e-9, "{dir}");
+    }
+
+    #[test]
+    fn a_joint_turns_towards_a_wanted_place_clear_of_the_line_and_ignores_one_on_it() {
+        let s = arm();
+        let bent = [
+            DQuat::from_rotation_x(-0.6),
+            DQuat::from_rotation_x(1.2),
+            DQuat::IDENTITY,
+        ];
+        let target = DVec3::new(0.0, -3.5, 1.0);
+        let solve = |toward: Option<DVec3>| {
+            let mut e = PoseEdit::new(&s, s.offsets(), &bent);
+            let miss = two_bone_toward(&mut e, 0, 1, 2, target, DVec3::X, toward);
+            assert!(miss < 1e-9, "missed by {miss}");
+            let gp = &e.global_positions;
+            assert!(((gp[1] - gp[0]).length() - 3.0).abs() < 1e-9);
+            (gp[0], gp[1])
+        };
+        let line = target.normalize();
+        let off = |p: DVec3| p - line * p.dot(line);
+        // Wanted to the side (+X), a limb's length off the line: the joint points there.
+        let (root, joint) = solve(Some(DVec3::new(5.0, -1.0, 0.0)));
+        let made = off(joint - root).normalize();
+        let wanted = off(DVec3::new(5.0, -1.0, 0.0)).normalize();
+        assert!(made.angle_between(wanted) < 1e-9, "{made} against {wanted}");
+        // Wanted on the line (no direction) or not at all: the plain solve.
+        let plain = solve(None);
+        assert!((solve(Some(target * 0.5)).1 - plain.1).length() < 1e-12);
+        assert!((solve(Some(DVec3::NAN)).1 - plain.1).length() < 1e-12);
     }
 
     #[test]

@@ -29,7 +29,7 @@ use crate::body::posture::{
     self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, shoulder_frame,
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
-use crate::motion::ik::{PoseEdit, canonical, two_bone};
+use crate::motion::ik::{PoseEdit, canonical, two_bone, two_bone_toward};
 use crate::motion::signal::{Kernel, gaussian, smoothstep};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
@@ -1194,15 +1194,17 @@ impl<'a> FrameApplier<'a> {
         for s in 0..2 {
             let arm = &roles.arms[s];
             let hand = Effector::hand(s);
-            let target = edit.global_positions[arm.upper_arm]
-                + f.shoulders * (p.get(hand.position()) * body.arm_length);
-            two_bone(
+            let shoulder = edit.global_positions[arm.upper_arm];
+            let target = shoulder + f.shoulders * (p.get(hand.position()) * body.arm_length);
+            let elbow = shoulder + f.shoulders * (p.get(Field::elbow(s)) * body.arm_length);
+            two_bone_toward(
                 &mut edit,
                 arm.upper_arm,
                 arm.elbow,
                 arm.hand,
                 target,
                 elbow_axis,
+                Some(elbow),
             );
             let rotation = shoulder_q * from_rotation_vector(p.get(hand.orientation()));
             edit.set_global_rotation(arm.hand, rotation.normalize());

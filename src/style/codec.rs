@@ -2,7 +2,9 @@
 //!
 //! Layout: the magic `SFEAT`, one format-version byte, then the features in bincode 2.0.1
 //! (serde, standard configuration); from version 2 on, the SHA-256 of everything before it
-//! closes the file; from version 3 on, the features carry their posture statistics. bincode is pinned and unmaintained, so it stays behind this module: a
+//! closes the file; from version 3 on, the features carry their posture statistics; from
+//! version 4 on, postures have 45 numbers, the elbows after the paper's 39 (older files read
+//! with no change of the elbows). bincode is pinned and unmaintained, so it stays behind this module: a
 //! later format can change the encoding behind a new version byte while old files still
 //! decode.
 //!
@@ -15,15 +17,18 @@ use std::path::Path;
 
 use sha2::{Digest, Sha256};
 
-use crate::body::posture::POSTURE_LEN;
+use crate::body::posture::{PAPER_POSTURE_LEN, POSTURE_LEN};
 use crate::style::features::StyleFeatures;
 
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes: version 3, bincode then a SHA-256 checksum; the features
-/// carry their posture statistics.
-pub const FORMAT_VERSION: u8 = 3;
+/// The format this build writes: version 4, bincode then a SHA-256 checksum; the features
+/// carry their posture statistics, and postures their elbows.
+pub const FORMAT_VERSION: u8 = 4;
+
+/// The format with statistics but postures of the paper's 39 numbers: still read.
+pub const FORMAT_VERSION_WITHOUT_ELBOWS: u8 = 3;
 
 /// The format with a checksum but without posture statistics: still read.
 pub const FORMAT_VERSION_WITHOUT_STATISTICS: u8 = 2;
@@ -110,13 +115,20 @@ pub fn encode(features: &StyleFeatures) -> Vec<u8> {
     encode_as(features, FORMAT_VERSION).expect("the current format is known")
 }
 
-/// The bytes of `features` in an older `version` (1 or 2, which have no statistics: for a
-/// reader that predates them) or the current one; `None` for a version this build does not
-/// write.
+/// The bytes of `features` in an older `version` (3, postures without the elbows; 1 or 2,
+/// which also have no statistics: for a reader that predates them) or the current one;
+/// `None` for a version this build does not write.
 pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let mut out = MAGIC.to_vec();
     out.push(version);
     let config = bincode::config::standard();
+    let narrow;
+    let features = if version == FORMAT_VERSION {
+        features
+    } else {
+        narrow = without_elbows(features);
+        &narrow
+    };
     let older = || FeaturesWithoutStatistics {
         resolution: features.resolution,
         key_deltas: features.key_deltas.clone(),
@@ -127,7 +139,9 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
         reference: features.reference.clone(),
     };
     match version {
-        FORMAT_VERSION => bincode::serde::encode_into_std_write(features, &mut out, config),
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_ELBOWS => {
+            bincode::serde::encode_into_std_write(features, &mut out, config)
+        }
         FORMAT_VERSION_WITHOUT_STATISTICS | FORMAT_VERSION_UNCHECKED => {
             bincode::serde::encode_into_std_write(older(), &mut out, config)
         }
@@ -155,7 +169,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         .split_first()
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
     let payload = match version {
-        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_STATISTICS => {
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_ELBOWS | FORMAT_VERSION_WITHOUT_STATISTICS => {
             let body_len = bytes
                 .len()
                 .checked_sub(CHECKSUM_LEN)
@@ -173,7 +187,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     };
     let config = bincode::config::standard().with_limit::<LIMIT>();
     let corrupt = |e: bincode::error::DecodeError| CodecError::Corrupt(e.to_string());
-    let (features, used): (StyleFeatures, usize) = if version == FORMAT_VERSION {
+    let (features, used): (StyleFeatures, usize) = if version >= FORMAT_VERSION_WITHOUT_ELBOWS {
         bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?
     } else {
         let (older, used): (FeaturesWithoutStatistics, usize) =
@@ -186,8 +200,63 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
             payload.len() - used
         )));
     }
+    let features = if version < FORMAT_VERSION {
+        with_elbows(features)
+    } else {
+        features
+    };
     validate(&features).map_err(CodecError::Corrupt)?;
     Ok(features)
+}
+
+/// `features` with every posture cut to the paper's 39 numbers, as formats 3 and older
+/// hold them.
+fn without_elbows(features: &StyleFeatures) -> StyleFeatures {
+    let cut = |v: &Vec<f64>| v[..v.len().min(PAPER_POSTURE_LEN)].to_vec();
+    let mut f = features.clone();
+    f.key_deltas = f.key_deltas.iter().map(cut).collect();
+    f.trajectory_deltas = f
+        .trajectory_deltas
+        .iter()
+        .map(|q| {
+            let columns = q.ncols().min(PAPER_POSTURE_LEN);
+            q.slice(ndarray::s![.., ..columns]).to_owned()
+        })
+        .collect();
+    if let Some((base, reference)) = &mut f.statistics {
+        for st in [base, reference] {
+            st.mean = cut(&st.mean);
+            st.spread = cut(&st.spread);
+        }
+    }
+    f
+}
+
+/// `features` of a format without the elbows, with postures of the paper's 39 numbers
+/// extended by elbows that the style does not change: zero deltas, and elbow statistics
+/// alike in base and reference. Anything of another length is left for [`validate`].
+fn with_elbows(mut f: StyleFeatures) -> StyleFeatures {
+    let extend = |v: &mut Vec<f64>| {
+        if v.len() == PAPER_POSTURE_LEN {
+            v.resize(POSTURE_LEN, 0.0);
+        }
+    };
+    f.key_deltas.iter_mut().for_each(extend);
+    for q in &mut f.trajectory_deltas {
+        if q.ncols() == PAPER_POSTURE_LEN {
+            let mut wide = ndarray::Array2::zeros((q.nrows(), POSTURE_LEN));
+            wide.slice_mut(ndarray::s![.., ..PAPER_POSTURE_LEN])
+                .assign(q);
+            *q = wide;
+        }
+    }
+    if let Some((base, reference)) = &mut f.statistics {
+        for st in [base, reference] {
+            extend(&mut st.mean);
+            extend(&mut st.spread);
+        }
+    }
+    f
 }
 
 /// Checks that the parts of a feature set fit together and that every number is usable.
@@ -212,7 +281,7 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
         return Err(format!("resolution {}", f.resolution));
     }
     if f.key_deltas.iter().any(|d| d.len() != POSTURE_LEN) {
-        return Err("a key delta without 39 numbers".into());
+        return Err(format!("a key delta without {POSTURE_LEN} numbers"));
     }
     if f.time_warps.iter().any(|w| w.len() != f.resolution) {
         return Err("a time warp of the wrong length".into());
@@ -249,7 +318,7 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
     if let Some((base, reference)) = &f.statistics {
         for (which, st) in [("base", base), ("reference", reference)] {
             if st.mean.len() != POSTURE_LEN || st.spread.len() != POSTURE_LEN {
-                return Err(format!("{which} statistics without 39 numbers"));
+                return Err(format!("{which} statistics without {POSTURE_LEN} numbers"));
             }
             let numbers = st.mean.iter().chain(&st.spread).enumerate();
             if let Some((i, v)) = numbers.clone().find(|(_, v)| bad(**v)) {

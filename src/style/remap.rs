@@ -229,6 +229,8 @@ fn mirrored_field(field: Field) -> Field {
         Field::LeftFootOrientation => Field::RightFootOrientation,
         Field::RightFootPosition => Field::LeftFootPosition,
         Field::RightFootOrientation => Field::LeftFootOrientation,
+        Field::LeftElbowPosition => Field::RightElbowPosition,
+        Field::RightElbowPosition => Field::LeftElbowPosition,
         other => other,
     }
 }
@@ -258,6 +260,12 @@ fn is_effector_orientation(field: Field) -> bool {
     )
 }
 
+/// Whether an exchange of arms and legs leaves `field` without a counterpart (the elbows:
+/// the posture has no knees), so that it is not carried over.
+fn has_no_counterpart(field: Field) -> bool {
+    matches!(field, Field::LeftElbowPosition | Field::RightElbowPosition)
+}
+
 /// The signs a mirror gives a field's three numbers: a vector negates x, a rotation vector
 /// (axial) negates y and z.
 fn mirror_signs(field: Field) -> [f64; 3] {
@@ -267,8 +275,8 @@ fn mirror_signs(field: Field) -> [f64; 3] {
     }
 }
 
-/// 39 posture numbers (a posture or a delta) mirrored; `signed = false` only exchanges sides
-/// (for spreads, which have no sign). Anything but 39 numbers is returned as it is: a
+/// Posture numbers (a posture or a delta) mirrored; `signed = false` only exchanges sides
+/// (for spreads, which have no sign). Anything but a whole posture is returned as it is: a
 /// validated feature set has no such rows, and a remap must not panic on one that was not.
 fn mirror_numbers(values: &[f64], signed: bool) -> Vec<f64> {
     if values.len() != POSTURE_LEN {
@@ -289,7 +297,8 @@ fn mirror_numbers(values: &[f64], signed: bool) -> Vec<f64> {
     out
 }
 
-/// 39 numbers with arms and legs exchanged; effector orientations set to `orientation`.
+/// Posture numbers with arms and legs exchanged; effector orientations, and the elbows, which
+/// have no counterpart, set to `orientation`.
 fn exchange_numbers(values: &[f64], orientation: f64) -> Vec<f64> {
     if values.len() != POSTURE_LEN {
         return values.to_vec();
@@ -298,7 +307,7 @@ fn exchange_numbers(values: &[f64], orientation: f64) -> Vec<f64> {
     for field in FIELDS {
         let to = exchanged_field(field).start();
         for k in 0..3 {
-            out[to + k] = if is_effector_orientation(field) {
+            out[to + k] = if is_effector_orientation(field) || has_no_counterpart(field) {
                 orientation
             } else {
                 values[field.start() + k]
