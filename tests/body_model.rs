@@ -575,7 +575,7 @@ fn sidecar_files_and_flags_take_precedence_in_that_order() {
 }
 
 #[test]
-fn posture_fields_cover_39_numbers_once() {
+fn posture_fields_cover_45_numbers_once() {
     let mut seen = [false; POSTURE_LEN];
     for f in &FIELDS {
         for k in f.range() {
@@ -592,6 +592,10 @@ fn posture_fields_cover_39_numbers_once() {
             .count(),
         7
     );
+    // The paper's 39 numbers first (what older feature files hold), then the elbows; the
+    // signature compares the paper's fields but the travel.
+    assert_eq!(posture::PAPER_POSTURE_LEN, 39);
+    assert_eq!(styledb::evaluate::DISTANCE_DIMENSIONS, 36);
 }
 
 #[test]

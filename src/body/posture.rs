@@ -80,8 +80,20 @@ use crate::motion::skeleton::Skeleton;
 pub const POSTURE_LEN: usize = 45;
 
 /// Numbers of the paper's thirteen fields, which come first: what postures had before the
-/// elbows joined them (feature files of format 3 and older hold this many).
-pub const PAPER_POSTURE_LEN: usize = 39;
+/// elbows joined them (feature files of format 3 and older hold this many). Counted from
+/// [`Field::is_paper`], and checked at compile time to be the layout's first fields.
+pub const PAPER_POSTURE_LEN: usize = {
+    let mut n = 0;
+    let mut k = 0;
+    while k < Field::ALL.len() {
+        if Field::ALL[k].is_paper() {
+            assert!(n == 3 * k, "the paper's fields come first");
+            n += 3;
+        }
+        k += 1;
+    }
+    n
+};
 
 /// Whether a field is a position-like vector (differences subtract) or a rotation vector
 /// (differences are left quotients).

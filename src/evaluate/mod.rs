@@ -633,9 +633,19 @@ pub fn score_body_stats(results: &mut [CaseResult]) {
 /// pelvis velocity). The elbows, added to the posture later, are left out, so that the
 /// signature reads as it always has and stays comparable across versions; the body
 /// statistics see the arms whole.
-pub fn in_signature(field: posture::Field) -> bool {
+pub const fn in_signature(field: posture::Field) -> bool {
     field.is_paper() && !field.is_travel()
 }
 
-/// Number of posture numbers the distance uses.
-pub const DISTANCE_DIMENSIONS: usize = 3 * (posture::FIELDS.len() - 3);
+/// Number of posture numbers the distance uses: three for each field [`in_signature`].
+pub const DISTANCE_DIMENSIONS: usize = {
+    let mut n = 0;
+    let mut k = 0;
+    while k < posture::FIELDS.len() {
+        if in_signature(posture::FIELDS[k]) {
+            n += 3;
+        }
+        k += 1;
+    }
+    n
+};
