@@ -283,12 +283,27 @@ fn extract_writes_no_feature_file_that_apply_would_refuse() {
 #[test]
 fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     let (f, bytes) = tired_features();
-    assert_eq!(bytes[5], 4);
-    assert_eq!(codec::FORMAT_VERSION, 4);
+    assert_eq!(bytes[5], 5);
+    assert_eq!(codec::FORMAT_VERSION, 5);
     assert!(f.statistics.is_some());
+    assert!(f.rest.is_some());
+    // Version 4 has no rest layout: it reads without one.
+    let without_rest = StyleFeatures {
+        rest: None,
+        ..f.clone()
+    };
+    let old = codec::encode_as(f, 4).unwrap();
+    assert_eq!(old[5], 4);
+    assert_eq!(codec::decode(&old).unwrap(), without_rest, "version 4");
+    // A rest layout that is not made of unit vectors is refused.
+    let mut bent = f.clone();
+    if let Some(r) = &mut bent.rest {
+        r.trunk *= 2.0;
+    }
+    assert!(codec::validate(&bent).is_err());
     // Versions 1 to 3 have no elbows: they read with elbows that the style does not change
     // (zero deltas, the same statistics in base and reference).
-    let mut no_elbows = f.clone();
+    let mut no_elbows = without_rest.clone();
     let elbows = [Field::LeftElbowPosition, Field::RightElbowPosition];
     for d in &mut no_elbows.key_deltas {
         elbows.iter().for_each(|e| d[e.range()].fill(0.0));
@@ -920,6 +935,39 @@ fn an_unknown_style_in_a_large_library_gives_a_short_error_with_a_suggestion() {
     assert!(err.contains("did you mean 'tired'?"), "{err}");
     assert!(err.contains("1981 more"), "{err}");
     assert!(err.len() < 2000, "{} bytes", err.len());
+}
+
+#[test]
+fn an_anchor_weight_outside_zero_to_one_is_refused_and_zero_is_the_change_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("t.sfeat"), &tired_features().1).unwrap();
+    let apply = |anchor: &str, out: &str| {
+        let mut c = styledb(d);
+        c.args(["apply", "--feature", "t.sfeat", "-o", out])
+            .arg(format!("--anchor={anchor}"))
+            .arg(sample("run_neutral.bvh"));
+        c
+    };
+    for anchor in ["1.5", "-0.1", "nan", "half"] {
+        let (_, err) = fails(&mut apply(anchor, "o.bvh"));
+        assert!(
+            err.contains("0 (the style's change alone) to 1") || err.contains("not a number"),
+            "{err}"
+        );
+    }
+    assert!(!d.join("o.bvh").exists());
+    ok(&mut apply("0", "none.bvh"));
+    ok(&mut apply("1", "all.bvh"));
+    ok(styledb(d)
+        .args(["apply", "--feature", "t.sfeat", "-o", "default.bvh"])
+        .arg(sample("run_neutral.bvh")));
+    // The tired walk onto the run: anchoring moves the run's mean posture, so the outputs
+    // differ, and the default is neither end.
+    let read = |name: &str| std::fs::read_to_string(d.join(name)).unwrap();
+    let (none, all, default) = (read("none.bvh"), read("all.bvh"), read("default.bvh"));
+    assert_ne!(none, default);
+    assert_ne!(all, default);
 }
 
 #[test]

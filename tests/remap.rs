@@ -256,6 +256,7 @@ fn any_features() -> impl Strategy<Value = StyleFeatures> {
                         spread: spread(&stats[3]),
                     },
                 )),
+                rest: None,
             }
         })
 }
@@ -642,26 +643,38 @@ fn a_mirrored_gait_style_on_a_mirrored_walk_is_the_mirrored_styled_walk() {
         mirror_input.keys(),
         "the cycle starts at the other foot"
     );
-    let out = styled(&f, &input);
-    let mirror_out = styled(&mirrored(&f), &mirror_input);
-    assert_eq!(out.keys, mirror_out.keys);
-    // From just after the first tiled strike: at that frame itself the take before it ends.
-    let cycles = out.keys[0] + 1..=*out.keys.last().unwrap();
-    assert!(
-        cycles.clone().count() > out.clip.frame_count() / 2,
-        "{:?}",
-        out.keys
-    );
-    let plane = m.plane(&forward_clip(&s, &clip));
-    let worst = worst_mirror_error_in(&s, plane, &m, &out.clip, &mirror_out.clip, cycles.clone());
-    let wrong = styled(&f, &mirror_input);
-    let unmirrored = worst_mirror_error_in(&s, plane, &m, &out.clip, &wrong.clip, cycles.clone());
-    println!(
-        "walk, frames {cycles:?}: mirrored output vs output of the mirrored, worst {worst:.2e} \
-         cm (the style as it is: {unmirrored:.2} cm)"
-    );
-    assert!(worst < 1e-6, "{worst}");
-    assert!(unmirrored > 1.0, "{unmirrored}");
+    // The change alone mirrors exactly. The anchoring of the mean posture
+    // (`ApplyOptions::anchor`) takes each input's mean over its own keyed cycles, which in
+    // the mirrored take start half a cycle later: the same within a fraction of a millimetre.
+    let unanchored = ApplyOptions {
+        anchor: 0.0,
+        ..ApplyOptions::default()
+    };
+    for (options, tolerance) in [(unanchored, 1e-6), (ApplyOptions::default(), 0.2)] {
+        let out = input.styled(&f, options).unwrap();
+        let mirror_out = mirror_input.styled(&mirrored(&f), options).unwrap();
+        assert_eq!(out.keys, mirror_out.keys);
+        // From just after the first tiled strike: at that frame itself the take before it ends.
+        let cycles = out.keys[0] + 1..=*out.keys.last().unwrap();
+        assert!(
+            cycles.clone().count() > out.clip.frame_count() / 2,
+            "{:?}",
+            out.keys
+        );
+        let plane = m.plane(&forward_clip(&s, &clip));
+        let worst =
+            worst_mirror_error_in(&s, plane, &m, &out.clip, &mirror_out.clip, cycles.clone());
+        let wrong = mirror_input.styled(&f, options).unwrap();
+        let unmirrored =
+            worst_mirror_error_in(&s, plane, &m, &out.clip, &wrong.clip, cycles.clone());
+        println!(
+            "walk, frames {cycles:?}, anchor {}: mirrored output vs output of the mirrored, \
+             worst {worst:.2e} cm (the style as it is: {unmirrored:.2} cm)",
+            options.anchor
+        );
+        assert!(worst < tolerance, "{worst}");
+        assert!(unmirrored > 1.0, "{unmirrored}");
+    }
 }
 
 #[test]

@@ -51,6 +51,7 @@ fn small_features(k: usize) -> StyleFeatures {
         base: info("base"),
         reference: info("reference"),
         statistics: None,
+        rest: None,
     }
 }
 

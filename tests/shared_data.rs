@@ -188,15 +188,83 @@ fn bandai_case(
 
 /// What `styledb eval CASES --data DATA --json` prints, run in a scratch folder.
 fn eval_json(cases: &std::path::Path, data: &std::path::Path) -> serde_json::Value {
+    eval_json_with(cases, data, &[])
+}
+
+/// [`eval_json`] with more arguments.
+fn eval_json_with(
+    cases: &std::path::Path,
+    data: &std::path::Path,
+    more: &[&str],
+) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
-    let (out, _) = common::ok(common::styledb(dir.path()).args([
-        "eval",
-        cases.to_str().unwrap(),
-        "--data",
-        data.to_str().unwrap(),
-        "--json",
-    ]));
+    let (out, _) = common::ok(
+        common::styledb(dir.path())
+            .args([
+                "eval",
+                cases.to_str().unwrap(),
+                "--data",
+                data.to_str().unwrap(),
+                "--json",
+            ])
+            .args(more),
+    );
     serde_json::from_str(&out).unwrap()
+}
+
+/// Regression: the neutral backward walk holds its hands 100–125° from the neutral walk's,
+/// while the styled backward walks hold them within a few tens of degrees of the same
+/// style's walk. A walk's change of style added to the backward walk kept that turn, and
+/// the styled backward walks came out further from the actor's than the input was (tired
+/// −0.43, old −0.18, masculinity −0.28); anchored halfway to the reference's own mean
+/// posture, +0.13, +0.35 and +0.21, and the body statistics agree.
+#[test]
+fn a_walk_style_on_the_backward_walk_holds_the_hands_as_the_actor_does() {
+    let Some(data) =
+        common::shared_data("a_walk_style_on_the_backward_walk_holds_the_hands_as_the_actor_does")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let cases = dir.path().join("cases.tsv");
+    let mut table = String::from("case\tstyle\tbase\treference\tinput\ttruth\n");
+    for style in ["tired", "old", "masculinity"] {
+        table += &format!(
+            "{style}\t{style}\tbandai-namco-1/dataset-1_walk_normal_001.bvh\t\
+             bandai-namco-1/dataset-1_walk_{style}_001.bvh\t\
+             bandai-namco-1/dataset-1_walk-back_normal_001.bvh\t\
+             bandai-namco-1/dataset-1_walk-back_{style}_001.bvh\n"
+        );
+    }
+    std::fs::write(&cases, table).unwrap();
+    let anchored = eval_json(&cases, &data);
+    let unanchored = eval_json_with(&cases, &data, &["--anchor", "0"]);
+    for (a, u) in anchored
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(unanchored.as_array().unwrap())
+    {
+        let name = a["case"].as_str().unwrap();
+        let number = |c: &serde_json::Value, k: &str| c[k].as_f64().unwrap();
+        assert!(
+            number(u, "improvement") < 0.0,
+            "{name}: the change alone scores {:.3}",
+            number(u, "improvement")
+        );
+        assert!(
+            number(a, "improvement") > 0.1,
+            "{name}: anchored, {:.3}",
+            number(a, "improvement")
+        );
+        assert!(
+            number(a, "body_improvement") > number(u, "body_improvement"),
+            "{name}: body {:.3} against {:.3}",
+            number(a, "body_improvement"),
+            number(u, "body_improvement")
+        );
+        assert!(number(a, "acceleration_ratio") < 1.1, "{name}: accel");
+    }
 }
 
 /// Regression: the old walk-back's long double support lifts and lands each foot at another

@@ -11,6 +11,7 @@ use styledb::codec::{self, CodecError};
 use styledb::evaluate::{bone_length_change, foot_sliding};
 use styledb::features::StyleFeatures;
 use styledb::kinematics::forward_clip;
+use styledb::style::statistics::ANCHOR_WEIGHT;
 
 fn prepare(path: &std::path::Path) -> AnalysedMotion {
     let m = styledb::read_motion(path).unwrap_or_else(|e| panic!("{e}"));
@@ -79,34 +80,47 @@ fn a_trunk_lean_style_leans_the_output_trunk_by_that_angle() {
     let f = features(&walk, &lean);
     let wanted = trunk_tilt(&lean, &lean.analysis.clip) - trunk_tilt(&walk, &walk.analysis.clip);
     assert!(wanted > 8.0, "the sample leans by {wanted:.2}°");
+    let base_tilt = trunk_tilt(&walk, &walk.analysis.clip);
     for input_file in ["run_neutral.bvh", "walkback_neutral.bvh", "walk_happy.bvh"] {
         let input = prepare(&sample(input_file));
-        let out = styled(&f, &input, ApplyOptions::default());
-        let got = trunk_tilt(&input, &out.clip) - trunk_tilt(&input, &input.analysis.clip);
-        assert!(
-            (got - wanted).abs() < 1.0,
-            "{input_file}: the trunk leans {got:.2}° further, the style {wanted:.2}°"
-        );
-        // A lean-only style changes no timing.
-        assert_eq!(
-            out.clip.frame_count(),
-            input.analysis.clip.frame_count(),
-            "{input_file}"
-        );
-        // Half the scale, half the lean.
-        let half = styled(
-            &f,
-            &input,
-            ApplyOptions {
-                scale: 0.5,
+        let input_tilt = trunk_tilt(&input, &input.analysis.clip);
+        // The change alone leans the input by the style's angle; anchored, the mean lean
+        // also goes `anchor` of the way from the input's own to the base's (the reference's
+        // own lean, where the style adds its change).
+        for anchor in [0.0, 0.5] {
+            let options = ApplyOptions {
+                anchor,
                 ..ApplyOptions::default()
-            },
-        );
-        let got = trunk_tilt(&input, &half.clip) - trunk_tilt(&input, &input.analysis.clip);
-        assert!(
-            (got - wanted / 2.0).abs() < 1.0,
-            "{input_file}: at scale 0.5, {got:.2}°"
-        );
+            };
+            let out = styled(&f, &input, options);
+            let got = trunk_tilt(&input, &out.clip) - input_tilt;
+            let expected = wanted + anchor * (base_tilt - input_tilt);
+            assert!(
+                (got - expected).abs() < 1.0,
+                "{input_file}, anchor {anchor}: the trunk leans {got:.2}° further, \
+                 {expected:.2}° expected (the style {wanted:.2}°)"
+            );
+            // A lean-only style changes no timing.
+            assert_eq!(
+                out.clip.frame_count(),
+                input.analysis.clip.frame_count(),
+                "{input_file}"
+            );
+            // Half the scale, half the lean.
+            let half = styled(
+                &f,
+                &input,
+                ApplyOptions {
+                    scale: 0.5,
+                    ..options
+                },
+            );
+            let got = trunk_tilt(&input, &half.clip) - input_tilt;
+            assert!(
+                (got - expected / 2.0).abs() < 1.0,
+                "{input_file}, anchor {anchor}: at scale 0.5, {got:.2}°"
+            );
+        }
     }
 }
 
@@ -861,19 +875,35 @@ fn a_style_means_the_same_whatever_the_joint_axes() {
         let f_reaxed = features(&reaxed(&base), &reaxed(&reference));
         let input_reaxed = reaxed(&input);
         let leg = styledb::contacts::mean_leg_length(&input.skeleton, &input.roles);
-        for transfer in [Transfer::Paper, Transfer::Shift] {
+        // The change of style never depends on the joint axes. The anchoring of the mean
+        // posture compares joint rotations' values, which only rigs laid out alike at rest
+        // share: a re-axed rig lies otherwise at rest, so with one side re-axed the joint
+        // rotations are not anchored (checked with the anchoring off), and with both re-axed
+        // alike they are, to the same effect.
+        for (transfer, anchor) in [
+            (Transfer::Paper, 0.0),
+            (Transfer::Shift, 0.0),
+            (Transfer::Paper, ANCHOR_WEIGHT),
+            (Transfer::Shift, ANCHOR_WEIGHT),
+        ] {
             let options = ApplyOptions {
                 transfer,
+                anchor,
                 ..ApplyOptions::default()
             };
             let world = |m: &AnalysedMotion, f: &StyleFeatures| {
                 forward_clip(&m.skeleton, &styled(f, m, options).clip)
             };
             let plain = world(&input, &f);
-            for (what, other) in [
-                ("input", world(&input_reaxed, &f)),
-                ("example", world(&input, &f_reaxed)),
-            ] {
+            let others = if anchor == 0.0 {
+                vec![
+                    ("input", world(&input_reaxed, &f)),
+                    ("example", world(&input, &f_reaxed)),
+                ]
+            } else {
+                vec![("both", world(&input_reaxed, &f_reaxed))]
+            };
+            for (what, other) in others {
                 assert_eq!(other.frame_count(), plain.frame_count(), "{what} re-axed");
                 for k in 0..plain.frame_count() {
                     for (a, b) in plain
@@ -884,7 +914,8 @@ fn a_style_means_the_same_whatever_the_joint_axes() {
                         let apart = (*a - *b).length() / leg;
                         assert!(
                             apart < 1e-9,
-                            "{} {transfer:?}, {what} re-axed: frame {k} {apart:e} leg lengths apart",
+                            "{} {transfer:?} anchor {anchor}, {what} re-axed: frame {k} \
+                             {apart:e} leg lengths apart",
                             input.name
                         );
                     }

@@ -5,7 +5,8 @@
 //!
 //! - [`roles`]: which joint is the pelvis, a hand, a knee…; [`rig`]: the rig files that
 //!   override them.
-//! - [`measure`]: limb lengths, by which the body model normalises.
+//! - [`measure`]: limb lengths, by which the body model normalises; [`rest`]: which way
+//!   the rig's bones lie at rest, which says whether two rigs' joint rotations compare.
 //! - [`contacts`]: when each foot is planted.
 //! - [`keytimes`]: the frames that divide a motion into segments (gait cycles and actions,
 //!   and which source wins); [`sidecar`]: keytime files beside a BVH file; [`loops`]: clips
@@ -19,6 +20,7 @@ pub mod keytimes;
 pub mod loops;
 pub mod measure;
 pub mod posture;
+pub mod rest;
 pub mod rig;
 pub mod roles;
 pub mod sidecar;

@@ -26,7 +26,8 @@
 //! kinematics then took that from the input's own arm. Played at the style's pace, the
 //! input's arm swung its elbow where the style's does not: on the identity of the bows,
 //! elbows swept 60–90° about that line within five frames. With the elbow in the posture the
-//! style says where it points, and application turns the arm towards it.//!
+//! style says where it points, and application turns the arm towards it.
+//!
 //! # Body frames
 //!
 //! Built from joint positions, never from a skeleton's private joint axes, so that a style
@@ -71,6 +72,7 @@ use glam::{DMat3, DQuat, DVec3};
 use serde::Serialize;
 
 use crate::body::contacts::{Contacts, arm_length, mean_leg_length, percentile};
+use crate::body::rest::RestLayout;
 use crate::body::roles::Roles;
 use crate::motion::kinematics::ClipPoses;
 use crate::motion::signal::{gaussian, smoothstep};
@@ -186,6 +188,37 @@ impl Field {
             | Field::NeckRotation => FieldKind::Rotation,
             _ => FieldKind::Vector,
         }
+    }
+
+    /// Whether the field is a joint's own rotation (a hand, a foot, the pelvis, the head) in
+    /// a body frame: measured from the rig's rest pose, so that its value (unlike its
+    /// differences) compares only between rigs of one rest layout
+    /// ([`crate::body::rest::RestLayout`]). The back's rotation is made of body frames
+    /// alone.
+    pub const fn is_rest_relative(self) -> bool {
+        matches!(
+            self,
+            Field::LeftHandOrientation
+                | Field::RightHandOrientation
+                | Field::LeftFootOrientation
+                | Field::RightFootOrientation
+                | Field::PelvisRelativeOrientation
+                | Field::NeckRotation
+        )
+    }
+
+    /// Whether the field is where a limb's joint is (a hand, an elbow or a foot): what the
+    /// limbs' inverse kinematics must reach, and the ground and the contacts hold.
+    pub const fn is_limb_position(self) -> bool {
+        matches!(
+            self,
+            Field::LeftHandPosition
+                | Field::RightHandPosition
+                | Field::LeftElbowPosition
+                | Field::RightElbowPosition
+                | Field::LeftFootPosition
+                | Field::RightFootPosition
+        )
     }
 
     /// Whether the field is travel rather than pose (the absolute pelvis velocity): style
@@ -491,6 +524,8 @@ pub struct Body {
     pub arm_length: f64,
     /// Height of a planted ankle (a low percentile of ankle heights).
     pub ankle_floor: f64,
+    /// Which way the rig's bones lie at rest: what its joint rotations are measured from.
+    pub rest: RestLayout,
 }
 
 impl Body {
@@ -570,6 +605,7 @@ pub fn measure_body(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses) -> Bo
         leg_length: if leg > 0.0 { leg } else { 1.0 },
         arm_length: if arm > 0.0 { arm } else { 1.0 },
         ankle_floor: percentile(&mut ankles, 0.05),
+        rest: RestLayout::of(skeleton, roles),
     }
 }
 
@@ -861,6 +897,7 @@ mod tests {
             leg_length: 1.0,
             arm_length: 0.6,
             ankle_floor: 0.0,
+            rest: RestLayout::default(),
         };
         let frames = vec![
             BodyFrames {

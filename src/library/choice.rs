@@ -172,6 +172,7 @@ impl Choice {
             scale,
             parts: self.parts,
             transfer: self.transfer,
+            anchor: crate::style::statistics::ANCHOR_WEIGHT,
         }
     }
 }

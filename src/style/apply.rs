@@ -36,7 +36,9 @@ use crate::style::features::{
     Analysis, EFFECTORS, MAX_STRIDE_RATIO, StyleFeatures, convert_effectors, effector_frames,
     invert_curve, keyed_statistics,
 };
-use crate::style::statistics::{Statistics, StatisticsChange, transfer};
+use crate::style::statistics::{
+    ANCHOR_WEIGHT, Statistics, StatisticsChange, anchor_correction, transfer,
+};
 
 /// Which parts of the features to apply (`--only temporal,keyposes,trajectories`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -96,6 +98,10 @@ pub struct ApplyOptions {
     pub parts: Parts,
     /// How the postural change is carried over.
     pub transfer: Transfer,
+    /// How far the output's mean posture goes from the input's plus the style's change
+    /// towards the reference's own ([`crate::style::statistics::ANCHOR_WEIGHT`]): 0 the
+    /// change alone, as the paper; 1 the reference's mean.
+    pub anchor: f64,
 }
 
 /// How the postural part of a style is carried over to an input.
@@ -137,6 +143,7 @@ impl Default for ApplyOptions {
             scale: 1.0,
             parts: Parts::ALL,
             transfer: Transfer::Paper,
+            anchor: ANCHOR_WEIGHT,
         }
     }
 }
@@ -692,6 +699,9 @@ pub struct FrameApplier<'a> {
     ground: [(f64, Option<f64>); 2],
     /// For [`Transfer::Statistics`]: the input's statistics and the example's change.
     statistics: Option<(Statistics, StatisticsChange)>,
+    /// [`anchor_correction`] at [`ApplyOptions::anchor`], added to every delta (zero for
+    /// features without statistics or a rest layout, or with the key poses left out).
+    anchor: Posture,
 }
 
 /// The lowest height joint `j` reaches in `poses`.
@@ -726,6 +736,14 @@ impl<'a> FrameApplier<'a> {
         input_keys: &[usize],
         options: ApplyOptions,
     ) -> FrameApplier<'a> {
+        // Statistics of an input without keys or postures (which application refuses before
+        // it gets here) are none: nothing to anchor or shift.
+        let input_statistics = (features.statistics.is_some()
+            && input
+                .keys
+                .first()
+                .is_some_and(|&k| k < input.track.postures.len()))
+        .then(|| keyed_statistics(input));
         FrameApplier {
             features,
             skeleton,
@@ -734,16 +752,24 @@ impl<'a> FrameApplier<'a> {
             input_frames: effector_frames(&input.track, input_keys, features.base.cyclic),
             options,
             carrier: translation_carrier(skeleton, roles.pelvis),
-            statistics: match (options.transfer, &features.statistics) {
-                (Transfer::Statistics, Some((base, reference))) => Some((
-                    keyed_statistics(input),
-                    StatisticsChange::between(base, reference),
-                )),
-                (Transfer::Shift, Some((base, reference))) => Some((
-                    keyed_statistics(input),
+            statistics: match (options.transfer, &features.statistics, &input_statistics) {
+                (Transfer::Statistics, Some((base, reference)), Some(own)) => {
+                    Some((own.clone(), StatisticsChange::between(base, reference)))
+                }
+                (Transfer::Shift, Some((base, reference)), Some(own)) => Some((
+                    own.clone(),
                     StatisticsChange::between(base, reference).without_spread(),
                 )),
                 _ => None,
+            },
+            anchor: match (&features.statistics, &input_statistics, &features.rest) {
+                (Some((base, reference)), Some(own), Some(rest))
+                    if options.parts.keyposes && options.anchor != 0.0 =>
+                {
+                    let same_rest_layout = rest.is_like(&input.track.body.rest);
+                    anchor_correction(base, reference, own, options.anchor, same_rest_layout)
+                }
+                _ => Posture::ZERO,
             },
             ground: std::array::from_fn(|s| {
                 let leg = &roles.legs[s];
@@ -920,14 +946,18 @@ impl<'a> FrameApplier<'a> {
     }
 
     fn target_of(&self, posture: &Posture, at: SegmentTime) -> Posture {
-        let delta = match &self.statistics {
+        let s = self.options.scale;
+        let mut delta = match &self.statistics {
             Some((stats, change)) => {
                 let mut d = transfer(posture, stats, change);
-                d.iter_mut().for_each(|v| *v *= self.options.scale);
+                d.iter_mut().for_each(|v| *v *= s);
                 d
             }
             None => self.delta(at),
         };
+        for (d, a) in delta.iter_mut().zip(self.anchor.iter()) {
+            *d += a * s;
+        }
         posture::add(posture, &delta)
     }
 
@@ -2216,6 +2246,7 @@ mod tests {
             base: info(base_seconds),
             reference: info(reference_seconds),
             statistics: None,
+            rest: None,
         }
     }
 

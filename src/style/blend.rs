@@ -192,6 +192,13 @@ pub fn blend(
         base,
         reference,
         statistics: blend_statistics(sets, heaviest, keep),
+        // The blended reference statistics are the heaviest set's base moved by every
+        // set's change: their joint rotations are measured as on the heaviest's rig only if
+        // every set's was laid out alike.
+        rest: heaviest.rest.filter(|r| {
+            sets.iter()
+                .all(|(f, _)| f.rest.is_some_and(|other| r.is_like(&other)))
+        }),
     })
 }
 
@@ -304,6 +311,7 @@ mod tests {
             base: info("base"),
             reference: info("reference"),
             statistics: Some((still, moved)),
+            rest: None,
         }
     }
 

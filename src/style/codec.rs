@@ -4,7 +4,8 @@
 //! (serde, standard configuration); from version 2 on, the SHA-256 of everything before it
 //! closes the file; from version 3 on, the features carry their posture statistics; from
 //! version 4 on, postures have 45 numbers, the elbows after the paper's 39 (older files read
-//! with no change of the elbows). bincode is pinned and unmaintained, so it stays behind this module: a
+//! with no change of the elbows); from version 5 on, they carry the rest layout of the
+//! reference's rig (older files read without one). bincode is pinned and unmaintained, so it stays behind this module: a
 //! later format can change the encoding behind a new version byte while old files still
 //! decode.
 //!
@@ -19,13 +20,18 @@ use sha2::{Digest, Sha256};
 
 use crate::body::posture::{PAPER_POSTURE_LEN, POSTURE_LEN};
 use crate::style::features::StyleFeatures;
+use crate::style::statistics::Statistics;
 
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes: version 4, bincode then a SHA-256 checksum; the features
-/// carry their posture statistics, and postures their elbows.
-pub const FORMAT_VERSION: u8 = 4;
+/// The format this build writes: version 5, bincode then a SHA-256 checksum; the features
+/// carry their posture statistics and the reference's rest layout, and postures their
+/// elbows.
+pub const FORMAT_VERSION: u8 = 5;
+
+/// The format with statistics and elbows but without the rest layout: still read.
+pub const FORMAT_VERSION_WITHOUT_REST: u8 = 4;
 
 /// The format with statistics but postures of the paper's 39 numbers: still read.
 pub const FORMAT_VERSION_WITHOUT_ELBOWS: u8 = 3;
@@ -94,6 +100,35 @@ struct FeaturesWithoutStatistics {
     reference: crate::style::features::MotionInfo,
 }
 
+/// The features as formats 3 and 4 laid them out: everything but the rest layout.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FeaturesWithoutRest {
+    resolution: usize,
+    key_deltas: Vec<Vec<f64>>,
+    time_warps: Vec<Vec<f64>>,
+    duration_ratios: Vec<f64>,
+    trajectory_deltas: Vec<ndarray::Array2<f64>>,
+    base: crate::style::features::MotionInfo,
+    reference: crate::style::features::MotionInfo,
+    statistics: Option<(Statistics, Statistics)>,
+}
+
+impl From<FeaturesWithoutRest> for StyleFeatures {
+    fn from(f: FeaturesWithoutRest) -> StyleFeatures {
+        StyleFeatures {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas,
+            time_warps: f.time_warps,
+            duration_ratios: f.duration_ratios,
+            trajectory_deltas: f.trajectory_deltas,
+            base: f.base,
+            reference: f.reference,
+            statistics: f.statistics,
+            rest: None,
+        }
+    }
+}
+
 impl From<FeaturesWithoutStatistics> for StyleFeatures {
     fn from(f: FeaturesWithoutStatistics) -> StyleFeatures {
         StyleFeatures {
@@ -105,6 +140,7 @@ impl From<FeaturesWithoutStatistics> for StyleFeatures {
             base: f.base,
             reference: f.reference,
             statistics: None,
+            rest: None,
         }
     }
 }
@@ -115,19 +151,30 @@ pub fn encode(features: &StyleFeatures) -> Vec<u8> {
     encode_as(features, FORMAT_VERSION).expect("the current format is known")
 }
 
-/// The bytes of `features` in an older `version` (3, postures without the elbows; 1 or 2,
-/// which also have no statistics: for a reader that predates them) or the current one;
+/// The bytes of `features` in an older `version` (4, without the rest layout; 3, also
+/// postures without the elbows; 1 or 2, which also have no statistics: for a reader that
+/// predates them) or the current one;
 /// `None` for a version this build does not write.
 pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let mut out = MAGIC.to_vec();
     out.push(version);
     let config = bincode::config::standard();
     let narrow;
-    let features = if version == FORMAT_VERSION {
+    let features = if version >= FORMAT_VERSION_WITHOUT_REST {
         features
     } else {
         narrow = without_elbows(features);
         &narrow
+    };
+    let without_rest = || FeaturesWithoutRest {
+        resolution: features.resolution,
+        key_deltas: features.key_deltas.clone(),
+        time_warps: features.time_warps.clone(),
+        duration_ratios: features.duration_ratios.clone(),
+        trajectory_deltas: features.trajectory_deltas.clone(),
+        base: features.base.clone(),
+        reference: features.reference.clone(),
+        statistics: features.statistics.clone(),
     };
     let older = || FeaturesWithoutStatistics {
         resolution: features.resolution,
@@ -139,8 +186,9 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
         reference: features.reference.clone(),
     };
     match version {
-        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_ELBOWS => {
-            bincode::serde::encode_into_std_write(features, &mut out, config)
+        FORMAT_VERSION => bincode::serde::encode_into_std_write(features, &mut out, config),
+        FORMAT_VERSION_WITHOUT_REST | FORMAT_VERSION_WITHOUT_ELBOWS => {
+            bincode::serde::encode_into_std_write(without_rest(), &mut out, config)
         }
         FORMAT_VERSION_WITHOUT_STATISTICS | FORMAT_VERSION_UNCHECKED => {
             bincode::serde::encode_into_std_write(older(), &mut out, config)
@@ -169,7 +217,10 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         .split_first()
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
     let payload = match version {
-        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_ELBOWS | FORMAT_VERSION_WITHOUT_STATISTICS => {
+        FORMAT_VERSION
+        | FORMAT_VERSION_WITHOUT_REST
+        | FORMAT_VERSION_WITHOUT_ELBOWS
+        | FORMAT_VERSION_WITHOUT_STATISTICS => {
             let body_len = bytes
                 .len()
                 .checked_sub(CHECKSUM_LEN)
@@ -187,8 +238,12 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     };
     let config = bincode::config::standard().with_limit::<LIMIT>();
     let corrupt = |e: bincode::error::DecodeError| CodecError::Corrupt(e.to_string());
-    let (features, used): (StyleFeatures, usize) = if version >= FORMAT_VERSION_WITHOUT_ELBOWS {
+    let (features, used): (StyleFeatures, usize) = if version == FORMAT_VERSION {
         bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?
+    } else if version >= FORMAT_VERSION_WITHOUT_ELBOWS {
+        let (older, used): (FeaturesWithoutRest, usize) =
+            bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
+        (older.into(), used)
     } else {
         let (older, used): (FeaturesWithoutStatistics, usize) =
             bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
@@ -200,7 +255,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
             payload.len() - used
         )));
     }
-    let features = if version < FORMAT_VERSION {
+    let features = if version < FORMAT_VERSION_WITHOUT_REST {
         with_elbows(features)
     } else {
         features
@@ -328,6 +383,9 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
                 return Err(format!("{which} statistics, spread {i} is {v:e}"));
             }
         }
+    }
+    if f.rest.is_some_and(|r| !r.is_valid()) {
+        return Err("a rest layout direction that is not a unit vector".into());
     }
     for (which, m) in [("base", &f.base), ("reference", &f.reference)] {
         let numbers = [

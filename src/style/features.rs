@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::body::posture::{
     self, Effector, Field, POSTURE_LEN, Posture, PostureTrack, motion_frame,
 };
+use crate::body::rest::RestLayout;
 use crate::style::statistics::Statistics;
 
 /// Samples per segment of the time warps and trajectory deltas.
@@ -81,6 +82,12 @@ pub struct StyleFeatures {
     /// The posture statistics of the base's and the reference's keyed ranges (none in
     /// feature files of format 1 and 2, which came before them).
     pub statistics: Option<(Statistics, Statistics)>,
+    /// The rest layout of the reference's rig, which its statistics' joint rotations are
+    /// measured from (the mirror image's for a mirrored set). Without one (feature files
+    /// before format 5, which apply as they did; sets whose arms and legs were exchanged,
+    /// whose means belong to other limbs; blends of rigs laid out differently) the output's
+    /// mean posture is not anchored ([`crate::style::statistics::anchor_correction`]).
+    pub rest: Option<RestLayout>,
 }
 
 impl StyleFeatures {
@@ -472,6 +479,7 @@ pub fn extract(
         base: motion_info(base_name, base),
         reference: motion_info(reference_name, reference),
         statistics: Some((example_statistics(base), example_statistics(reference))),
+        rest: Some(reference.track.body.rest),
     })
 }
 
@@ -499,6 +507,7 @@ mod tests {
                 leg_length: 1.0,
                 arm_length: 1.0,
                 ankle_floor: 0.0,
+                rest: crate::body::rest::RestLayout::default(),
             },
         }
     }

@@ -373,6 +373,10 @@ pub fn mirrored(features: &StyleFeatures) -> StyleFeatures {
         };
         (mirror(base), mirror(reference))
     });
+    // Mirrored joint rotations are measured from the mirror image of the reference's rest
+    // pose: they compare with an input's where its rig is laid out like that image (a rig
+    // whose rest pose is symmetric is).
+    out.rest = f.rest.map(|r| r.mirrored());
     if swaps_segments(f) {
         let k = &out.key_deltas;
         // The closing key is shared by the cycle's first and last: their mean is it.
@@ -409,6 +413,9 @@ fn exchanged(features: &StyleFeatures) -> StyleFeatures {
         };
         (exchange(base), exchange(reference))
     });
+    // Exchanged statistics put a hand's means in a foot's fields: their values compare with
+    // no input's, so the set is not anchored at all.
+    out.rest = None;
     out
 }
 

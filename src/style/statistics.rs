@@ -95,6 +95,68 @@ impl StatisticsChange {
     }
 }
 
+/// How far, by default, the output's mean posture goes from the input's mean plus the
+/// style's change towards the reference's own mean ([`anchor_correction`]).
+///
+/// A style's change of mean is measured between two takes of one action; applied to another
+/// action, it assumes that the style changes that action as it changed the example's, on top
+/// of everything in which the two actions differ. The actor's styled takes say otherwise:
+/// over the 14 styles of the Bandai-Namco set, a styled backward walk holds its hands as the
+/// same style's forward walk does (3–20° apart for most styles), while the neutral backward
+/// walk turns them 100–125° from the neutral walk, and the change of the walks added to the
+/// neutral backward walk leaves them further from the styled one than it was. Neither
+/// estimate is right everywhere: the input plus the change is exact where a style adds to
+/// an action, the reference's own mean where a style holds its posture whatever the
+/// action. Halfway between them halves the larger error of the two, and where the input is
+/// the base (the identity) both are the same.
+pub const ANCHOR_WEIGHT: f64 = 0.5;
+
+/// The correction that moves a style's change of mean (from `base` to `reference`), applied
+/// to an input whose statistics are `input`, `weight` of the way towards the change that
+/// would give the input the reference's own mean (see [`ANCHOR_WEIGHT`]): for vectors
+/// `weight · (base − input)`, for rotations the difference of the rotation vectors of the
+/// two changes slerped by `weight` and of the change alone.
+///
+/// What is anchored is the body's carriage: how the hands, feet, pelvis, back and head are
+/// turned, and where the pelvis rides over its path. Left at zero: travel; where the limbs'
+/// joints are (hands, elbows, feet), which their inverse kinematics must reach and the
+/// ground and the contacts hold (anchored, a guide's hand places moved a bow's arms so far
+/// that the elbows swung over within a few frames, peaks 1.8 → 2.5 times the input's
+/// acceleration, and a walk's feet, anchored on a run with its lower hips, were asked to go
+/// through the ground); and, unless
+/// `same_rest_layout`, the joint rotations, whose values do not compare between rigs laid
+/// out differently at rest ([`posture::Field::is_rest_relative`]). Application anchors only
+/// sets that know their reference's rest layout
+/// ([`crate::style::features::StyleFeatures::rest`]).
+pub fn anchor_correction(
+    base: &Statistics,
+    reference: &Statistics,
+    input: &Statistics,
+    weight: f64,
+    same_rest_layout: bool,
+) -> Posture {
+    let (b, r, i) = (base.mean(), reference.mean(), input.mean());
+    let change = posture::difference(&r, &b);
+    let to_reference = posture::difference(&r, &i);
+    let mut out = Posture::ZERO;
+    for f in FIELDS {
+        if f.is_travel() || f.is_limb_position() || (f.is_rest_relative() && !same_rest_layout) {
+            continue;
+        }
+        let (c, t) = (change.get(f), to_reference.get(f));
+        let v = match f.kind() {
+            FieldKind::Vector => (t - c) * weight,
+            FieldKind::Rotation => {
+                let blended = posture::from_rotation_vector(c)
+                    .slerp(posture::from_rotation_vector(t), weight);
+                posture::to_rotation_vector(blended) - c
+            }
+        };
+        out.set(f, v);
+    }
+    out
+}
+
 /// The posture delta that gives `input` (a posture of a range whose statistics are
 /// `input_stats`) the change `change`: its deviation from its mean scaled, the mean shifted.
 /// Absolute travel is not changed.
@@ -133,6 +195,87 @@ mod tests {
         let mut p = Posture::ZERO;
         p.set(field, v);
         p
+    }
+
+    fn statistics_at(mean: Posture) -> Statistics {
+        Statistics::of(&[mean])
+    }
+
+    #[test]
+    fn an_input_that_is_the_base_is_not_anchored() {
+        let base = statistics_at(posture_with(Field::NeckRotation, DVec3::new(0.2, 0.0, 0.0)));
+        let reference = statistics_at(posture_with(Field::NeckRotation, DVec3::new(0.6, 0.1, 0.0)));
+        let c = anchor_correction(&base, &reference, &base, ANCHOR_WEIGHT, true);
+        assert!(c.iter().all(|v| v.abs() < 1e-12), "{c:?}");
+    }
+
+    #[test]
+    fn a_vector_field_is_anchored_by_the_weight_of_the_input_from_the_base() {
+        let field = Field::PelvisRelativePosition;
+        let base = statistics_at(posture_with(field, DVec3::new(0.1, -0.9, 0.0)));
+        let reference = statistics_at(posture_with(field, DVec3::new(0.2, -0.8, 0.1)));
+        let input = statistics_at(posture_with(field, DVec3::new(0.1, -0.7, 0.3)));
+        for weight in [0.0, 0.5, 1.0] {
+            let c = anchor_correction(&base, &reference, &input, weight, true).get(field);
+            let expected = DVec3::new(0.0, -0.2, -0.3) * weight;
+            assert!((c - expected).length() < 1e-12, "{weight}: {c}");
+        }
+        // At weight 1 the change and the correction give the input the reference's mean.
+        let change = posture::difference(&reference.mean(), &base.mean()).get(field);
+        let c = anchor_correction(&base, &reference, &input, 1.0, true).get(field);
+        let out = input.mean().get(field) + change + c;
+        assert!((out - reference.mean().get(field)).length() < 1e-12);
+    }
+
+    #[test]
+    fn a_rotation_is_anchored_along_the_slerp_between_the_two_changes() {
+        let field = Field::BackRotation;
+        let base = statistics_at(posture_with(field, DVec3::new(0.0, 0.0, 0.0)));
+        let reference = statistics_at(posture_with(field, DVec3::new(0.4, 0.0, 0.0)));
+        let input = statistics_at(posture_with(field, DVec3::new(0.0, 0.6, 0.0)));
+        let change = posture::difference(&reference.mean(), &base.mean()).get(field);
+        // Weight 1: the change and the correction take the input to the reference's mean.
+        let c = anchor_correction(&base, &reference, &input, 1.0, true).get(field);
+        let out = posture::add(&input.mean(), &posture_with(field, change + c)).get(field);
+        assert!((out - reference.mean().get(field)).length() < 1e-9, "{out}");
+        // Halfway: the rotation between the two changes is halved.
+        let to_reference = posture::difference(&reference.mean(), &input.mean()).get(field);
+        let half = anchor_correction(&base, &reference, &input, 0.5, true).get(field) + change;
+        let angle = |a: DVec3, b: DVec3| {
+            posture::to_rotation_vector(
+                posture::from_rotation_vector(a) * posture::from_rotation_vector(b).inverse(),
+            )
+            .length()
+        };
+        let whole = angle(to_reference, change);
+        assert!((angle(half, change) - 0.5 * whole).abs() < 1e-9);
+        assert!((angle(half, to_reference) - 0.5 * whole).abs() < 1e-9);
+    }
+
+    #[test]
+    fn limb_positions_travel_and_other_rigs_joint_rotations_are_not_anchored() {
+        let mut base = Posture::ZERO;
+        let mut input = Posture::ZERO;
+        for f in FIELDS {
+            let v = match f.kind() {
+                FieldKind::Vector => DVec3::new(0.1, 0.2, 0.3),
+                FieldKind::Rotation => DVec3::new(0.0, 0.3, 0.0),
+            };
+            input.set(f, v);
+            base.set(f, -v);
+        }
+        let (base, input) = (statistics_at(base), statistics_at(input));
+        let reference = base.clone();
+        for same_rest_layout in [true, false] {
+            let c = anchor_correction(&base, &reference, &input, 0.5, same_rest_layout);
+            for f in FIELDS {
+                let kept = f.is_travel()
+                    || f.is_limb_position()
+                    || (f.is_rest_relative() && !same_rest_layout);
+                let moved = c.get(f).length() > 1e-3;
+                assert_eq!(moved, !kept, "{} ({same_rest_layout})", f.name());
+            }
+        }
     }
 
     #[test]

@@ -161,3 +161,28 @@ pub fn parse_scale(text: &str) -> Result<f64, String> {
         ))
     }
 }
+
+/// The anchor weights that make sense: from none (the style's change alone, as the paper) to
+/// the reference's own mean posture.
+pub const ANCHOR_RANGE: std::ops::RangeInclusive<f64> = 0.0..=1.0;
+
+/// Parses an anchor weight ([`crate::style::apply::ApplyOptions::anchor`]) and checks it is in
+/// [`ANCHOR_RANGE`] (for command-line parsers).
+///
+/// # Errors
+/// A message giving the range.
+pub fn parse_anchor(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{}' is not a number", printable(text)))?;
+    if ANCHOR_RANGE.contains(&value) {
+        Ok(value)
+    } else {
+        Err(format!(
+            "{value} is outside the anchor weights, {} (the style's change alone) to {} (the reference's own mean posture)",
+            ANCHOR_RANGE.start(),
+            ANCHOR_RANGE.end()
+        ))
+    }
+}

@@ -58,6 +58,12 @@ pub struct Args {
     /// shift (the mean shifted alone).
     #[arg(long, default_value = "paper", value_name = "HOW")]
     transfer: styledb::apply::Transfer,
+    /// How far each mean posture goes from the input's plus the style's change towards the
+    /// reference's own: 0 the change alone (the paper's method), 1 the reference's mean
+    /// posture. Joint rotations are anchored only between rigs laid out alike at rest.
+    #[arg(long, default_value_t = styledb::style::statistics::ANCHOR_WEIGHT,
+          value_parser = styledb::style::validate::parse_anchor, value_name = "W")]
+    anchor: f64,
     #[command(flatten)]
     talk: crate::common::Quiet,
 }
@@ -134,6 +140,7 @@ fn style_file(args: &Args, features: &StyleFeatures, job: &Job, quiet: bool) -> 
         scale: args.scale,
         parts: args.only.unwrap_or_default(),
         transfer: args.transfer,
+        anchor: args.anchor,
     };
     let styled = input
         .styled(features, options)

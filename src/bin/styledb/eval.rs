@@ -33,6 +33,12 @@ pub struct Args {
     /// and the ratio of its spread) or shift (the shift of the mean alone).
     #[arg(long, default_value = "auto", value_name = "HOW")]
     transfer: String,
+    /// How far each mean posture goes from the input's plus the style's change towards the
+    /// reference's own: 0 the change alone (the paper's method), 1 the reference's mean
+    /// posture. Joint rotations are anchored only between rigs laid out alike at rest.
+    #[arg(long, default_value_t = styledb::style::statistics::ANCHOR_WEIGHT,
+          value_parser = styledb::style::validate::parse_anchor, value_name = "W")]
+    anchor: f64,
     /// Also draw a bar chart of the improvement per case, ours against the naive baseline
     /// (with --library: the mean improvements against the library's size).
     #[arg(long, value_name = "PNG")]
@@ -306,6 +312,7 @@ pub fn run(args: Args) -> Result<()> {
                 manifest,
                 data: args.data.as_deref(),
                 scale: args.scale,
+                anchor: args.anchor,
                 only: args.only,
                 blend: args
                     .blend
@@ -355,6 +362,7 @@ pub fn run(args: Args) -> Result<()> {
                 scale: args.scale,
                 parts,
                 transfer,
+                anchor: args.anchor,
             };
             let (result, _, _) = run_case(
                 &case.case,

@@ -23,6 +23,7 @@ pub struct Request<'a> {
     pub manifest: &'a Path,
     pub data: Option<&'a Path>,
     pub scale: f64,
+    pub anchor: f64,
     pub only: Option<styledb::apply::Parts>,
     pub blend: usize,
     pub json: bool,
@@ -188,7 +189,10 @@ fn query(
         input,
         truth,
         &choice.features,
-        choice.options(request.scale),
+        styledb::apply::ApplyOptions {
+            anchor: request.anchor,
+            ..choice.options(request.scale)
+        },
         0.0,
     )?;
     Ok((result, choice))
@@ -215,6 +219,7 @@ fn candidates(
                 scale: request.scale,
                 parts,
                 transfer,
+                anchor: request.anchor,
             };
             let features = store.features(r.id)?;
             Ok(score_features(

@@ -177,6 +177,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                     scale,
                     parts,
                     transfer,
+                    anchor: styledb::style::statistics::ANCHOR_WEIGHT,
                 },
             )
             .with_context(|| format!("applying at scale {scale}"))?;

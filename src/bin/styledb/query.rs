@@ -48,6 +48,12 @@ pub struct Args {
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true,
           value_parser = styledb::style::validate::parse_scale)]
     scale: f64,
+    /// How far each mean posture goes from the input's plus the style's change towards the
+    /// reference's own: 0 the change alone (the paper's method), 1 the reference's mean
+    /// posture. Joint rotations are anchored only between rigs laid out alike at rest.
+    #[arg(long, default_value_t = styledb::style::statistics::ANCHOR_WEIGHT,
+          value_parser = styledb::style::validate::parse_anchor, value_name = "W")]
+    anchor: f64,
     /// Show the ranking of the stored feature sets and why.
     #[arg(long)]
     explain: bool,
@@ -318,7 +324,13 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
     }
     let styled = input
         .prepared
-        .styled(&choice.features, choice.options(args.scale))
+        .styled(
+            &choice.features,
+            styledb::apply::ApplyOptions {
+                anchor: args.anchor,
+                ..choice.options(args.scale)
+            },
+        )
         .with_context(|| format!("applying feature set {id}"))?;
     write_motion(&input.prepared.skeleton, &styled.clip, None, &job.output)?;
     if args.json {
