@@ -318,6 +318,37 @@ fn a_bow_applied_to_its_own_base_keeps_the_actors_elbows() {
     assert!(peak < 2.0, "not-confident bow: peak {peak:.2}");
 }
 
+/// Regression: a bow hangs its arms nearly straight, and a styled hand asked past its arm's
+/// reach locked the arm straight at once: the hand's path kinked and the elbow, left with no
+/// bend, swung over. The guide's sad style on the bow peaked at 2.60 times the input's
+/// largest acceleration, the masculinity bow's identity at 2.03; brought in smoothly, 0.99
+/// and 0.89.
+#[test]
+fn a_hand_asked_past_its_reach_does_not_lock_the_arm() {
+    let Some(data) = common::shared_data("a_hand_asked_past_its_reach_does_not_lock_the_arm")
+    else {
+        return;
+    };
+    let case = bandai_case(
+        &data,
+        [
+            "guide_normal_001",
+            "guide_sad_001",
+            "bow_normal_001",
+            "bow_sad_001",
+        ],
+    );
+    let peak = case["peak_acceleration_ratio"].as_f64().unwrap();
+    assert!(peak < 1.5, "sad guide onto the bow: peak {peak:.2}");
+    let base = "bow_normal_001";
+    let case = bandai_case(
+        &data,
+        [base, "bow_masculinity_001", base, "bow_masculinity_001"],
+    );
+    let peak = case["peak_acceleration_ratio"].as_f64().unwrap();
+    assert!(peak < 1.5, "masculinity bow: peak {peak:.2}");
+}
+
 /// The run's own contact detection counts a few frames of each landing and lift, foot still
 /// up, as stance: 0.15 of its stance frames "hover" in the input itself, which is what the
 /// styled runs show (0.14), and `eval` reports it beside theirs so that it is not read as

@@ -409,6 +409,24 @@ pub fn two_bone_toward(
 /// place must stand for [`two_bone_toward`] to follow it fully.
 pub const TOWARD_CLEAR: f64 = 0.1;
 
+/// `target`, brought in along its line from `root` where it stands further than `from`, so
+/// that its distance approaches `reach` (reaching it only to rounding, far beyond): `from + b·(1 − e^(−x/b))` for
+/// an excess `x` over `from`, with `b = reach − from`. Continuous with its slope at `from`
+/// (where nothing changes), and nearer than `from` it is `target` itself; `from ≥ reach`
+/// (no band) leaves every target as it is. A limb whose end is asked past its reach then
+/// straightens gradually instead of locking straight at once, which kinks the end's path
+/// and leaves the middle joint no bend to say where it points.
+pub fn soft_reach(root: DVec3, target: DVec3, from: f64, reach: f64) -> DVec3 {
+    let away = target - root;
+    let d = away.length();
+    let band = reach - from;
+    if band.is_nan() || d.is_nan() || band <= 0.0 || d <= from {
+        return target;
+    }
+    let soft = from + band * (1.0 - (-(d - from) / band).exp());
+    root + away * (soft / d)
+}
+
 /// `3x² − 2x³` of `x` clamped to 0..1.
 fn smooth_unit(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
@@ -423,6 +441,52 @@ const DEFINED_SINE: f64 = 0.3;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn soft_reach_leaves_near_targets_and_brings_far_ones_within_reach() {
+        let root = DVec3::new(1.0, 2.0, 3.0);
+        let along = |d: f64| root + DVec3::new(0.6, -0.8, 0.0) * d;
+        // Nearer than `from`: untouched.
+        assert_eq!(soft_reach(root, along(0.9), 0.95, 1.0), along(0.9));
+        assert_eq!(soft_reach(root, along(0.95), 0.95, 1.0), along(0.95));
+        // Past it: on the same line, nearer, short of the reach (to rounding, far off).
+        for d in [0.96, 1.0, 1.2, 10.0, 1e6] {
+            let got = soft_reach(root, along(d), 0.95, 1.0);
+            let dist = (got - root).length();
+            assert!(
+                dist < d && dist <= 1.0 + 1e-12 && dist > 0.95,
+                "{d}: {dist}"
+            );
+            if d <= 1.2 {
+                assert!(dist < 1.0, "{d}: {dist}");
+            }
+            assert!((got - root).normalize().dot(along(1.0) - root) > 0.999);
+        }
+        // At the reach itself: from + band (1 − 1/e).
+        let at = (soft_reach(root, along(1.0), 0.95, 1.0) - root).length();
+        assert!((at - (0.95 + 0.05 * (1.0 - (-1.0f64).exp()))).abs() < 1e-12);
+        // No band: nothing changes.
+        assert_eq!(soft_reach(root, along(3.0), 1.0, 1.0), along(3.0));
+        assert_eq!(soft_reach(root, along(3.0), 1.2, 1.0), along(3.0));
+        assert_eq!(soft_reach(root, root, 0.0, 1.0), root);
+    }
+
+    #[test]
+    fn soft_reach_is_continuous_and_monotone_with_its_slope_at_the_join() {
+        let root = DVec3::ZERO;
+        let dist = |d: f64| soft_reach(root, DVec3::new(d, 0.0, 0.0), 0.95, 1.0).x;
+        let mut last = 0.0;
+        for k in 0..4000 {
+            let d = k as f64 * 0.0005;
+            let v = dist(d);
+            assert!(v >= last, "not monotone at {d}");
+            assert!(v - last <= 0.0005 + 1e-12, "jumps at {d}");
+            last = v;
+        }
+        let h = 1e-7;
+        let slope_after = (dist(0.95 + h) - dist(0.95)) / h;
+        assert!((slope_after - 1.0).abs() < 1e-4, "{slope_after}");
+    }
     use crate::motion::skeleton::JointSpec;
     use glam::DVec4;
 

@@ -29,7 +29,7 @@ use crate::body::posture::{
     self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, shoulder_frame,
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
-use crate::motion::ik::{PoseEdit, canonical, two_bone, two_bone_toward};
+use crate::motion::ik::{PoseEdit, canonical, soft_reach, two_bone, two_bone_toward};
 use crate::motion::signal::{Kernel, gaussian, smoothstep};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
@@ -1226,6 +1226,18 @@ impl<'a> FrameApplier<'a> {
             let hand = Effector::hand(s);
             let shoulder = edit.global_positions[arm.upper_arm];
             let target = shoulder + f.shoulders * (p.get(hand.position()) * body.arm_length);
+            // The arm's own reach and how far its hand now is (the input's: the arm's own
+            // joints are still the input's here), so that the input's own pose is kept.
+            let g = &edit.global_positions;
+            let reach =
+                (g[arm.elbow] - g[arm.upper_arm]).length() + (g[arm.hand] - g[arm.elbow]).length();
+            let own = (g[arm.hand] - g[arm.upper_arm]).length();
+            let target = soft_reach(
+                shoulder,
+                target,
+                (reach * (1.0 - ARM_REACH_SOFTNESS)).max(own),
+                reach,
+            );
             let elbow = shoulder + f.shoulders * (p.get(Field::elbow(s)) * body.arm_length);
             two_bone_toward(
                 &mut edit,
@@ -1242,6 +1254,17 @@ impl<'a> FrameApplier<'a> {
         (edit.local_translations, edit.local_rotations)
     }
 }
+
+/// A hand asked further than this share of its arm's length short of the arm's full reach
+/// (and further than the input's own hand) is brought in smoothly ([`soft_reach`]): an arm
+/// asked past its reach otherwise locks straight at once, which kinks the hand's path and
+/// leaves the elbow no bend to point with. The bows hang their arms nearly straight, and
+/// the styled ones popped there (identity peaks about twice the input's; the guide's style
+/// on the bow up to 4.3 times): 1.48 → 1.37 on the identity, 1.91 → 1.05 on guide → bow.
+/// A twentieth keeps the elbow of an arm asked to its full reach about a tenth of the arm's
+/// length off the shoulder–hand line ([`crate::motion::ik::TOWARD_CLEAR`]), where the
+/// elbow's direction is followed fully.
+pub const ARM_REACH_SOFTNESS: f64 = 0.05;
 
 /// The input keytimes a whole clip is styled over: for cyclic features on a cyclic input that
 /// is not a one-cycle loop, the given cycle extended both ways by the input's own alternating
