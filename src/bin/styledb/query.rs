@@ -283,6 +283,7 @@ fn report(
             "keyposes": choice.parts.keyposes,
             "trajectories": choice.parts.trajectories,
             "transfer": format!("{:?}", choice.transfer).to_lowercase(),
+            "anchor": args.anchor,
         },
         "ranked": ranked,
         "output": {"path": output.display().to_string(), "frames": frames},
