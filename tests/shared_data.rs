@@ -140,6 +140,11 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     // 0.6 %.
     let sliding = mean("new_sliding");
     assert!(sliding < 0.05, "mean new sliding {sliding:.3}");
+    // Regression: the CMU walk straightens its legs to 0.999 of their length, and the styled
+    // legs were held to 0.995: the knees bent 3.6° more than the actor's and the body
+    // statistics scored −0.37; reaching as far as the input's own leg at each moment, +0.22.
+    let body = mean("body_improvement");
+    assert!(body > 0.1, "mean body statistics {body:.3}");
     for case in results {
         let name = case["case"].as_str().unwrap();
         let improvement = case["improvement"].as_f64().unwrap();

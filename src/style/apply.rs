@@ -679,6 +679,8 @@ pub struct ReachPose<'a> {
     footprints: [DVec3; 2],
     /// What easing the drop in would take off the input's own pose (see [`DROP_SOFTNESS`]).
     input_ease: f64,
+    /// Per leg, the share of its length it may reach ([`leg_reach`]).
+    reach: [f64; 2],
 }
 
 /// Applies features one frame at a time for one input motion.
@@ -1016,6 +1018,19 @@ impl<'a> FrameApplier<'a> {
             input.local_rotations,
         );
         let input_feet = input.footprints;
+        // Each leg may reach as far as the input's own does at this moment (its joints are
+        // still the input's here), and never less than `LEG_REACH` (see [`leg_reach`]).
+        let reach = roles.legs.each_ref().map(|leg| {
+            let g = &edit.global_positions;
+            let length =
+                (g[leg.knee] - g[leg.thigh]).length() + (g[leg.foot] - g[leg.knee]).length();
+            let own = (g[leg.foot] - g[leg.thigh]).length() / length;
+            if own.is_finite() {
+                own.clamp(LEG_REACH, LEG_REACH_MOST)
+            } else {
+                LEG_REACH
+            }
+        });
         // What easing the hips' drop in would take off the input's own pose: the drop eases
         // in by the excess over that, so the input itself (scale 0) is not lowered at all.
         let width = DROP_SOFTNESS * body.leg_length;
@@ -1024,6 +1039,7 @@ impl<'a> FrameApplier<'a> {
                 roles,
                 &edit,
                 roles.legs.each_ref().map(|l| edit.global_positions[l.foot]),
+                reach,
             );
             smooth_max(&own, width) - smooth_max(&own, 0.0)
         };
@@ -1101,7 +1117,7 @@ impl<'a> FrameApplier<'a> {
         });
         // How far the hips must come down for each leg to reach its target (see
         // [`DROP_SOFTNESS`]), eased in as the input's own legs would need it eased.
-        let drop = self.drop_for(&edit, &foot_targets, input_ease);
+        let drop = self.drop_for(&edit, &foot_targets, input_ease, reach);
         ReachPose {
             edit,
             foot_targets,
@@ -1109,13 +1125,25 @@ impl<'a> FrameApplier<'a> {
             styled_feet,
             footprints,
             input_ease,
+            reach,
         }
     }
 
     /// How far the hips must come down in `edit` for the legs to reach `foot_targets`,
     /// eased in before a leg reaches its limit less `input_ease` (see [`DROP_SOFTNESS`]).
-    fn drop_for(&self, edit: &PoseEdit, foot_targets: &FootTargets, input_ease: f64) -> f64 {
-        let wanted = drop_needs(self.roles, edit, foot_targets.map(|(target, _)| target));
+    fn drop_for(
+        &self,
+        edit: &PoseEdit,
+        foot_targets: &FootTargets,
+        input_ease: f64,
+        reach: [f64; 2],
+    ) -> f64 {
+        let wanted = drop_needs(
+            self.roles,
+            edit,
+            foot_targets.map(|(target, _)| target),
+            reach,
+        );
         let hard = smooth_max(&wanted, 0.0);
         let soft = smooth_max(&wanted, DROP_SOFTNESS * self.body.leg_length) - input_ease;
         hard.max(soft)
@@ -1139,7 +1167,12 @@ impl<'a> FrameApplier<'a> {
         let at = reach.styled_feet[side].lerp(reach.footprints[side], w);
         reach.foot_targets[side].0 =
             self.above_ground(side, at, rotation, (at, rotation), &reach.edit);
-        reach.drop = self.drop_for(&reach.edit, &reach.foot_targets, reach.input_ease);
+        reach.drop = self.drop_for(
+            &reach.edit,
+            &reach.foot_targets,
+            reach.input_ease,
+            reach.reach,
+        );
     }
 
     /// Moves each foot of `reach` not fully planted by `gap` (per foot, see [`swing_gaps`])
@@ -1175,6 +1208,7 @@ impl<'a> FrameApplier<'a> {
             mut edit,
             foot_targets,
             drop,
+            reach: leg_share,
             ..
         } = reach;
         if drop > 0.0 {
@@ -1189,7 +1223,7 @@ impl<'a> FrameApplier<'a> {
             let w = input.planted[s].clamp(0.0, 1.0);
             let leg = &roles.legs[s];
             let to = foot_targets[s].0 - edit.global_positions[leg.thigh];
-            let short = to.length() - leg_reach(edit, leg);
+            let short = to.length() - leg_reach(edit, leg, leg_share[s]);
             if short > 0.0 && w > 0.0 {
                 to.normalize_or_zero() * (short * w)
             } else {
@@ -1581,16 +1615,30 @@ impl TimePlan {
     }
 }
 
-/// How far a leg reaches from its hip, a little short of straight (a straight leg has no
-/// defined knee bend).
-fn leg_reach(edit: &PoseEdit, leg: &crate::body::roles::Leg) -> f64 {
+/// How far a leg reaches from its hip: `share` of its length, a little short of straight (a
+/// straight leg has no defined knee bend).
+fn leg_reach(edit: &PoseEdit, leg: &crate::body::roles::Leg, share: f64) -> f64 {
     let g = &edit.global_positions;
-    0.995 * ((g[leg.knee] - g[leg.thigh]).length() + (g[leg.foot] - g[leg.knee]).length())
+    share * ((g[leg.knee] - g[leg.thigh]).length() + (g[leg.foot] - g[leg.knee]).length())
 }
+
+/// The share of its length a styled leg may always reach; where the input's own leg is
+/// straighter at that moment, as far as the input's (up to [`LEG_REACH_MOST`]). The CMU walk
+/// straightens its legs to 0.999 at every step, and a cap of 0.995 alone bent the styled
+/// knees 3.6° more than the actor's own on the Xia identity (its body statistics −0.37; as
+/// far as the input's, +0.22). A cap that follows the input's moment by moment, rather than
+/// the straightest the input ever gets, leaves a straight leg when the input's does: a
+/// whole-clip cap of 0.998–0.999 pinned styled legs at it through heel-off, and the knees
+/// snapped out of straight (cross-skeleton peaks 1.72 → 2.2).
+const LEG_REACH: f64 = 0.995;
+
+/// The most a styled leg may reach, where the input's own is that straight: just short of
+/// where the two-bone solve itself stops (1 − its reach margin).
+const LEG_REACH_MOST: f64 = 0.999;
 
 /// Over how much of a leg length the hips' drop for an out-of-reach foot eases in. A hard
 /// `max(0, need)` starts the drop with a kink in the hips' path, and a leg held near
-/// straight there (the 0.995 of [`leg_reach`]) turns the kink into a jolt of the knee, whose
+/// straight there ([`LEG_REACH`]) turns the kink into a jolt of the knee, whose
 /// place off the hip–ankle line changes fastest near straight. A smooth maximum (the
 /// log-sum-exp at this width) starts it gently, lowering the hips a little before a leg
 /// reaches its limit, by at most ln 3 ≈ 1.1 times this; less the same easing of the input's
@@ -1610,12 +1658,12 @@ pub const DROP_SOFTNESS: f64 = 0.01;
 /// fast as the foot moves off ([`DROP_STEEPEST`] of the reach), the need is taken as there:
 /// continuous, and a foot further off is left to the pull towards it (planted) or to fall
 /// short (in the air).
-fn drop_needs(roles: &Roles, edit: &PoseEdit, feet: [DVec3; 2]) -> [f64; 3] {
+fn drop_needs(roles: &Roles, edit: &PoseEdit, feet: [DVec3; 2], share: [f64; 2]) -> [f64; 3] {
     let mut needs = [0.0; 3];
     for (s, foot) in feet.iter().enumerate() {
         let leg = &roles.legs[s];
         let to = *foot - edit.global_positions[leg.thigh];
-        let reach = leg_reach(edit, leg);
+        let reach = leg_reach(edit, leg, share[s]);
         let horizontal = DVec3::new(to.x, 0.0, to.z)
             .length()
             .min(DROP_STEEPEST * reach);
