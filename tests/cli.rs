@@ -240,13 +240,13 @@ fn keys_suggests_writes_and_posture_uses_the_sidecar() {
     let csv = String::from_utf8(out.stdout).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header.len(), 1 + 45 + 3);
+    assert_eq!(header.len(), 1 + 48 + 3);
     assert_eq!(header[1], "left_hand_position.x");
-    assert_eq!(header[48], "keytime");
+    assert_eq!(header[51], "keytime");
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 100);
     assert_eq!(
-        rows.iter().filter(|r| r[48] == "1").count(),
+        rows.iter().filter(|r| r[51] == "1").count(),
         3,
         "three keytime rows"
     );

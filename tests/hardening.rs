@@ -283,44 +283,60 @@ fn extract_writes_no_feature_file_that_apply_would_refuse() {
 #[test]
 fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     let (f, bytes) = tired_features();
-    assert_eq!(bytes[5], 5);
-    assert_eq!(codec::FORMAT_VERSION, 5);
+    assert_eq!(bytes[5], 6);
+    assert_eq!(codec::FORMAT_VERSION, 6);
     assert!(f.statistics.is_some());
     assert!(f.rest.is_some());
-    // Version 4 has no rest layout: it reads without one.
-    let without_rest = StyleFeatures {
-        rest: None,
-        ..f.clone()
+    // `f` with the fields `gone` as an older format reads them: zero deltas, zero (alike)
+    // statistics.
+    let without = |f: &StyleFeatures, gone: &[Field]| {
+        let mut f = f.clone();
+        for d in &mut f.key_deltas {
+            gone.iter().for_each(|e| d[e.range()].fill(0.0));
+        }
+        for q in &mut f.trajectory_deltas {
+            for e in gone {
+                q.slice_mut(ndarray::s![.., e.range()]).fill(0.0);
+            }
+        }
+        if let Some((base, reference)) = &mut f.statistics {
+            for st in [base, reference] {
+                for e in gone {
+                    st.mean[e.range()].fill(0.0);
+                    st.spread[e.range()].fill(0.0);
+                }
+            }
+        }
+        f
     };
-    let old = codec::encode_as(f, 4).unwrap();
-    assert_eq!(old[5], 4);
-    assert_eq!(codec::decode(&old).unwrap(), without_rest, "version 4");
+    // Versions 4 and 5 have no head place: they read with a head the style does not move,
+    // and without the rest layout (which version 4 never had), so that the head's missing
+    // statistics anchor nothing.
+    let without_head = StyleFeatures {
+        rest: None,
+        ..without(f, &[Field::HeadPosition])
+    };
+    for version in [4, 5] {
+        let old = codec::encode_as(f, version).unwrap();
+        assert_eq!(old[5], version);
+        assert_eq!(
+            codec::decode(&old).unwrap(),
+            without_head,
+            "version {version}"
+        );
+    }
     // A rest layout that is not made of unit vectors is refused.
     let mut bent = f.clone();
     if let Some(r) = &mut bent.rest {
         r.trunk *= 2.0;
     }
     assert!(codec::validate(&bent).is_err());
-    // Versions 1 to 3 have no elbows: they read with elbows that the style does not change
-    // (zero deltas, the same statistics in base and reference).
-    let mut no_elbows = without_rest.clone();
-    let elbows = [Field::LeftElbowPosition, Field::RightElbowPosition];
-    for d in &mut no_elbows.key_deltas {
-        elbows.iter().for_each(|e| d[e.range()].fill(0.0));
-    }
-    for q in &mut no_elbows.trajectory_deltas {
-        for e in elbows {
-            q.slice_mut(ndarray::s![.., e.range()]).fill(0.0);
-        }
-    }
-    if let Some((base, reference)) = &mut no_elbows.statistics {
-        for st in [base, reference] {
-            for e in elbows {
-                st.mean[e.range()].fill(0.0);
-                st.spread[e.range()].fill(0.0);
-            }
-        }
-    }
+    // Versions 1 to 3 have no elbows either: they read with elbows that the style does not
+    // change.
+    let no_elbows = without(
+        &without_head,
+        &[Field::LeftElbowPosition, Field::RightElbowPosition],
+    );
     let old = codec::encode_as(f, 3).unwrap();
     assert_eq!(old[5], 3);
     assert_eq!(codec::decode(&old).unwrap(), no_elbows, "version 3");

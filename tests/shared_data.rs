@@ -354,6 +354,37 @@ fn a_hand_asked_past_its_reach_does_not_lock_the_arm() {
     assert!(peak < 1.5, "masculinity bow: peak {peak:.2}");
 }
 
+/// Regression: the posture said how the head is turned but not where it is over the
+/// shoulders, and the styled head's place came from how the rig's neck joints shared the
+/// turn: the head's pitch (the shoulders-to-head line's tilt, from positions) was most of
+/// what the identity's body statistics missed. The chimpira walk pitches it 30.0° (the
+/// neutral walk −7.7°; styled, 9.8°), the sad bow 11.0° (the neutral 8.7°; styled, 20.5°);
+/// with the head's place in the posture, 29.4° and 10.5°.
+#[test]
+fn the_identity_carries_the_head_where_the_actor_does() {
+    let Some(data) = common::shared_data("the_identity_carries_the_head_where_the_actor_does")
+    else {
+        return;
+    };
+    const HEAD_PITCH: usize = 2;
+    assert_eq!(
+        styledb::evaluate::body_stats::NAMES[HEAD_PITCH],
+        "head_pitch"
+    );
+    for (base, reference) in [
+        ("bow_normal_001", "bow_sad_001"),
+        ("walk_normal_001", "walk_chimpira_001"),
+    ] {
+        let case = bandai_case(&data, [base, reference, base, reference]);
+        let pitch = |clip: &str| case["stats"][clip]["values"][HEAD_PITCH].as_f64().unwrap();
+        let (output, truth) = (pitch("output"), pitch("truth"));
+        assert!(
+            (output - truth).abs() < 2.0,
+            "{reference}: head pitch {output:.1}° against the actor's {truth:.1}°"
+        );
+    }
+}
+
 /// The run's own contact detection counts a few frames of each landing and lift, foot still
 /// up, as stance: 0.15 of its stance frames "hover" in the input itself, which is what the
 /// styled runs show (0.14), and `eval` reports it beside theirs so that it is not read as

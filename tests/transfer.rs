@@ -467,6 +467,10 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
         // lowered or the limb straightened); everything else is met to rounding.
         let tol = if field.name().contains("hand_position") {
             0.05
+        } else if field.name() == "head_position" {
+            // The neck's joints turn the head towards its place; how far from the neck's
+            // base it is stays the bones'.
+            0.05
         } else if field.name().contains("foot_position") {
             // Feet are also kept above the input's ground, with half their clearance.
             0.02

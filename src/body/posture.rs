@@ -1,5 +1,5 @@
-//! The abstract posture P(t): 45 numbers per frame that describe a pose independently of the
-//! skeleton it was recorded on (§5.1, 5.3, 5.4 of the paper, and the elbows).
+//! The abstract posture P(t): 48 numbers per frame that describe a pose independently of the
+//! skeleton it was recorded on (§5.1, 5.3, 5.4 of the paper, the elbows and the head).
 //!
 //! # Layout
 //!
@@ -20,13 +20,19 @@
 //! | 36..39 | `neck_rotation` | head in the shoulder frame | rotation vector |
 //! | 39..42 | `left_elbow_position` | shoulder frame, from the left shoulder | arm lengths |
 //! | 42..45 | `right_elbow_position` | shoulder frame, from the right shoulder | arm lengths |
+//! | 45..48 | `head_position` | shoulder frame, from the middle of the shoulders | arm lengths |
 //!
 //! The elbows are not in the paper's posture: a hand's place and turn leave open where its
 //! elbow points (the arm can swing about the line from shoulder to hand), and the inverse
 //! kinematics then took that from the input's own arm. Played at the style's pace, the
 //! input's arm swung its elbow where the style's does not: on the identity of the bows,
 //! elbows swept 60–90° about that line within five frames. With the elbow in the posture the
-//! style says where it points, and application turns the arm towards it.
+//! style says where it points, and application turns the arm towards it. In the same way
+//! the neck's rotation says how the head is turned but not where it is: a head carried
+//! forward on a bent neck and one held upright both look ahead, and the styled head's place
+//! over the shoulders came from how a rig's neck joints happened to share the turn
+//! (the head's pitch, measured from positions, was three quarters of what the Bandai
+//! identity's body statistics still missed). The head's place joins the posture.
 //!
 //! # Body frames
 //!
@@ -52,7 +58,7 @@
 //! # Orientations as rotation vectors
 //!
 //! Each orientation is stored as the rotation vector (axis × angle, angle ≤ π) of a rotation
-//! relative to a body frame, so P is 45 plain numbers that can be printed, plotted and
+//! relative to a body frame, so P is 48 plain numbers that can be printed, plotted and
 //! sampled. The stored value of a hand or foot orientation still depends on how the rig's
 //! joint axes are set up; what never does is a *difference*: [`difference`] takes the
 //! left quotient `log(q_a · q_b⁻¹)` in the body frame, in which a rig's fixed axis convention
@@ -79,7 +85,11 @@ use crate::motion::signal::{gaussian, smoothstep};
 use crate::motion::skeleton::Skeleton;
 
 /// Numbers per posture.
-pub const POSTURE_LEN: usize = 45;
+pub const POSTURE_LEN: usize = 48;
+
+/// Numbers per posture before the head's place joined it (feature files of formats 4 and 5
+/// hold this many).
+pub const POSTURE_LEN_WITHOUT_HEAD: usize = POSTURE_LEN - 3;
 
 /// Numbers of the paper's thirteen fields, which come first: what postures had before the
 /// elbows joined them (feature files of format 3 and older hold this many). Counted from
@@ -105,7 +115,7 @@ pub enum FieldKind {
     Rotation,
 }
 
-/// The fifteen three-number fields of a [`Posture`], in layout order (see the module
+/// The sixteen three-number fields of a [`Posture`], in layout order (see the module
 /// documentation for their frames and units).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 pub enum Field {
@@ -124,11 +134,12 @@ pub enum Field {
     NeckRotation,
     LeftElbowPosition,
     RightElbowPosition,
+    HeadPosition,
 }
 
 impl Field {
     /// Every field, in layout order.
-    pub const ALL: [Field; 15] = [
+    pub const ALL: [Field; 16] = [
         Field::LeftHandPosition,
         Field::LeftHandOrientation,
         Field::RightHandPosition,
@@ -144,6 +155,7 @@ impl Field {
         Field::NeckRotation,
         Field::LeftElbowPosition,
         Field::RightElbowPosition,
+        Field::HeadPosition,
     ];
 
     /// The field's name in CSV headers and reports: `left_hand_position`, ….
@@ -164,6 +176,7 @@ impl Field {
             Field::NeckRotation => "neck_rotation",
             Field::LeftElbowPosition => "left_elbow_position",
             Field::RightElbowPosition => "right_elbow_position",
+            Field::HeadPosition => "head_position",
         }
     }
 
@@ -228,10 +241,13 @@ impl Field {
     }
 
     /// Whether the field is one of the paper's thirteen, which the evaluation's posture
-    /// signature compares (the elbows came later; left out, the signature reads as it
-    /// always has).
+    /// signature compares (the elbows and the head's place came later; left out, the
+    /// signature reads as it always has).
     pub const fn is_paper(self) -> bool {
-        !matches!(self, Field::LeftElbowPosition | Field::RightElbowPosition)
+        !matches!(
+            self,
+            Field::LeftElbowPosition | Field::RightElbowPosition | Field::HeadPosition
+        )
     }
 
     /// The elbow of `side` (0 left, 1 right).
@@ -243,17 +259,17 @@ impl Field {
         }
     }
 
-    /// The field a posture number `index` (0..45) belongs to.
+    /// The field a posture number `index` (0..48) belongs to.
     ///
     /// # Panics
-    /// If `index` is 45 or more.
+    /// If `index` is 48 or more.
     pub fn of_index(index: usize) -> Field {
         Field::ALL[index / 3]
     }
 }
 
 /// The fifteen fields of a posture, in order.
-pub const FIELDS: [Field; 15] = Field::ALL;
+pub const FIELDS: [Field; 16] = Field::ALL;
 
 /// The four end effectors: hands in the shoulder frame, feet in the pelvis frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -354,7 +370,7 @@ impl Mover {
     }
 }
 
-/// One posture: 45 numbers in [`Field`] order. Read and write it by field
+/// One posture: 48 numbers in [`Field`] order. Read and write it by field
 /// ([`Posture::get`], [`Posture::set`]); the numbers themselves are open (`p[k]`, `iter`) for
 /// what treats them all alike (interpolation, scaling, distances).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -388,7 +404,7 @@ impl Posture {
         Posture(values)
     }
 
-    /// The posture of 45 numbers, if `values` has that many.
+    /// The posture of 48 numbers, if `values` has that many.
     pub fn from_slice(values: &[f64]) -> Option<Posture> {
         values.try_into().ok().map(Posture)
     }
@@ -442,7 +458,7 @@ impl Posture {
     }
 }
 
-/// The 45 column names: `left_hand_position.x`, ….
+/// The 48 column names: `left_hand_position.x`, ….
 pub fn column_names() -> Vec<String> {
     FIELDS
         .iter()
@@ -835,6 +851,12 @@ pub fn posture_of(
     p.set(
         Field::NeckRotation,
         to_rotation_vector(shoulder_q.inverse() * rotations[roles.head]),
+    );
+    let shoulder_centre =
+        0.5 * (positions[roles.arms[0].upper_arm] + positions[roles.arms[1].upper_arm]);
+    p.set(
+        Field::HeadPosition,
+        frames.shoulders.transpose() * (positions[roles.head] - shoulder_centre) / body.arm_length,
     );
     p
 }

@@ -1079,14 +1079,26 @@ impl<'a> FrameApplier<'a> {
             last = Some((error, step));
             Some(DQuat::from_scaled_axis(step))
         });
-        // Neck: the head's orientation in the shoulder frame.
+        // Neck: the head's place over the shoulders, by turning the neck's joints, then its
+        // orientation in the shoulder frame, by turning the head. A rig without neck joints
+        // (the head on the chest) shares the turn with nothing: the head turns in place.
         let f = body_frames(roles, &edit.global_positions);
+        let shoulder_centre = 0.5
+            * (edit.global_positions[roles.arms[0].upper_arm]
+                + edit.global_positions[roles.arms[1].upper_arm]);
+        let head_place =
+            shoulder_centre + f.shoulders * (p.get(Field::HeadPosition) * body.arm_length);
+        if let Some(&base) = roles.neck.first() {
+            let from = edit.global_positions[roles.head] - edit.global_positions[base];
+            let to = head_place - edit.global_positions[base];
+            if let (Some(from), Some(to)) = (from.try_normalize(), to.try_normalize()) {
+                edit.rotate_chain(&roles.neck, DQuat::from_rotation_arc(from, to));
+            }
+        }
         let head_target =
             DQuat::from_mat3(&f.shoulders) * from_rotation_vector(p.get(Field::NeckRotation));
-        let mut neck: Vec<usize> = roles.neck.clone();
-        neck.push(roles.head);
         let correction = canonical(head_target * edit.global_rotations[roles.head].inverse());
-        edit.rotate_chain(&neck, correction);
+        edit.rotate(roles.head, correction);
         // Feet targets, and a pelvis low enough for the legs to reach them.
         let f = body_frames(roles, &edit.global_positions);
         let pelvis_q = DQuat::from_mat3(&f.pelvis);

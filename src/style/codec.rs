@@ -5,7 +5,10 @@
 //! closes the file; from version 3 on, the features carry their posture statistics; from
 //! version 4 on, postures have 45 numbers, the elbows after the paper's 39 (older files read
 //! with no change of the elbows); from version 5 on, they carry the rest layout of the
-//! reference's rig (older files read without one). bincode is pinned and unmaintained, so it stays behind this module: a
+//! reference's rig (older files read without one); from version 6 on, postures have 48
+//! numbers, the head's place last (older files read with a head the style does not move,
+//! and without their rest layout, so that the head's missing statistics anchor nothing).
+//! bincode is pinned and unmaintained, so it stays behind this module: a
 //! later format can change the encoding behind a new version byte while old files still
 //! decode.
 //!
@@ -18,17 +21,20 @@ use std::path::Path;
 
 use sha2::{Digest, Sha256};
 
-use crate::body::posture::{PAPER_POSTURE_LEN, POSTURE_LEN};
+use crate::body::posture::{PAPER_POSTURE_LEN, POSTURE_LEN, POSTURE_LEN_WITHOUT_HEAD};
 use crate::style::features::StyleFeatures;
 use crate::style::statistics::Statistics;
 
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes: version 5, bincode then a SHA-256 checksum; the features
+/// The format this build writes: version 6, bincode then a SHA-256 checksum; the features
 /// carry their posture statistics and the reference's rest layout, and postures their
-/// elbows.
-pub const FORMAT_VERSION: u8 = 5;
+/// elbows and the head's place.
+pub const FORMAT_VERSION: u8 = 6;
+
+/// The format with the rest layout but postures of 45 numbers (no head place): still read.
+pub const FORMAT_VERSION_WITHOUT_HEAD: u8 = 5;
 
 /// The format with statistics and elbows but without the rest layout: still read.
 pub const FORMAT_VERSION_WITHOUT_REST: u8 = 4;
@@ -151,20 +157,25 @@ pub fn encode(features: &StyleFeatures) -> Vec<u8> {
     encode_as(features, FORMAT_VERSION).expect("the current format is known")
 }
 
-/// The bytes of `features` in an older `version` (4, without the rest layout; 3, also
-/// postures without the elbows; 1 or 2, which also have no statistics: for a reader that
-/// predates them) or the current one;
+/// The bytes of `features` in an older `version` (5, postures without the head's place; 4,
+/// also without the rest layout; 3, also postures without the elbows; 1 or 2, which also
+/// have no statistics: for a reader that predates them) or the current one;
 /// `None` for a version this build does not write.
 pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let mut out = MAGIC.to_vec();
     out.push(version);
     let config = bincode::config::standard();
     let narrow;
-    let features = if version >= FORMAT_VERSION_WITHOUT_REST {
-        features
-    } else {
-        narrow = without_elbows(features);
-        &narrow
+    let features = match version {
+        FORMAT_VERSION => features,
+        FORMAT_VERSION_WITHOUT_HEAD | FORMAT_VERSION_WITHOUT_REST => {
+            narrow = narrowed(features, POSTURE_LEN_WITHOUT_HEAD);
+            &narrow
+        }
+        _ => {
+            narrow = narrowed(features, PAPER_POSTURE_LEN);
+            &narrow
+        }
     };
     let without_rest = || FeaturesWithoutRest {
         resolution: features.resolution,
@@ -186,7 +197,9 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
         reference: features.reference.clone(),
     };
     match version {
-        FORMAT_VERSION => bincode::serde::encode_into_std_write(features, &mut out, config),
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_HEAD => {
+            bincode::serde::encode_into_std_write(features, &mut out, config)
+        }
         FORMAT_VERSION_WITHOUT_REST | FORMAT_VERSION_WITHOUT_ELBOWS => {
             bincode::serde::encode_into_std_write(without_rest(), &mut out, config)
         }
@@ -218,6 +231,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
     let payload = match version {
         FORMAT_VERSION
+        | FORMAT_VERSION_WITHOUT_HEAD
         | FORMAT_VERSION_WITHOUT_REST
         | FORMAT_VERSION_WITHOUT_ELBOWS
         | FORMAT_VERSION_WITHOUT_STATISTICS => {
@@ -238,7 +252,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     };
     let config = bincode::config::standard().with_limit::<LIMIT>();
     let corrupt = |e: bincode::error::DecodeError| CodecError::Corrupt(e.to_string());
-    let (features, used): (StyleFeatures, usize) = if version == FORMAT_VERSION {
+    let (features, used): (StyleFeatures, usize) = if version >= FORMAT_VERSION_WITHOUT_HEAD {
         bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?
     } else if version >= FORMAT_VERSION_WITHOUT_ELBOWS {
         let (older, used): (FeaturesWithoutRest, usize) =
@@ -255,26 +269,29 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
             payload.len() - used
         )));
     }
-    let features = if version < FORMAT_VERSION_WITHOUT_REST {
-        with_elbows(features)
-    } else {
-        features
+    let features = match version {
+        FORMAT_VERSION => features,
+        FORMAT_VERSION_WITHOUT_HEAD | FORMAT_VERSION_WITHOUT_REST => StyleFeatures {
+            rest: None,
+            ..widened(features, POSTURE_LEN_WITHOUT_HEAD)
+        },
+        _ => widened(features, PAPER_POSTURE_LEN),
     };
     validate(&features).map_err(CodecError::Corrupt)?;
     Ok(features)
 }
 
-/// `features` with every posture cut to the paper's 39 numbers, as formats 3 and older
-/// hold them.
-fn without_elbows(features: &StyleFeatures) -> StyleFeatures {
-    let cut = |v: &Vec<f64>| v[..v.len().min(PAPER_POSTURE_LEN)].to_vec();
+/// `features` with every posture cut to its first `len` numbers, as older formats hold them
+/// (39, the paper's, in formats 3 and older; 45, without the head, in formats 4 and 5).
+fn narrowed(features: &StyleFeatures, len: usize) -> StyleFeatures {
+    let cut = |v: &Vec<f64>| v[..v.len().min(len)].to_vec();
     let mut f = features.clone();
     f.key_deltas = f.key_deltas.iter().map(cut).collect();
     f.trajectory_deltas = f
         .trajectory_deltas
         .iter()
         .map(|q| {
-            let columns = q.ncols().min(PAPER_POSTURE_LEN);
+            let columns = q.ncols().min(len);
             q.slice(ndarray::s![.., ..columns]).to_owned()
         })
         .collect();
@@ -287,21 +304,20 @@ fn without_elbows(features: &StyleFeatures) -> StyleFeatures {
     f
 }
 
-/// `features` of a format without the elbows, with postures of the paper's 39 numbers
-/// extended by elbows that the style does not change: zero deltas, and elbow statistics
-/// alike in base and reference. Anything of another length is left for [`validate`].
-fn with_elbows(mut f: StyleFeatures) -> StyleFeatures {
+/// `features` of an older format, postures of `len` numbers extended by the fields it did
+/// not have, which the style then does not change: zero deltas, and statistics alike in
+/// base and reference. Anything of another length is left for [`validate`].
+fn widened(mut f: StyleFeatures, len: usize) -> StyleFeatures {
     let extend = |v: &mut Vec<f64>| {
-        if v.len() == PAPER_POSTURE_LEN {
+        if v.len() == len {
             v.resize(POSTURE_LEN, 0.0);
         }
     };
     f.key_deltas.iter_mut().for_each(extend);
     for q in &mut f.trajectory_deltas {
-        if q.ncols() == PAPER_POSTURE_LEN {
+        if q.ncols() == len {
             let mut wide = ndarray::Array2::zeros((q.nrows(), POSTURE_LEN));
-            wide.slice_mut(ndarray::s![.., ..PAPER_POSTURE_LEN])
-                .assign(q);
+            wide.slice_mut(ndarray::s![.., ..len]).assign(q);
             *q = wide;
         }
     }

@@ -68,14 +68,14 @@ pub struct MotionInfo {
 pub struct StyleFeatures {
     /// Samples per segment in `time_warps` and `trajectory_deltas`.
     pub resolution: usize,
-    /// ΔP_j per keytime (45 numbers each), hand and foot fields in motion-direction frames.
+    /// ΔP_j per keytime (48 numbers each), hand and foot fields in motion-direction frames.
     pub key_deltas: Vec<Vec<f64>>,
     /// Per segment: the reference's normalised time at `resolution` evenly spaced normalised
     /// base times (monotone, from 0 to 1).
     pub time_warps: Vec<Vec<f64>>,
     /// Per segment: reference duration / base duration.
     pub duration_ratios: Vec<f64>,
-    /// ΔQ_i(t) per segment: `resolution × 45`.
+    /// ΔQ_i(t) per segment: `resolution × 48`.
     pub trajectory_deltas: Vec<Array2<f64>>,
     pub base: MotionInfo,
     pub reference: MotionInfo,
