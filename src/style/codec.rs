@@ -135,9 +135,24 @@ impl From<FeaturesWithoutRest> for StyleFeatures {
     }
 }
 
-impl From<FeaturesWithoutStatistics> for StyleFeatures {
-    fn from(f: FeaturesWithoutStatistics) -> StyleFeatures {
-        StyleFeatures {
+impl From<&StyleFeatures> for FeaturesWithoutRest {
+    fn from(f: &StyleFeatures) -> FeaturesWithoutRest {
+        FeaturesWithoutRest {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas.clone(),
+            time_warps: f.time_warps.clone(),
+            duration_ratios: f.duration_ratios.clone(),
+            trajectory_deltas: f.trajectory_deltas.clone(),
+            base: f.base.clone(),
+            reference: f.reference.clone(),
+            statistics: f.statistics.clone(),
+        }
+    }
+}
+
+impl From<FeaturesWithoutStatistics> for FeaturesWithoutRest {
+    fn from(f: FeaturesWithoutStatistics) -> FeaturesWithoutRest {
+        FeaturesWithoutRest {
             resolution: f.resolution,
             key_deltas: f.key_deltas,
             time_warps: f.time_warps,
@@ -146,7 +161,20 @@ impl From<FeaturesWithoutStatistics> for StyleFeatures {
             base: f.base,
             reference: f.reference,
             statistics: None,
-            rest: None,
+        }
+    }
+}
+
+impl From<FeaturesWithoutRest> for FeaturesWithoutStatistics {
+    fn from(f: FeaturesWithoutRest) -> FeaturesWithoutStatistics {
+        FeaturesWithoutStatistics {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas,
+            time_warps: f.time_warps,
+            duration_ratios: f.duration_ratios,
+            trajectory_deltas: f.trajectory_deltas,
+            base: f.base,
+            reference: f.reference,
         }
     }
 }
@@ -177,34 +205,23 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
             &narrow
         }
     };
-    let without_rest = || FeaturesWithoutRest {
-        resolution: features.resolution,
-        key_deltas: features.key_deltas.clone(),
-        time_warps: features.time_warps.clone(),
-        duration_ratios: features.duration_ratios.clone(),
-        trajectory_deltas: features.trajectory_deltas.clone(),
-        base: features.base.clone(),
-        reference: features.reference.clone(),
-        statistics: features.statistics.clone(),
-    };
-    let older = || FeaturesWithoutStatistics {
-        resolution: features.resolution,
-        key_deltas: features.key_deltas.clone(),
-        time_warps: features.time_warps.clone(),
-        duration_ratios: features.duration_ratios.clone(),
-        trajectory_deltas: features.trajectory_deltas.clone(),
-        base: features.base.clone(),
-        reference: features.reference.clone(),
-    };
     match version {
         FORMAT_VERSION | FORMAT_VERSION_WITHOUT_HEAD => {
             bincode::serde::encode_into_std_write(features, &mut out, config)
         }
         FORMAT_VERSION_WITHOUT_REST | FORMAT_VERSION_WITHOUT_ELBOWS => {
-            bincode::serde::encode_into_std_write(without_rest(), &mut out, config)
+            bincode::serde::encode_into_std_write(
+                FeaturesWithoutRest::from(features),
+                &mut out,
+                config,
+            )
         }
         FORMAT_VERSION_WITHOUT_STATISTICS | FORMAT_VERSION_UNCHECKED => {
-            bincode::serde::encode_into_std_write(older(), &mut out, config)
+            bincode::serde::encode_into_std_write(
+                FeaturesWithoutStatistics::from(FeaturesWithoutRest::from(features)),
+                &mut out,
+                config,
+            )
         }
         _ => return None,
     }
@@ -261,7 +278,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     } else {
         let (older, used): (FeaturesWithoutStatistics, usize) =
             bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
-        (older.into(), used)
+        (FeaturesWithoutRest::from(older).into(), used)
     };
     if used != payload.len() {
         return Err(CodecError::Corrupt(format!(

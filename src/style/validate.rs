@@ -147,19 +147,13 @@ pub const SCALE_RANGE: std::ops::RangeInclusive<f64> = -2.0..=3.0;
 /// # Errors
 /// A message giving the range.
 pub fn parse_scale(text: &str) -> Result<f64, String> {
-    let value: f64 = text
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{}' is not a number", printable(text)))?;
-    if SCALE_RANGE.contains(&value) {
-        Ok(value)
-    } else {
-        Err(format!(
+    parse_within(text, &SCALE_RANGE, |value| {
+        format!(
             "{value} is outside the style scales that work, {} to {}",
             SCALE_RANGE.start(),
             SCALE_RANGE.end()
-        ))
-    }
+        )
+    })
 }
 
 /// The anchor weights that make sense: from none (the style's change alone, as the paper) to
@@ -172,17 +166,28 @@ pub const ANCHOR_RANGE: std::ops::RangeInclusive<f64> = 0.0..=1.0;
 /// # Errors
 /// A message giving the range.
 pub fn parse_anchor(text: &str) -> Result<f64, String> {
+    parse_within(text, &ANCHOR_RANGE, |value| {
+        format!(
+            "{value} is outside the anchor weights, {} (the style's change alone) to {} (the reference's own mean posture)",
+            ANCHOR_RANGE.start(),
+            ANCHOR_RANGE.end()
+        )
+    })
+}
+
+/// A number read from `text` that lies in `range`; `outside` says why one does not.
+fn parse_within(
+    text: &str,
+    range: &std::ops::RangeInclusive<f64>,
+    outside: impl Fn(f64) -> String,
+) -> Result<f64, String> {
     let value: f64 = text
         .trim()
         .parse()
         .map_err(|_| format!("'{}' is not a number", printable(text)))?;
-    if ANCHOR_RANGE.contains(&value) {
+    if range.contains(&value) {
         Ok(value)
     } else {
-        Err(format!(
-            "{value} is outside the anchor weights, {} (the style's change alone) to {} (the reference's own mean posture)",
-            ANCHOR_RANGE.start(),
-            ANCHOR_RANGE.end()
-        ))
+        Err(outside(value))
     }
 }
