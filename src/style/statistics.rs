@@ -118,15 +118,15 @@ pub const ANCHOR_WEIGHT: f64 = 0.5;
 /// two changes slerped by `weight` and of the change alone.
 ///
 /// What is anchored is the body's carriage: how the hands, feet, pelvis, back and head are
-/// turned, and where the pelvis rides over its path. Left at zero: travel; where the limbs'
-/// joints are (hands, elbows, feet), which their inverse kinematics must reach and the
-/// ground and the contacts hold (anchored, a guide's hand places moved a bow's arms so far
-/// that the elbows swung over within a few frames, peaks 1.8 → 2.5 times the input's
-/// acceleration, and a walk's feet, anchored on a run with its lower hips, were asked to go
-/// through the ground); and, unless
+/// turned, where the pelvis rides over its path and where the head sits over the shoulders.
+/// Left at zero: travel; where the limbs' joints are (hands, elbows, feet), which their
+/// inverse kinematics must reach and the ground and the contacts hold (anchored, a guide's
+/// hand places moved a bow's arms so far that the elbows swung over within a few frames,
+/// peaks 1.8 → 2.5 times the input's acceleration, and a walk's feet, anchored on a run
+/// with its lower hips, were asked to go through the ground); and, unless
 /// `same_rest_layout`, the joint rotations, whose values do not compare between rigs laid
-/// out differently at rest ([`posture::Field::is_rest_relative`]). Application anchors only
-/// sets that know their reference's rest layout
+/// out differently at rest ([`posture::Field::is_rest_relative`]). Application anchors
+/// only sets that know their reference's rest layout
 /// ([`crate::style::features::StyleFeatures::rest`]).
 pub fn anchor_correction(
     base: &Statistics,
