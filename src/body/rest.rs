@@ -20,8 +20,8 @@ use crate::motion::kinematics::rest_positions;
 use crate::motion::skeleton::Skeleton;
 
 /// Two layouts are alike when no bone's rest direction differs by more than this (radians,
-/// 20°): the same rig template on another actor differs by a few degrees, another template by
-/// a right angle or more.
+/// 20°). Another actor on the same rig template changes its bones' lengths, not the way they
+/// lie; the Bandai-Namco and CMU templates differ by a right angle or more.
 pub const REST_LAYOUT_TOLERANCE: f64 = 0.35;
 
 /// The unit direction of each bone of the body model in the rest pose (world axes); a bone of
