@@ -315,6 +315,10 @@ fn a_bow_applied_to_its_own_base_keeps_the_actors_elbows() {
     );
     let accel = case["acceleration_ratio"].as_f64().unwrap();
     assert!(accel < 1.3, "masculinity bow: accel {accel:.2}");
+    // Its arm, asked past its reach, no longer locks straight either (see
+    // `a_hand_asked_past_its_reach_does_not_lock_the_arm`): peak 2.03, now 0.89.
+    let peak = case["peak_acceleration_ratio"].as_f64().unwrap();
+    assert!(peak < 1.5, "masculinity bow: peak {peak:.2}");
     let case = bandai_case(
         &data,
         [base, "bow_not-confident_001", base, "bow_not-confident_001"],
@@ -345,13 +349,8 @@ fn a_hand_asked_past_its_reach_does_not_lock_the_arm() {
     );
     let peak = case["peak_acceleration_ratio"].as_f64().unwrap();
     assert!(peak < 1.5, "sad guide onto the bow: peak {peak:.2}");
-    let base = "bow_normal_001";
-    let case = bandai_case(
-        &data,
-        [base, "bow_masculinity_001", base, "bow_masculinity_001"],
-    );
-    let peak = case["peak_acceleration_ratio"].as_f64().unwrap();
-    assert!(peak < 1.5, "masculinity bow: peak {peak:.2}");
+    // The masculinity bow's identity is checked with its elbows, in
+    // `a_bow_applied_to_its_own_base_keeps_the_actors_elbows`.
 }
 
 /// Regression: the posture said how the head is turned but not where it is over the

@@ -738,9 +738,13 @@ impl<'a> FrameApplier<'a> {
         input_keys: &[usize],
         options: ApplyOptions,
     ) -> FrameApplier<'a> {
-        // Statistics of an input without keys or postures (which application refuses before
-        // it gets here) are none: nothing to anchor or shift.
-        let input_statistics = (features.statistics.is_some()
+        // The input's statistics, where a transfer of statistics or the anchor reads them
+        // (none for an input without keys or postures, which application refuses before it
+        // gets here: nothing to anchor or shift).
+        let anchored = options.parts.keyposes && options.anchor != 0.0 && features.rest.is_some();
+        let needed = anchored || matches!(options.transfer, Transfer::Statistics | Transfer::Shift);
+        let input_statistics = (needed
+            && features.statistics.is_some()
             && input
                 .keys
                 .first()
