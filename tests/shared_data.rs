@@ -410,3 +410,72 @@ fn a_styled_run_hovers_no_more_than_the_run_itself() {
         "styled {hover:.3} against the run's own {own:.3}"
     );
 }
+
+/// `styledb eval --json` of one case whose files are given relative to `data`.
+fn shared_case(data: &std::path::Path, files: [&str; 4]) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = dir.path().join("cases.tsv");
+    std::fs::write(
+        &cases,
+        format!(
+            "case\tstyle\tbase\treference\tinput\ttruth\none\tstyle\t{}\n",
+            files.join("\t")
+        ),
+    )
+    .unwrap();
+    eval_json(&cases, data)[0].clone()
+}
+
+/// Regression: a dash's style on the neutral run (near: 0.47 apart) was applied the paper's
+/// way, and the dash's own timing of every joint (its trajectory deltas and the warps'
+/// pacing inside each segment) brought the styled feet down late and hard on the run's
+/// footprints: 3.16 times the run's p99 acceleration for the not-confident dash, where the
+/// actor's own not-confident run is at 1.14.
+#[test]
+fn a_dash_style_on_the_run_lands_as_softly_as_the_run() {
+    let Some(data) = common::shared_data("a_dash_style_on_the_run_lands_as_softly_as_the_run")
+    else {
+        return;
+    };
+    let case = bandai_case(
+        &data,
+        [
+            "dash_normal_001",
+            "dash_not-confident_001",
+            "run_normal_001",
+            "run_not-confident_001",
+        ],
+    );
+    assert_eq!(case["transfer"], "statistics");
+    let acc = case["acceleration_ratio"].as_f64().unwrap();
+    assert!(acc < 1.3, "p99 acceleration {acc:.2} times the run's");
+    let gain = case["improvement"].as_f64().unwrap();
+    assert!(gain > 0.1, "signature improvement {gain:+.3}");
+}
+
+/// Regression: the Bandai old walk's key poses and trajectories, timed by the Bandai actor's
+/// roll of the foot, turned the CMU walk's planted feet toes-up where its own stand flat,
+/// and dragged the heel along the floor at toe-off: new sliding in 11 % of the input's
+/// stance frames, 1.56 times its p99 acceleration (the example's own: 0.64).
+#[test]
+fn a_walk_style_on_another_actors_walk_keeps_the_feet_still() {
+    let Some(data) =
+        common::shared_data("a_walk_style_on_another_actors_walk_keeps_the_feet_still")
+    else {
+        return;
+    };
+    let case = shared_case(
+        &data,
+        [
+            "bandai-namco-1/dataset-1_walk_normal_001.bvh",
+            "bandai-namco-1/dataset-1_walk_old_001.bvh",
+            "xia/neutral_01_000.bvh",
+            "-",
+        ],
+    );
+    assert_eq!(case["transfer"], "statistics");
+    let sliding = case["new_sliding"].as_f64().unwrap();
+    assert!(sliding < 0.05, "new sliding {sliding:.3}");
+    let acc = case["acceleration_ratio"].as_f64().unwrap();
+    assert!(acc < 1.2, "p99 acceleration {acc:.2} times the input's");
+}

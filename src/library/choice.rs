@@ -42,6 +42,24 @@
 //!   cyclicity. The threshold was two when the effector flipped between walks and runs
 //!   (three of distance on its own, so every walk → run was far); at half a unit the same
 //!   walk → run inputs stay far.
+//! - **Near**: an input within [`FAR`] of the nearest but more than [`NEAR`] from it is near
+//!   the example without being its own motion (another take, another actor's walk, a dash
+//!   for a run); it gets the change of the posture statistics, mean and spread
+//!   ([`Transfer::Statistics`]), and the example's timing segment by segment (each stretched
+//!   evenly by its duration ratio), not the paper's trajectory deltas and the warps' pacing
+//!   within segments. Those carry the example's own timing of every joint, exact on the
+//!   example's base but not on another motion's events: the styled foot rolled where the
+//!   input's stood flat and came down late and hard. Dash → run (0.47 apart), the paper's
+//!   way against the statistics': signature +0.217 against +0.211, body statistics +0.143
+//!   against +0.158, p99 acceleration 2.34 against 1.12 times the input's (14 against 2 of
+//!   the 14 above 1.3); the Bandai walk styles on the CMU walk (0.22): 1.49 against 1.08
+//!   (10 against 3 above 1.3), new sliding 0.069 against 0.015, peak 1.90 against 0.74. The
+//!   library without the run, whose runs are near its dashes: signature +0.309 against
+//!   +0.287, body statistics +0.226 against +0.169 (the dashes' trajectories carried their
+//!   sway and foot lift), p99 1.60 against 1.00, new sliding 0.061 against 0.000. Near ends
+//!   at a tenth of a unit, a speed within about a tenth of the base's: the base itself is at
+//!   0, the nearest other recording in the data (a second neutral walk of the same actor) at
+//!   0.20.
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
 //! Style mixing ([`choose_mix`]) chooses each style by this rule, then blends the styles'
@@ -111,6 +129,10 @@ use crate::style::remap::{self, RemapError, Remapping, remapped_direction};
 
 /// Beyond this descriptor distance the input is far from every example of the style.
 pub const FAR: f64 = 0.5;
+
+/// Within this descriptor distance the input moves as the example's base does, and gets the
+/// paper's key poses, trajectories and time warps (see the module documentation).
+pub const NEAR: f64 = 0.1;
 
 /// How many of the nearest sets are blended by default.
 pub const DEFAULT_BLEND: usize = 3;
@@ -198,7 +220,7 @@ pub enum ChoiceError {
 
 /// How to apply a set at descriptor `distance` from the input (see the module
 /// documentation): the parts, the transfer, and whether the input is far. Parts given in
-/// `only` are applied the paper's way, as asked.
+/// `only` are applied the paper's way, as asked; a pinned set (no distance) too.
 pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer, bool) {
     if let Some(parts) = only {
         return (parts, Transfer::Paper, false);
@@ -212,7 +234,21 @@ pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer,
             Transfer::Shift,
             true,
         ),
+        Some(d) if d > NEAR => (Parts::ALL, Transfer::Statistics, false),
         _ => (Parts::ALL, Transfer::Paper, false),
+    }
+}
+
+/// What [`plan_for`]'s transfer means for the user, as a clause to follow the choice (empty
+/// for the paper's).
+pub fn transfer_phrase(transfer: Transfer) -> &'static str {
+    match transfer {
+        Transfer::Paper => "",
+        Transfer::Statistics => {
+            ", near the examples but not their own motion: the change of their posture \
+             statistics transferred, timed segment by segment"
+        }
+        Transfer::Shift => ", far from the examples: the shift of their mean posture transferred",
     }
 }
 
@@ -441,13 +477,13 @@ pub fn choose_mix(
     }
     let sets: Vec<(&StyleFeatures, f64)> = choices.iter().map(|(c, w)| (&c.features, *w)).collect();
     let features = blend::blend(&sets, &[1.0; crate::body::posture::POSTURE_LEN])?;
-    // Far when any style's choice is: one transfer carries the whole mix.
-    let any_far = request.only.is_none() && choices.iter().any(|(c, _)| c.far);
-    let (parts, transfer, far) = if any_far {
-        plan_for(Some(f64::INFINITY), None)
-    } else {
-        plan_for(None, request.only)
-    };
+    // One transfer carries the whole mix: the one for the furthest of the styles' choices
+    // (far when any is far, near when any is near).
+    let furthest = choices
+        .iter()
+        .filter_map(|(c, _)| c.distance)
+        .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
+    let (parts, transfer, far) = plan_for(furthest, request.only);
     let used = choices
         .iter()
         .flat_map(|(c, w)| {
@@ -481,11 +517,17 @@ mod tests {
 
     #[test]
     fn far_inputs_get_the_statistics_unless_parts_are_given() {
-        assert_eq!(
-            plan_for(Some(0.5), None),
-            (Parts::ALL, Transfer::Paper, false)
-        );
-        assert_eq!(plan_for(None, None), (Parts::ALL, Transfer::Paper, false));
+        // The example's own motion and a pinned set: the paper's way.
+        for d in [Some(0.0), Some(NEAR), None] {
+            assert_eq!(plan_for(d, None), (Parts::ALL, Transfer::Paper, false));
+        }
+        // Near but another motion: the statistics' change, with the example's timing.
+        for d in [NEAR + 1e-9, 0.3, FAR] {
+            assert_eq!(
+                plan_for(Some(d), None),
+                (Parts::ALL, Transfer::Statistics, false)
+            );
+        }
         let (parts, transfer, far) = plan_for(Some(FAR + 0.1), None);
         assert!(far && transfer == Transfer::Shift && !parts.temporal);
         let only = Parts {

@@ -112,7 +112,11 @@ pub enum Transfer {
     #[default]
     Paper,
     /// The change of the posture statistics ([`crate::style::statistics`]): the input's
-    /// own movement, its mean shifted and its spread scaled as the example's are.
+    /// own movement, its mean shifted and its spread scaled as the example's are. With the
+    /// temporal part, each segment is stretched evenly by its duration ratio: the time
+    /// warps' pacing inside a segment times the example's own events, which only the
+    /// paper's trajectory deltas are aligned with. For an input near the example but not
+    /// its own motion (see [`crate::library::choice`]).
     Statistics,
     /// The shift of the posture statistics' mean alone: the input's own movement about its
     /// mean, unscaled, moved as the example's mean moves. For another action than the
@@ -1455,13 +1459,23 @@ struct TimePlan {
 }
 
 /// The scaled time warp of one feature segment: blended with the identity, kept monotone.
+///
+/// Only the paper's transfer paces a segment inside by the warp; the others stretch it
+/// evenly by its duration ratio alone. The warp times the example's own events within a
+/// segment (when its foot rolls, when its arm turns back), and the paper's trajectory deltas
+/// are aligned with it; the statistics' change has no events to align, and the example's
+/// pacing moved onto another motion's events hurries them where they are fastest: dash →
+/// run with the statistics' change, 1.41 times the input's p99 acceleration paced by the
+/// warps against 1.12 paced evenly (signature +0.174 against +0.211, body statistics +0.159
+/// against +0.158), cycle durations alike.
 fn scaled_warp(features: &StyleFeatures, feature: usize, options: ApplyOptions) -> Vec<f64> {
     let w = &features.time_warps[feature];
     let r = w.len();
+    let paced = options.parts.temporal && options.transfer == Transfer::Paper;
     let mut out: Vec<f64> = (0..r)
         .map(|k| {
             let t = k as f64 / (r - 1) as f64;
-            if options.parts.temporal {
+            if paced {
                 (t + options.scale * (w[k] - t)).clamp(0.0, 1.0)
             } else {
                 t
@@ -2371,6 +2385,45 @@ mod tests {
         let long = plan(60.0);
         let frames = long.times.len() as f64;
         assert!(frames <= MAX_TAKE_RATIO * 85.0 + 1.0, "{frames}");
+    }
+
+    // Regression: the dash's warps paced the neutral run's segments by the dash's own
+    // events, and with the statistics' change (no trajectory deltas to align) the styled
+    // runs jolted at 1.41 times the input's p99 acceleration (1.12 paced evenly).
+    #[test]
+    fn only_the_papers_transfer_paces_a_segment_by_its_warp() {
+        let mut features = action_features(4.0 / 30.0);
+        // The second segment's first half takes three quarters of its time.
+        features.resolution = 3;
+        features.time_warps = vec![vec![0.0, 0.5, 1.0]; 4];
+        features.time_warps[1] = vec![0.0, 0.75, 1.0];
+        let keys = [0, 4, 32, 58, 85];
+        let midway = |transfer: Transfer| {
+            let plan = TimePlan::new(
+                &features,
+                &keys,
+                0,
+                false,
+                86,
+                1.0 / 30.0,
+                ApplyOptions {
+                    transfer,
+                    ..ApplyOptions::default()
+                },
+            );
+            // The input time half way through the second segment's output.
+            let (a, b) = (plan.out_keys[1], plan.out_keys[2]);
+            let f = ((a + b) / 2.0).round() as usize;
+            (plan.times[f] - 4.0) / 28.0
+        };
+        // The warp takes the segment's first half to three quarters of the way through its
+        // output time: half way through the output, a third of the input.
+        let paced = midway(Transfer::Paper);
+        assert!((paced - 1.0 / 3.0).abs() < 0.05, "the paper's way: {paced}");
+        for transfer in [Transfer::Statistics, Transfer::Shift] {
+            let even = midway(transfer);
+            assert!((even - 0.5).abs() < 0.05, "{transfer:?}: {even}");
+        }
     }
 
     #[test]

@@ -54,8 +54,8 @@ pub struct Args {
     #[arg(long)]
     write_keys: bool,
     /// How the postural change is carried over: paper (key poses and trajectory deltas),
-    /// statistics (each posture number's mean shifted and spread scaled as the example's) or
-    /// shift (the mean shifted alone).
+    /// statistics (each posture number's mean shifted and spread scaled as the example's,
+    /// segments stretched evenly) or shift (the mean shifted alone).
     #[arg(long, default_value = "paper", value_name = "HOW")]
     transfer: styledb::apply::Transfer,
     /// How far each mean posture goes from the input's plus the style's change towards the

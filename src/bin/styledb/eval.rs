@@ -27,10 +27,11 @@ pub struct Args {
     /// Apply only these parts: temporal, keyposes, trajectories (comma-separated).
     #[arg(long, value_name = "PARTS")]
     only: Option<styledb::apply::Parts>,
-    /// How the postural change is carried over: auto (as `query` chooses: the shift when
-    /// the input's descriptors are far from the base's, else the paper's), paper (key
-    /// poses and trajectory deltas), statistics (the shift of each posture number's mean
-    /// and the ratio of its spread) or shift (the shift of the mean alone).
+    /// How the postural change is carried over: auto (as `query` chooses: the paper's for
+    /// the base's own motion, the statistics for an input near it, the shift for one far
+    /// from it), paper (key poses, trajectory deltas and time warps), statistics (the shift
+    /// of each posture number's mean and the ratio of its spread; segments stretched
+    /// evenly) or shift (the shift of the mean alone).
     #[arg(long, default_value = "auto", value_name = "HOW")]
     transfer: String,
     /// How far each mean posture goes from the input's plus the style's change towards the

@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use styledb::apply::{ApplyOptions, Parts};
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose};
+use styledb::library::choice::{ChoiceRequest, choose, transfer_phrase};
 use styledb::preview::{PageInfo, Track, html, scale_steps};
 use styledb::store::Store;
 
@@ -139,11 +139,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 "style '{style}' from {}: feature set {}{}",
                 db.display(),
                 choice.id,
-                if choice.far {
-                    ", far from the examples: the shift of their mean posture transferred"
-                } else {
-                    ""
-                }
+                transfer_phrase(choice.transfer)
             );
             parts = choice.parts;
             transfer = choice.transfer;

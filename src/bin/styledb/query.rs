@@ -5,6 +5,7 @@ use anyhow::{Context, Result, bail};
 use styledb::apply::Parts;
 use styledb::library::choice::{
     Choice, ChoiceError, ChoiceRequest, DEFAULT_BLEND, FAR, choose_blended, choose_mix,
+    transfer_phrase,
 };
 use styledb::library::validate::printable;
 use styledb::store::Store;
@@ -370,11 +371,7 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
         distance
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
-        if choice.far {
-            ", far from the examples: the shift of their mean posture transferred"
-        } else {
-            ""
-        },
+        transfer_phrase(choice.transfer),
         printable(&job.input.display().to_string()),
         printable(&shown(&job.output)),
         styled.clip.frame_count()

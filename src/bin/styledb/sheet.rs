@@ -1,9 +1,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
+use styledb::apply::Transfer;
 use styledb::body::analysis::AnalysedMotion;
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose};
+use styledb::library::choice::{ChoiceRequest, choose, transfer_phrase};
 use styledb::library::validate::printable;
 use styledb::preview::Track;
 use styledb::sheet::{Card, html};
@@ -134,10 +135,11 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             ),
             (
                 "applied".to_string(),
-                if choice.far {
-                    "far from the examples: mean posture shift transferred".to_string()
-                } else {
-                    "as extracted".to_string()
+                match choice.transfer {
+                    Transfer::Paper => "as extracted".to_string(),
+                    _ => transfer_phrase(choice.transfer)
+                        .trim_start_matches(", ")
+                        .to_string(),
                 },
             ),
             ("base".to_string(), row.base.clone()),
