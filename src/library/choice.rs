@@ -239,16 +239,18 @@ pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer,
     }
 }
 
-/// What [`plan_for`]'s transfer means for the user, as a clause to follow the choice (empty
-/// for the paper's).
-pub fn transfer_phrase(transfer: Transfer) -> &'static str {
+/// What [`plan_for`]'s transfer means for the user, as a clause to follow the choice; none
+/// for the paper's (the features as extracted).
+pub fn transfer_note(transfer: Transfer) -> Option<&'static str> {
     match transfer {
-        Transfer::Paper => "",
-        Transfer::Statistics => {
-            ", near the examples but not their own motion: the change of their posture \
-             statistics transferred, timed segment by segment"
+        Transfer::Paper => None,
+        Transfer::Statistics => Some(
+            "near the examples but not their own motion: the change of their posture \
+             statistics transferred, timed segment by segment",
+        ),
+        Transfer::Shift => {
+            Some("far from the examples: the shift of their mean posture transferred")
         }
-        Transfer::Shift => ", far from the examples: the shift of their mean posture transferred",
     }
 }
 

@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use styledb::apply::{ApplyOptions, Parts};
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose, transfer_phrase};
+use styledb::library::choice::{ChoiceRequest, choose, transfer_note};
 use styledb::preview::{PageInfo, Track, html, scale_steps};
 use styledb::store::Store;
 
@@ -139,7 +139,9 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 "style '{style}' from {}: feature set {}{}",
                 db.display(),
                 choice.id,
-                transfer_phrase(choice.transfer)
+                transfer_note(choice.transfer)
+                    .map(|n| format!(", {n}"))
+                    .unwrap_or_default()
             );
             parts = choice.parts;
             transfer = choice.transfer;

@@ -5,7 +5,7 @@ use anyhow::{Context, Result, bail};
 use styledb::apply::Parts;
 use styledb::library::choice::{
     Choice, ChoiceError, ChoiceRequest, DEFAULT_BLEND, FAR, choose_blended, choose_mix,
-    transfer_phrase,
+    transfer_note,
 };
 use styledb::library::validate::printable;
 use styledb::store::Store;
@@ -371,7 +371,9 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
         distance
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
-        transfer_phrase(choice.transfer),
+        transfer_note(choice.transfer)
+            .map(|n| format!(", {n}"))
+            .unwrap_or_default(),
         printable(&job.input.display().to_string()),
         printable(&shown(&job.output)),
         styled.clip.frame_count()

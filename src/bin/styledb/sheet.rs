@@ -1,10 +1,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
-use styledb::apply::Transfer;
 use styledb::body::analysis::AnalysedMotion;
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose, transfer_phrase};
+use styledb::library::choice::{ChoiceRequest, choose, transfer_note};
 use styledb::library::validate::printable;
 use styledb::preview::Track;
 use styledb::sheet::{Card, html};
@@ -135,12 +134,9 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             ),
             (
                 "applied".to_string(),
-                match choice.transfer {
-                    Transfer::Paper => "as extracted".to_string(),
-                    _ => transfer_phrase(choice.transfer)
-                        .trim_start_matches(", ")
-                        .to_string(),
-                },
+                transfer_note(choice.transfer)
+                    .unwrap_or("as extracted")
+                    .to_string(),
             ),
             ("base".to_string(), row.base.clone()),
             ("reference".to_string(), row.reference.clone()),
