@@ -60,6 +60,13 @@
 //!   at a tenth of a unit, a speed within about a tenth of the base's: the base itself is at
 //!   0, the nearest other recording in the data (a second neutral walk of the same actor) at
 //!   0.20.
+//! - **Far sets in a blend**: a set more than [`FAR`] from the input itself (though within
+//!   [`FAR`] of the nearest, so blended) lends the blend its change of mean posture but not
+//!   its change of spread, as it would be applied alone (the far rule): a walk's change of
+//!   swing scaled a run's in the blend of a dash and a walk on the neutral run. The library
+//!   without the run: body statistics +0.169 → +0.179, p99 acceleration 1.00 → 0.91 times
+//!   the run's, signature +0.287 either way. Where even the nearest is far the shift is
+//!   applied, which reads no spread.
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
 //! Style mixing ([`choose_mix`]) chooses each style by this rule, then blends the styles'
@@ -339,8 +346,18 @@ pub fn blend_nearest(
     });
     let distances: Vec<f64> = joined.iter().map(|(r, _)| r.distance).collect();
     let w = weights(&distances);
-    let sets: Vec<(&StyleFeatures, f64)> =
-        joined.iter().zip(&w).map(|((_, f), &w)| (f, w)).collect();
+    // A set far from the input lends the blend its change of mean, not of spread (see
+    // "Far sets in a blend").
+    let shifts: Vec<Option<StyleFeatures>> = joined
+        .iter()
+        .map(|(r, f)| (r.distance > FAR).then(|| f.without_spread_change()))
+        .collect();
+    let sets: Vec<(&StyleFeatures, f64)> = joined
+        .iter()
+        .zip(&shifts)
+        .zip(&w)
+        .map(|(((_, f), shift), &w)| (shift.as_ref().unwrap_or(f), w))
+        .collect();
     let keep = blend::agreement(&sets);
     let features = if sets.len() == 1 {
         nearest.clone()
@@ -516,6 +533,95 @@ pub fn choose_mix(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::body::posture::{Field, POSTURE_LEN};
+    use crate::library::descriptors::Descriptors;
+    use crate::style::features::{MotionInfo, RESOLUTION};
+    use crate::style::statistics::{Statistics, StatisticsChange};
+
+    /// A walk-like set whose reference doubles the spread of number `k` and moves its mean
+    /// by `shift`.
+    fn spreading(k: usize, shift: f64) -> StyleFeatures {
+        let info = |name: &str| MotionInfo {
+            name: name.into(),
+            keytimes: vec![0, 10, 20],
+            frame_time: 1.0 / 30.0,
+            frames: 21,
+            cyclic: true,
+            leg_length: 1.0,
+            arm_length: 1.0,
+            segment_seconds: vec![1.0 / 3.0; 2],
+        };
+        let base = Statistics {
+            mean: vec![0.0; POSTURE_LEN],
+            spread: vec![1.0; POSTURE_LEN],
+        };
+        let mut reference = base.clone();
+        reference.mean[k] = shift;
+        reference.spread[k] = 2.0;
+        let even: Vec<f64> = (0..RESOLUTION)
+            .map(|i| i as f64 / (RESOLUTION - 1) as f64)
+            .collect();
+        StyleFeatures {
+            resolution: RESOLUTION,
+            key_deltas: vec![vec![0.0; POSTURE_LEN]; 3],
+            time_warps: vec![even; 2],
+            duration_ratios: vec![1.0; 2],
+            trajectory_deltas: vec![ndarray::Array2::zeros((RESOLUTION, POSTURE_LEN)); 2],
+            base: info("base"),
+            reference: info("reference"),
+            statistics: Some((base, reference)),
+            rest: None,
+        }
+    }
+
+    fn ranked(id: i64, distance: f64) -> Ranked {
+        Ranked {
+            id,
+            distance,
+            terms: Terms::default(),
+            descriptors: Descriptors {
+                cyclic: true,
+                primary_effector: None,
+                activity: [0.0; 5],
+                direction: [0.0, 1.0],
+                speed: 1.0,
+                action: None,
+            },
+            base: "base.bvh".into(),
+            remap: None,
+        }
+    }
+
+    // Regression: blended with a near dash, a walk's doubled swing scaled a run's as much as
+    // the dash's did (the library without the run: body statistics +0.169, now +0.179).
+    #[test]
+    fn a_far_set_in_a_blend_lends_its_change_of_mean_but_not_of_spread() {
+        let k = Field::LeftHandPosition.start();
+        let (near, far) = (spreading(k, 0.1), spreading(k, 0.1));
+        let change = |distances: [f64; 2]| {
+            let candidates = [
+                (&ranked(1, distances[0]), near.clone()),
+                (&ranked(2, distances[1]), far.clone()),
+            ];
+            let (blended, used, _) = blend_nearest(&candidates, "style").unwrap();
+            assert_eq!(used.len(), 2);
+            let (b, r) = blended.statistics.unwrap();
+            StatisticsChange::between(&b, &r)
+        };
+        // Both near: the two sets agree, so the blend doubles the spread as each does.
+        let both = change([0.3, 0.4]);
+        assert!((both.ratio[k] - 2.0).abs() < 1e-9, "{}", both.ratio[k]);
+        // The second far from the input: only the near one's share of the spread change is
+        // left, and the mean moves as before.
+        let one = change([0.3, FAR + 0.2]);
+        let w = weights(&[0.3, FAR + 0.2]);
+        assert!(
+            (one.ratio[k] - 2f64.powf(w[0])).abs() < 1e-9,
+            "{}",
+            one.ratio[k]
+        );
+        assert!((one.shift[k] - both.shift[k]).abs() < 1e-12);
+    }
 
     #[test]
     fn far_inputs_get_the_statistics_unless_parts_are_given() {

@@ -99,6 +99,18 @@ impl StyleFeatures {
         self.key_deltas.len()
     }
 
+    /// The same set with its statistics' change of spread taken out: the reference's
+    /// spreads are the base's, so that its statistics change only the mean (what a
+    /// [`crate::style::apply::Transfer::Shift`] reads of them). A set without statistics
+    /// is returned as it is.
+    pub fn without_spread_change(&self) -> StyleFeatures {
+        let mut out = self.clone();
+        if let Some((base, reference)) = out.statistics.as_mut() {
+            reference.spread.clone_from(&base.spread);
+        }
+        out
+    }
+
     /// For a gait, the reference's stride over the base's: how much further its body
     /// travels in one cycle. The mean travel speeds (over every steady cycle, from the
     /// statistics) times the cycles' durations (the base's segments, stretched by the
