@@ -533,45 +533,16 @@ pub fn choose_mix(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::body::posture::{Field, POSTURE_LEN};
-    use crate::library::descriptors::Descriptors;
-    use crate::style::features::{MotionInfo, RESOLUTION};
-    use crate::style::statistics::{Statistics, StatisticsChange};
+    use crate::body::posture::Field;
+    use crate::style::statistics::StatisticsChange;
 
-    /// A walk-like set whose reference doubles the spread of number `k` and moves its mean
-    /// by `shift`.
+    /// A set that moves number `k`'s mean by `shift` and whose reference doubles its spread.
     fn spreading(k: usize, shift: f64) -> StyleFeatures {
-        let info = |name: &str| MotionInfo {
-            name: name.into(),
-            keytimes: vec![0, 10, 20],
-            frame_time: 1.0 / 30.0,
-            frames: 21,
-            cyclic: true,
-            leg_length: 1.0,
-            arm_length: 1.0,
-            segment_seconds: vec![1.0 / 3.0; 2],
-        };
-        let base = Statistics {
-            mean: vec![0.0; POSTURE_LEN],
-            spread: vec![1.0; POSTURE_LEN],
-        };
-        let mut reference = base.clone();
-        reference.mean[k] = shift;
-        reference.spread[k] = 2.0;
-        let even: Vec<f64> = (0..RESOLUTION)
-            .map(|i| i as f64 / (RESOLUTION - 1) as f64)
-            .collect();
-        StyleFeatures {
-            resolution: RESOLUTION,
-            key_deltas: vec![vec![0.0; POSTURE_LEN]; 3],
-            time_warps: vec![even; 2],
-            duration_ratios: vec![1.0; 2],
-            trajectory_deltas: vec![ndarray::Array2::zeros((RESOLUTION, POSTURE_LEN)); 2],
-            base: info("base"),
-            reference: info("reference"),
-            statistics: Some((base, reference)),
-            rest: None,
+        let mut f = crate::style::blend::fixtures::set(k, shift, 1.0);
+        if let Some((_, reference)) = f.statistics.as_mut() {
+            reference.spread[k] = 2.0;
         }
+        f
     }
 
     fn ranked(id: i64, distance: f64) -> Ranked {

@@ -773,9 +773,7 @@ impl<'a> FrameApplier<'a> {
                 _ => None,
             },
             anchor: match (&features.statistics, &input_statistics, &features.rest) {
-                (Some((base, reference)), Some(own), Some(rest))
-                    if options.parts.keyposes && options.anchor != 0.0 =>
-                {
+                (Some((base, reference)), Some(own), Some(rest)) if anchored => {
                     let same_rest_layout = rest.is_like(&input.track.body.rest);
                     anchor_correction(base, reference, own, options.anchor, same_rest_layout)
                 }
@@ -1030,8 +1028,7 @@ impl<'a> FrameApplier<'a> {
         // still the input's here), and never less than `LEG_REACH` (see [`leg_reach`]).
         let reach = roles.legs.each_ref().map(|leg| {
             let g = &edit.global_positions;
-            let length =
-                (g[leg.knee] - g[leg.thigh]).length() + (g[leg.foot] - g[leg.knee]).length();
+            let length = limb_length(g, leg.thigh, leg.knee, leg.foot);
             let own = (g[leg.foot] - g[leg.thigh]).length() / length;
             if own.is_finite() {
                 own.clamp(LEG_REACH, LEG_REACH_MOST)
@@ -1283,8 +1280,7 @@ impl<'a> FrameApplier<'a> {
             // The arm's own reach and how far its hand now is (the input's: the arm's own
             // joints are still the input's here), so that the input's own pose is kept.
             let g = &edit.global_positions;
-            let reach =
-                (g[arm.elbow] - g[arm.upper_arm]).length() + (g[arm.hand] - g[arm.elbow]).length();
+            let reach = limb_length(g, arm.upper_arm, arm.elbow, arm.hand);
             let own = (g[arm.hand] - g[arm.upper_arm]).length();
             let target = soft_reach(
                 shoulder,
@@ -1649,7 +1645,13 @@ impl TimePlan {
 /// straight leg has no defined knee bend).
 fn leg_reach(edit: &PoseEdit, leg: &crate::body::roles::Leg, share: f64) -> f64 {
     let g = &edit.global_positions;
-    share * ((g[leg.knee] - g[leg.thigh]).length() + (g[leg.foot] - g[leg.knee]).length())
+    share * limb_length(g, leg.thigh, leg.knee, leg.foot)
+}
+
+/// The length of a two-bone limb from `root` through `mid` to `end`, at `positions`: how far
+/// it reaches straight.
+fn limb_length(positions: &[DVec3], root: usize, mid: usize, end: usize) -> f64 {
+    (positions[mid] - positions[root]).length() + (positions[end] - positions[mid]).length()
 }
 
 /// The share of its length a styled leg may always reach; where the input's own leg is

@@ -268,13 +268,13 @@ fn blend_statistics(
     ))
 }
 
+/// Small feature sets with known changes, for the tests of the blend and of what uses it.
 #[cfg(test)]
-mod tests {
+pub(crate) mod fixtures {
     use super::*;
-    use crate::body::posture::Field;
     use crate::style::features::{MotionInfo, RESOLUTION};
 
-    fn info(name: &str) -> MotionInfo {
+    pub(crate) fn info(name: &str) -> MotionInfo {
         MotionInfo {
             name: name.into(),
             keytimes: vec![0, 10, 20],
@@ -288,7 +288,7 @@ mod tests {
     }
 
     /// A set that moves one number by `delta` everywhere and slows both segments by `ratio`.
-    fn set(k: usize, delta: f64, ratio: f64) -> StyleFeatures {
+    pub(crate) fn set(k: usize, delta: f64, ratio: f64) -> StyleFeatures {
         let mut key = vec![0.0; POSTURE_LEN];
         key[k] = delta;
         let mut trajectory = Array2::zeros((RESOLUTION, POSTURE_LEN));
@@ -314,6 +314,13 @@ mod tests {
             rest: None,
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::set;
+    use super::*;
+    use crate::body::posture::Field;
 
     const KEEP: [f64; POSTURE_LEN] = [1.0; POSTURE_LEN];
 
