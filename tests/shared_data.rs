@@ -171,24 +171,12 @@ fn bandai_case(
     data: &std::path::Path,
     [base, reference, input, truth]: [&str; 4],
 ) -> serde_json::Value {
-    let dir = tempfile::tempdir().unwrap();
-    let cases = dir.path().join("cases.tsv");
     let path = |name: &str| match name {
         "-" => "-".to_string(),
         name => format!("bandai-namco-1/dataset-1_{name}.bvh"),
     };
-    std::fs::write(
-        &cases,
-        format!(
-            "case\tstyle\tbase\treference\tinput\ttruth\none\tstyle\t{}\t{}\t{}\t{}\n",
-            path(base),
-            path(reference),
-            path(input),
-            path(truth)
-        ),
-    )
-    .unwrap();
-    eval_json(&cases, data)[0].clone()
+    let [base, reference, input, truth] = [base, reference, input, truth].map(path);
+    shared_case(data, [&base, &reference, &input, &truth])
 }
 
 /// What `styledb eval CASES --data DATA --json` prints, run in a scratch folder.
