@@ -54,13 +54,14 @@
 //!   [`body::rig`] (rig files that override them), [`body::measure`] (limb lengths),
 //!   [`contacts`] (foot contacts), [`keytimes`] (segment boundaries) with [`body::sidecar`]
 //!   (keytime files) and [`body::loops`] (looping clips), [`posture`] (the 48-number abstract
-//!   posture) and [`body::analysis`] (all of it computed once for a motion).
+//!   posture), [`body::analysis`] (all of it computed once for a motion) and [`descriptors`]
+//!   (what kind of motion it is, which a query compares).
 //! - [`style`]: [`features`] (time warps and style features), [`style::statistics`] (the
 //!   posture statistics and their change), [`style::blend`] (several feature sets as one),
 //!   [`apply`] (features onto a new motion, back through [`ik`] to a BVH file) and [`codec`]
 //!   (their bytes).
-//! - [`library`]: [`store`] (the SQLite style library), [`descriptors`] (what a query
-//!   compares) and [`library::choice`] (the nearest matches, blended, or a mix of styles).
+//! - [`library`]: [`store`] (the SQLite style library) and [`library::choice`] (the nearest
+//!   matches, blended, or a mix of styles).
 //!
 //! - [`gltf`]: a writer stage beside [`bvh`]: a clip → a skinned, animated glTF document
 //!   (`.glb` or `.gltf`).
@@ -83,8 +84,8 @@ pub mod view;
 
 // The stage modules by their short names, so that `styledb::kinematics` and the like keep
 // working for tests, benches and users.
-pub use body::{contacts, keytimes, posture, roles};
-pub use library::{descriptors, store};
+pub use body::{contacts, descriptors, keytimes, posture, roles};
+pub use library::store;
 pub use motion::{edit, euler, ik, kinematics, skeleton};
 pub use style::{apply, codec, features};
 pub use view::{picture, preview, sheet, summary};

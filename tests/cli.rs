@@ -261,6 +261,74 @@ fn keys_suggests_writes_and_posture_uses_the_sidecar() {
     assert!(err.contains("[0, 10, 20] (from --keys)"), "{err}");
 }
 
+// Regression: `apply` applied every feature file the paper's way, `query` and `eval` by
+// how near the input is to the example, so the same walk style on a run came out of
+// `apply` with the walk's trajectories and timing (on the 28 Bandai cases: p99
+// acceleration 1.51 times the input's against 1.00, new sliding 0.040 against 0.007).
+#[test]
+fn apply_carries_features_over_as_a_query_would_and_old_files_the_papers_way() {
+    let dir = tempfile::tempdir().unwrap();
+    ok(styledb(dir.path())
+        .arg("extract")
+        .arg("--base")
+        .arg(sample("walk_neutral.bvh"))
+        .arg("--reference")
+        .arg(sample("walk_tired.bvh"))
+        .args(["-o", "tired.sfeat", "-q"]));
+    let apply = |input: &str, out: &str, more: &[&str]| {
+        let (_, err) = ok(styledb(dir.path())
+            .args(["apply", "--feature", "tired.sfeat"])
+            .arg(sample(input))
+            .args(["-o", out])
+            .args(more));
+        (std::fs::read(dir.path().join(out)).unwrap(), err)
+    };
+    // Onto its own base: the paper's way, and nothing to say about it.
+    let (own, err) = apply("walk_neutral.bvh", "own.bvh", &[]);
+    assert_eq!(
+        own,
+        apply(
+            "walk_neutral.bvh",
+            "own_paper.bvh",
+            &["--transfer", "paper"]
+        )
+        .0
+    );
+    assert!(!err.contains("transferred"), "{err}");
+    // Onto a run, far from the walk: the shift of the mean posture, the run's own timing.
+    let (run, err) = apply("run_neutral.bvh", "run.bvh", &[]);
+    assert!(err.contains("far from the examples"), "{err}");
+    assert!(err.contains("(distance "), "{err}");
+    let (paper, _) = apply("run_neutral.bvh", "run_paper.bvh", &["--transfer", "paper"]);
+    assert_ne!(run, paper);
+    let frames = |bytes: &[u8]| {
+        styledb::bvh::from_bytes(bytes, "x.bvh")
+            .unwrap()
+            .frame_count
+    };
+    let input = std::fs::read(sample("run_neutral.bvh")).unwrap();
+    assert_eq!(frames(&run), frames(&input), "the run keeps its own timing");
+    // A file from before the base's descriptors (format 6): the paper's way, and said so.
+    let features = styledb::codec::read_file(dir.path().join("tired.sfeat")).unwrap();
+    std::fs::write(
+        dir.path().join("old.sfeat"),
+        styledb::codec::encode_as(&features, 6).unwrap(),
+    )
+    .unwrap();
+    let (_, err) = ok(styledb(dir.path())
+        .args(["apply", "--feature", "old.sfeat"])
+        .arg(sample("run_neutral.bvh"))
+        .args(["-o", "run_old.bvh"]));
+    assert!(err.contains("applied the paper's way"), "{err}");
+    assert_eq!(
+        std::fs::read(dir.path().join("run_old.bvh")).unwrap(),
+        paper
+    );
+    // Quiet is quiet.
+    let (_, err) = apply("run_neutral.bvh", "run_quiet.bvh", &["-q"]);
+    assert!(!err.contains("far from"), "{err}");
+}
+
 #[test]
 fn extract_then_apply_writes_a_styled_bvh_with_the_input_layout() {
     let dir = tempfile::tempdir().unwrap();

@@ -283,10 +283,37 @@ fn extract_writes_no_feature_file_that_apply_would_refuse() {
 #[test]
 fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     let (f, bytes) = tired_features();
-    assert_eq!(bytes[5], 6);
-    assert_eq!(codec::FORMAT_VERSION, 6);
+    assert_eq!(bytes[5], 7);
+    assert_eq!(codec::FORMAT_VERSION, 7);
     assert!(f.statistics.is_some());
     assert!(f.rest.is_some());
+    assert!(f.base_descriptors.as_ref().is_some_and(|d| d.cyclic));
+    // Version 6 has no descriptors of the base: it reads without them, all else the same.
+    let without_descriptors = StyleFeatures {
+        base_descriptors: None,
+        ..f.clone()
+    };
+    let old = codec::encode_as(f, 6).unwrap();
+    assert_eq!(old[5], 6);
+    assert_eq!(
+        codec::decode(&old).unwrap(),
+        without_descriptors,
+        "version 6"
+    );
+    // Descriptors that are not numbers, or name an effector that does not exist, are
+    // refused, as are labels that are not labels.
+    let broken = |edit: fn(&mut styledb::descriptors::Descriptors)| {
+        let mut g = f.clone();
+        edit(g.base_descriptors.as_mut().unwrap());
+        codec::validate(&g).is_err()
+    };
+    assert!(broken(|d| d.speed = f64::NAN));
+    assert!(broken(|d| d.speed = -1.0));
+    assert!(broken(|d| d.direction = [2.0, 0.0]));
+    assert!(broken(|d| d.activity[3] = f64::INFINITY));
+    assert!(broken(|d| d.primary_effector = Some(5)));
+    assert!(broken(|d| d.action = Some("walk\n".into())));
+    assert!(!broken(|d| d.action = Some("walk".into())));
     // `f` with the fields `gone` as an older format reads them: zero deltas, zero (alike)
     // statistics.
     let without = |f: &StyleFeatures, gone: &[Field]| {
@@ -314,7 +341,7 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     // statistics anchor nothing.
     let without_head = StyleFeatures {
         rest: None,
-        ..without(f, &[Field::HeadPosition])
+        ..without(&without_descriptors, &[Field::HeadPosition])
     };
     for version in [4, 5] {
         let old = codec::encode_as(f, version).unwrap();

@@ -9,6 +9,7 @@ use ndarray::Array2;
 use proptest::prelude::*;
 use styledb::apply::{ApplyOptions, Styled};
 use styledb::body::analysis::AnalysedMotion;
+use styledb::descriptors::Descriptors;
 use styledb::evaluate::{distance, signature};
 use styledb::features::{Analysis, MotionInfo, RESOLUTION, StyleFeatures};
 use styledb::kinematics::forward_clip;
@@ -210,55 +211,70 @@ fn any_features() -> impl Strategy<Value = StyleFeatures> {
         prop::collection::vec(-1.0..1.0f64, 4 * RESOLUTION * POSTURE_LEN),
         prop::collection::vec(0.5..2.0f64, 4),
         prop::collection::vec(numbers(), 4),
+        (
+            0..5usize,
+            prop::collection::vec(0.0..1.0f64, 5),
+            -1.0..1.0f64,
+        ),
     )
-        .prop_map(|(cyclic, keys, trajectories, ratios, stats)| {
-            let segments = if cyclic { 2 } else { 4 };
-            let mut key_deltas: Vec<Vec<f64>> = keys[..segments + 1].to_vec();
-            if cyclic {
-                key_deltas[2] = key_deltas[0].clone();
-            }
-            let trajectory_deltas = (0..segments)
-                .map(|i| {
-                    let chunk = RESOLUTION * POSTURE_LEN;
-                    Array2::from_shape_vec(
-                        (RESOLUTION, POSTURE_LEN),
-                        trajectories[i * chunk..(i + 1) * chunk].to_vec(),
-                    )
-                    .unwrap()
-                })
-                .collect();
-            let warp: Vec<f64> = (0..RESOLUTION)
-                .map(|k| (k as f64 / (RESOLUTION - 1) as f64).powi(2))
-                .collect();
-            let keytimes = if cyclic {
-                vec![3, 18, 36]
-            } else {
-                vec![0, 15, 28, 40, 54]
-            };
-            let spread = |v: &Vec<f64>| v.iter().map(|x| x.abs()).collect();
-            StyleFeatures {
-                resolution: RESOLUTION,
-                key_deltas,
-                time_warps: (0..segments)
-                    .map(|i| warp.iter().map(|w| w.powf(1.0 + i as f64 * 0.3)).collect())
-                    .collect(),
-                duration_ratios: ratios[..segments].to_vec(),
-                trajectory_deltas,
-                base: info(cyclic, keytimes.clone()),
-                reference: info(cyclic, keytimes),
-                statistics: Some((
-                    Statistics {
-                        mean: stats[0].clone(),
-                        spread: spread(&stats[1]),
-                    },
-                    Statistics {
-                        mean: stats[2].clone(),
-                        spread: spread(&stats[3]),
-                    },
-                )),
-                rest: None,
-            }
-        })
+        .prop_map(
+            |(cyclic, keys, trajectories, ratios, stats, (effector, activity, sideways))| {
+                let segments = if cyclic { 2 } else { 4 };
+                let mut key_deltas: Vec<Vec<f64>> = keys[..segments + 1].to_vec();
+                if cyclic {
+                    key_deltas[2] = key_deltas[0].clone();
+                }
+                let trajectory_deltas = (0..segments)
+                    .map(|i| {
+                        let chunk = RESOLUTION * POSTURE_LEN;
+                        Array2::from_shape_vec(
+                            (RESOLUTION, POSTURE_LEN),
+                            trajectories[i * chunk..(i + 1) * chunk].to_vec(),
+                        )
+                        .unwrap()
+                    })
+                    .collect();
+                let warp: Vec<f64> = (0..RESOLUTION)
+                    .map(|k| (k as f64 / (RESOLUTION - 1) as f64).powi(2))
+                    .collect();
+                let keytimes = if cyclic {
+                    vec![3, 18, 36]
+                } else {
+                    vec![0, 15, 28, 40, 54]
+                };
+                let spread = |v: &Vec<f64>| v.iter().map(|x| x.abs()).collect();
+                StyleFeatures {
+                    resolution: RESOLUTION,
+                    key_deltas,
+                    time_warps: (0..segments)
+                        .map(|i| warp.iter().map(|w| w.powf(1.0 + i as f64 * 0.3)).collect())
+                        .collect(),
+                    duration_ratios: ratios[..segments].to_vec(),
+                    trajectory_deltas,
+                    base: info(cyclic, keytimes.clone()),
+                    reference: info(cyclic, keytimes),
+                    statistics: Some((
+                        Statistics {
+                            mean: stats[0].clone(),
+                            spread: spread(&stats[1]),
+                        },
+                        Statistics {
+                            mean: stats[2].clone(),
+                            spread: spread(&stats[3]),
+                        },
+                    )),
+                    rest: None,
+                    base_descriptors: Some(Descriptors {
+                        cyclic,
+                        primary_effector: Some(effector),
+                        activity: std::array::from_fn(|m| activity[m]),
+                        direction: [sideways, (1.0 - sideways * sideways).sqrt()],
+                        speed: 1.0,
+                        action: None,
+                    }),
+                }
+            },
+        )
 }
 
 const EFFECTORS: [Mover; 4] = [
@@ -330,7 +346,21 @@ proptest! {
             }
             prop_assert_eq!(&back.time_warps, &f.time_warps);
             prop_assert_eq!(&back.base, &f.base);
+            prop_assert_eq!(&back.base_descriptors, &f.base_descriptors);
         }
+        // The base is described as it would have been, acted that way round: what moved
+        // `from` moves `to`, and a mirror turns its travel the other way sideways.
+        let (had, got) = (f.base_descriptors.as_ref().unwrap(), there.base_descriptors.as_ref().unwrap());
+        prop_assert_eq!(got.activity[to.index()], had.activity[from.index()]);
+        let mirror = (from == Mover::LeftHand || from == Mover::LeftFoot)
+            != (to == Mover::LeftHand || to == Mover::LeftFoot);
+        let sideways = if mirror { -had.direction[0] } else { had.direction[0] };
+        prop_assert_eq!(got.direction, [sideways, had.direction[1]]);
+        let primary = had.primary_effector.and_then(Mover::from_index).unwrap();
+        prop_assert_eq!(
+            got.primary_effector,
+            Some(remapped_mover(primary, from, to).unwrap().index())
+        );
         // The remapped set drives `to` with what `from` did.
         let (fp, tp) = (from.field(), to.field());
         let got = &there.key_deltas[1][tp.range()];

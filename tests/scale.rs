@@ -52,6 +52,7 @@ fn small_features(k: usize) -> StyleFeatures {
         reference: info("reference"),
         statistics: None,
         rest: None,
+        base_descriptors: None,
     }
 }
 

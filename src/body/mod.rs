@@ -12,10 +12,13 @@
 //!   and which source wins); [`sidecar`]: keytime files beside a BVH file; [`loops`]: clips
 //!   that are one repetition of a loop.
 //! - [`posture`]: the abstract posture per frame, in body frames.
-//! - [`analysis`]: a motion with all of the above computed once.
+//! - [`analysis`]: a motion with all of the above computed once; [`descriptors`]: what
+//!   kind of motion it is (cyclic, what moves, where to and how fast), which says how near
+//!   two motions are.
 
 pub mod analysis;
 pub mod contacts;
+pub mod descriptors;
 pub mod keytimes;
 pub mod loops;
 pub mod measure;

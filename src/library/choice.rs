@@ -127,7 +127,7 @@
 //! [`DEFAULT_BLEND`]), so they agree.
 
 use crate::body::posture::Mover;
-use crate::library::descriptors::{Descriptors, Terms, distance_terms};
+use crate::library::descriptors::{Descriptors, Terms, distance, distance_terms};
 use crate::library::store::{Ranked, Store, StoreError};
 use crate::style::apply::{ApplyOptions, Parts, Transfer};
 use crate::style::blend::{self, BlendError};
@@ -244,6 +244,19 @@ pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer,
         Some(d) if d > NEAR => (Parts::ALL, Transfer::Statistics, false),
         _ => (Parts::ALL, Transfer::Paper, false),
     }
+}
+
+/// How far an input described by `input` is from feature sets taken from files, which no
+/// query chose: the furthest set's descriptor distance, each measured from the descriptors
+/// of its own base, for [`plan_for`] (far when any is far, as for a mix of styles). `None`
+/// when a set carries no descriptors (a file from before format 7), which then applies the
+/// paper's way, as every set did before the rule. `apply` plans by this, so that features
+/// from a file carry over as they would from the library.
+pub fn furthest_distance(sets: &[&StyleFeatures], input: &Descriptors) -> Option<f64> {
+    sets.iter().try_fold(None, |furthest: Option<f64>, set| {
+        let d = distance(set.base_descriptors.as_ref()?, input);
+        Some(Some(furthest.map_or(d, |f| f.max(d))))
+    })?
 }
 
 /// What [`plan_for`]'s transfer means for the user, as a clause to follow the choice; none
@@ -618,5 +631,34 @@ mod tests {
             plan_for(Some(10.0), Some(only)),
             (only, Transfer::Paper, false)
         );
+    }
+
+    #[test]
+    fn feature_files_are_as_far_from_an_input_as_the_furthest_base_and_unknown_without_one() {
+        let walk = |speed: f64| Descriptors {
+            cyclic: true,
+            primary_effector: Some(3),
+            activity: [0.1; 5],
+            direction: [0.0, 1.0],
+            speed,
+            action: None,
+        };
+        let with_base = |speed: f64| StyleFeatures {
+            base_descriptors: Some(walk(speed)),
+            ..crate::style::blend::fixtures::set(0, 0.1, 1.0)
+        };
+        let input = walk(1.0);
+        let (same, slower) = (with_base(1.0), with_base(0.5));
+        assert_eq!(furthest_distance(&[&same], &input), Some(0.0));
+        let d = distance(&walk(0.5), &input);
+        assert!(d > 0.0);
+        assert_eq!(furthest_distance(&[&same, &slower], &input), Some(d));
+        assert_eq!(furthest_distance(&[&slower, &same], &input), Some(d));
+        // A file that does not say what its base was leaves the distance unknown, and so
+        // does having no file at all.
+        let unknown = crate::style::blend::fixtures::set(0, 0.1, 1.0);
+        assert_eq!(furthest_distance(&[&same, &unknown], &input), None);
+        assert_eq!(furthest_distance(&[], &input), None);
+        assert_eq!(plan_for(None, None), (Parts::ALL, Transfer::Paper, false));
     }
 }

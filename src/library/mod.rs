@@ -2,6 +2,8 @@
 //! Depends on [`crate::style`] and what it depends on.
 
 pub mod choice;
-pub mod descriptors;
+/// The motion descriptors a query compares live with the body model
+/// ([`crate::body::descriptors`]), so that feature sets can carry their base's.
+pub use crate::body::descriptors;
 pub mod store;
 pub mod validate;

@@ -8,7 +8,6 @@
 
 use std::borrow::Cow;
 
-use crate::body::keytimes::EFFECTOR_NAMES;
 use crate::library::store::MotionRecord;
 
 /// The longest style or action name accepted, in bytes.
@@ -113,30 +112,7 @@ pub fn check_motion(m: &MotionRecord) -> Result<(), String> {
         ));
     }
     let d = &m.descriptors;
-    if !d.speed.is_finite() || d.speed < 0.0 {
-        return Err(format!(
-            "the speed is {:e} leg lengths per second (a joint position or offset too large?)",
-            d.speed
-        ));
-    }
-    for (axis, v) in ["x", "z"].iter().zip(d.direction) {
-        if !v.is_finite() || v.abs() > 1.0 + 1e-9 {
-            return Err(format!("the travel direction's {axis} is {v:e}"));
-        }
-    }
-    for (e, v) in d.activity.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(format!(
-                "the activity of the {} is {v:e}",
-                EFFECTOR_NAMES[e]
-            ));
-        }
-    }
-    if let Some(e) = d.primary_effector
-        && e >= EFFECTOR_NAMES.len()
-    {
-        return Err(format!("primary effector {e} does not exist"));
-    }
+    d.check_numbers()?;
     if let Some(a) = &d.action {
         check_name("action", a)?;
     }

@@ -2350,6 +2350,7 @@ mod tests {
             reference: info(reference_seconds),
             statistics: None,
             rest: None,
+            base_descriptors: None,
         }
     }
 

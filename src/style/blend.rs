@@ -199,6 +199,8 @@ pub fn blend(
             sets.iter()
                 .all(|(f, _)| f.rest.is_some_and(|other| r.is_like(&other)))
         }),
+        // The blend's base is the heaviest set's (above), and so is what kind of motion it is.
+        base_descriptors: heaviest.base_descriptors.clone(),
     })
 }
 
@@ -312,6 +314,7 @@ pub(crate) mod fixtures {
             reference: info("reference"),
             statistics: Some((still, moved)),
             rest: None,
+            base_descriptors: None,
         }
     }
 }

@@ -7,7 +7,9 @@
 //! with no change of the elbows); from version 5 on, they carry the rest layout of the
 //! reference's rig (older files read without one); from version 6 on, postures have 48
 //! numbers, the head's place last (older files read with a head the style does not move,
-//! and without their rest layout, so that the head's missing statistics anchor nothing).
+//! and without their rest layout, so that the head's missing statistics anchor nothing);
+//! from version 7 on, they carry the descriptors of their base's motion (older files read
+//! without them, and `apply` applies them the paper's way).
 //! bincode is pinned and unmaintained, so it stays behind this module: a
 //! later format can change the encoding behind a new version byte while old files still
 //! decode.
@@ -28,10 +30,13 @@ use crate::style::statistics::Statistics;
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes: version 6, bincode then a SHA-256 checksum; the features
-/// carry their posture statistics and the reference's rest layout, and postures their
-/// elbows and the head's place.
-pub const FORMAT_VERSION: u8 = 6;
+/// The format this build writes: version 7, bincode then a SHA-256 checksum; the features
+/// carry their posture statistics, the reference's rest layout and the base's descriptors,
+/// and postures their elbows and the head's place.
+pub const FORMAT_VERSION: u8 = 7;
+
+/// The format with postures of 48 numbers but without the base's descriptors: still read.
+pub const FORMAT_VERSION_WITHOUT_DESCRIPTORS: u8 = 6;
 
 /// The format with the rest layout but postures of 45 numbers (no head place): still read.
 pub const FORMAT_VERSION_WITHOUT_HEAD: u8 = 5;
@@ -47,6 +52,10 @@ pub const FORMAT_VERSION_WITHOUT_STATISTICS: u8 = 2;
 
 /// The first format, without a checksum: still read.
 pub const FORMAT_VERSION_UNCHECKED: u8 = 1;
+
+/// The longest action label a feature set's base descriptors may carry, in bytes: as long
+/// as a name in the library may be.
+const MAX_LABEL_BYTES: usize = 200;
 
 /// Bytes of the checksum that closes a version 2 feature set.
 pub const CHECKSUM_LEN: usize = 32;
@@ -106,6 +115,53 @@ struct FeaturesWithoutStatistics {
     reference: crate::style::features::MotionInfo,
 }
 
+/// The features as formats 5 and 6 laid them out: everything but the base's descriptors.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FeaturesWithoutDescriptors {
+    resolution: usize,
+    key_deltas: Vec<Vec<f64>>,
+    time_warps: Vec<Vec<f64>>,
+    duration_ratios: Vec<f64>,
+    trajectory_deltas: Vec<ndarray::Array2<f64>>,
+    base: crate::style::features::MotionInfo,
+    reference: crate::style::features::MotionInfo,
+    statistics: Option<(Statistics, Statistics)>,
+    rest: Option<crate::body::rest::RestLayout>,
+}
+
+impl From<FeaturesWithoutDescriptors> for StyleFeatures {
+    fn from(f: FeaturesWithoutDescriptors) -> StyleFeatures {
+        StyleFeatures {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas,
+            time_warps: f.time_warps,
+            duration_ratios: f.duration_ratios,
+            trajectory_deltas: f.trajectory_deltas,
+            base: f.base,
+            reference: f.reference,
+            statistics: f.statistics,
+            rest: f.rest,
+            base_descriptors: None,
+        }
+    }
+}
+
+impl From<&StyleFeatures> for FeaturesWithoutDescriptors {
+    fn from(f: &StyleFeatures) -> FeaturesWithoutDescriptors {
+        FeaturesWithoutDescriptors {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas.clone(),
+            time_warps: f.time_warps.clone(),
+            duration_ratios: f.duration_ratios.clone(),
+            trajectory_deltas: f.trajectory_deltas.clone(),
+            base: f.base.clone(),
+            reference: f.reference.clone(),
+            statistics: f.statistics.clone(),
+            rest: f.rest,
+        }
+    }
+}
+
 /// The features as formats 3 and 4 laid them out: everything but the rest layout.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct FeaturesWithoutRest {
@@ -131,6 +187,7 @@ impl From<FeaturesWithoutRest> for StyleFeatures {
             reference: f.reference,
             statistics: f.statistics,
             rest: None,
+            base_descriptors: None,
         }
     }
 }
@@ -185,8 +242,8 @@ pub fn encode(features: &StyleFeatures) -> Vec<u8> {
     encode_as(features, FORMAT_VERSION).expect("the current format is known")
 }
 
-/// The bytes of `features` in an older `version` (5, postures without the head's place; 4,
-/// also without the rest layout; 3, also postures without the elbows; 1 or 2, which also
+/// The bytes of `features` in an older `version` (6, without the base's descriptors; 5,
+/// also postures without the head's place; 4, also without the rest layout; 3, also postures without the elbows; 1 or 2, which also
 /// have no statistics: for a reader that predates them) or the current one;
 /// `None` for a version this build does not write.
 pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
@@ -195,7 +252,7 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let config = bincode::config::standard();
     let narrow;
     let features = match version {
-        FORMAT_VERSION => features,
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_DESCRIPTORS => features,
         FORMAT_VERSION_WITHOUT_HEAD | FORMAT_VERSION_WITHOUT_REST => {
             narrow = narrowed(features, POSTURE_LEN_WITHOUT_HEAD);
             &narrow
@@ -206,8 +263,13 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
         }
     };
     match version {
-        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_HEAD => {
-            bincode::serde::encode_into_std_write(features, &mut out, config)
+        FORMAT_VERSION => bincode::serde::encode_into_std_write(features, &mut out, config),
+        FORMAT_VERSION_WITHOUT_DESCRIPTORS | FORMAT_VERSION_WITHOUT_HEAD => {
+            bincode::serde::encode_into_std_write(
+                FeaturesWithoutDescriptors::from(features),
+                &mut out,
+                config,
+            )
         }
         FORMAT_VERSION_WITHOUT_REST | FORMAT_VERSION_WITHOUT_ELBOWS => {
             bincode::serde::encode_into_std_write(
@@ -248,6 +310,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
     let payload = match version {
         FORMAT_VERSION
+        | FORMAT_VERSION_WITHOUT_DESCRIPTORS
         | FORMAT_VERSION_WITHOUT_HEAD
         | FORMAT_VERSION_WITHOUT_REST
         | FORMAT_VERSION_WITHOUT_ELBOWS
@@ -269,8 +332,12 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     };
     let config = bincode::config::standard().with_limit::<LIMIT>();
     let corrupt = |e: bincode::error::DecodeError| CodecError::Corrupt(e.to_string());
-    let (features, used): (StyleFeatures, usize) = if version >= FORMAT_VERSION_WITHOUT_HEAD {
+    let (features, used): (StyleFeatures, usize) = if version == FORMAT_VERSION {
         bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?
+    } else if version >= FORMAT_VERSION_WITHOUT_HEAD {
+        let (older, used): (FeaturesWithoutDescriptors, usize) =
+            bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
+        (older.into(), used)
     } else if version >= FORMAT_VERSION_WITHOUT_ELBOWS {
         let (older, used): (FeaturesWithoutRest, usize) =
             bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
@@ -287,7 +354,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         )));
     }
     let features = match version {
-        FORMAT_VERSION => features,
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_DESCRIPTORS => features,
         FORMAT_VERSION_WITHOUT_HEAD | FORMAT_VERSION_WITHOUT_REST => StyleFeatures {
             rest: None,
             ..widened(features, POSTURE_LEN_WITHOUT_HEAD)
@@ -419,6 +486,17 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
     }
     if f.rest.is_some_and(|r| !r.is_valid()) {
         return Err("a rest layout direction that is not a unit vector".into());
+    }
+    if let Some(d) = &f.base_descriptors {
+        d.check_numbers()
+            .map_err(|e| format!("base motion's descriptors: {e}"))?;
+        // A label is never shown from here, but is compared: it is held to what a label
+        // may be anywhere, printable and short.
+        if let Some(a) = &d.action
+            && (a.len() > MAX_LABEL_BYTES || a.chars().any(char::is_control))
+        {
+            return Err("base motion's descriptors: an action label that is not a label".into());
+        }
     }
     for (which, m) in [("base", &f.base), ("reference", &f.reference)] {
         let numbers = [

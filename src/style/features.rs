@@ -25,6 +25,7 @@ use glam::{DMat3, DVec3};
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
+use crate::body::descriptors::{Descriptors, describe};
 use crate::body::posture::{
     self, Effector, Field, POSTURE_LEN, Posture, PostureTrack, motion_frame,
 };
@@ -88,6 +89,11 @@ pub struct StyleFeatures {
     /// whose means belong to other limbs; blends of rigs laid out differently) the output's
     /// mean posture is not anchored ([`crate::style::statistics::anchor_correction`]).
     pub rest: Option<RestLayout>,
+    /// What kind of motion the base is ([`crate::body::descriptors`], without an action
+    /// label): how near an input is to the motion the features were taken from, which says
+    /// how they carry over to it ([`crate::library::choice::plan_for`]). None in feature
+    /// files before format 7, which `apply` applies the paper's way.
+    pub base_descriptors: Option<Descriptors>,
 }
 
 impl StyleFeatures {
@@ -492,6 +498,7 @@ pub fn extract(
         reference: motion_info(reference_name, reference),
         statistics: Some((example_statistics(base), example_statistics(reference))),
         rest: Some(reference.track.body.rest),
+        base_descriptors: Some(describe(base, None)),
     })
 }
 

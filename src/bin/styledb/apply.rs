@@ -1,11 +1,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use styledb::apply::{ApplyOptions, Parts};
+use styledb::apply::{ApplyOptions, Parts, Transfer};
 use styledb::features::StyleFeatures;
+use styledb::library::choice::{furthest_distance, plan_for, transfer_note};
 
 use crate::batch::{self, Job, Plan};
-use crate::common::{KeyList, prepare_quietly};
+use crate::common::{KeyList, TransferArg, prepare_quietly};
 use crate::output::{MotionFormat, shown, write_motion};
 
 #[derive(clap::Args)]
@@ -53,11 +54,15 @@ pub struct Args {
     /// fell in the styled motion, so that later commands find them.
     #[arg(long)]
     write_keys: bool,
-    /// How the postural change is carried over: paper (key poses and trajectory deltas),
-    /// statistics (each posture number's mean shifted and spread scaled as the example's,
-    /// segments stretched evenly) or shift (the mean shifted alone).
-    #[arg(long, default_value = "paper", value_name = "HOW")]
-    transfer: styledb::apply::Transfer,
+    /// How the postural change is carried over: auto (as `query` chooses, by how near the
+    /// input is to the motion the features were extracted from: the paper's for that
+    /// motion itself, the statistics for one near it, the shift for one far from it, such
+    /// as a run styled by a walk; files from before format 7 know no base and apply the
+    /// paper's way), paper (key poses and trajectory deltas), statistics (each posture
+    /// number's mean shifted and spread scaled as the example's, segments stretched evenly)
+    /// or shift (the mean shifted alone).
+    #[arg(long, default_value = "auto", value_name = "HOW")]
+    transfer: TransferArg,
     /// How far each mean posture goes from the input's plus the style's change towards the
     /// reference's own: 0 the change alone (the paper's method), 1 the reference's mean
     /// posture. Joint rotations are anchored only between rigs laid out alike at rest.
@@ -103,21 +108,59 @@ impl std::str::FromStr for WeightedFeature {
     }
 }
 
-/// The features to apply: one file as it is, or several blended with their weights.
-fn features_of(args: &Args) -> Result<StyleFeatures> {
+/// The feature files as read, and what is applied: one file as it is, or several blended
+/// with their weights.
+struct Features {
+    files: Vec<StyleFeatures>,
+    applied: StyleFeatures,
+}
+
+fn features_of(args: &Args) -> Result<Features> {
     let sets: Vec<(StyleFeatures, f64)> = args
         .feature
         .iter()
         .map(|f| Ok((styledb::codec::read_file(&f.path)?, f.weight)))
         .collect::<Result<_>>()?;
-    if let [(one, w)] = sets.as_slice()
-        && *w == 1.0
-    {
-        return Ok(one.clone());
+    let applied = if let [(one, 1.0)] = sets.as_slice() {
+        one.clone()
+    } else {
+        let weighted: Vec<(&StyleFeatures, f64)> = sets.iter().map(|(f, w)| (f, *w)).collect();
+        styledb::style::blend::blend(&weighted, &[1.0; styledb::posture::POSTURE_LEN])
+            .context("blending the feature files")?
+    };
+    Ok(Features {
+        files: sets.into_iter().map(|(f, _)| f).collect(),
+        applied,
+    })
+}
+
+/// The parts and transfer for one input, and what to tell the user about the choice: with
+/// `auto`, as a query would choose for an input that far from the features' bases.
+fn plan(
+    args: &Args,
+    features: &Features,
+    input: &styledb::body::analysis::AnalysedMotion,
+) -> (Parts, Transfer, Option<String>) {
+    match args.transfer {
+        TransferArg::Fixed(transfer) => (args.only.unwrap_or_default(), transfer, None),
+        TransferArg::Auto => {
+            let sets: Vec<&StyleFeatures> = features.files.iter().collect();
+            let described = styledb::descriptors::describe(&input.analysis, None);
+            let distance = furthest_distance(&sets, &described);
+            let (parts, transfer, _) = plan_for(distance, args.only);
+            let note = match distance {
+                None if args.only.is_none() => Some(
+                    "the feature file is from an older styledb and does not say what motion \
+                     it was extracted from: applied the paper's way (extract it again to let \
+                     apply choose, or pass --transfer)"
+                        .to_string(),
+                ),
+                None => None,
+                Some(d) => transfer_note(transfer).map(|n| format!("{n} (distance {d:.2})")),
+            };
+            (parts, transfer, note)
+        }
     }
-    let weighted: Vec<(&StyleFeatures, f64)> = sets.iter().map(|(f, w)| (f, *w)).collect();
-    styledb::style::blend::blend(&weighted, &[1.0; styledb::posture::POSTURE_LEN])
-        .context("blending the feature files")
 }
 
 /// A label naming the features: the file stems joined by '+'.
@@ -134,16 +177,23 @@ fn label(args: &Args) -> String {
 }
 
 /// Styles one file; the note says what was written.
-fn style_file(args: &Args, features: &StyleFeatures, job: &Job, quiet: bool) -> Result<String> {
+fn style_file(args: &Args, features: &Features, job: &Job, quiet: bool) -> Result<String> {
     let input = prepare_quietly(&job.input, args.keys.as_ref(), args.rig.as_ref(), quiet)?;
+    let (parts, transfer, note) = plan(args, features, &input);
+    if let Some(note) = note
+        && !quiet
+        && !crate::common::quiet()
+    {
+        eprintln!("{}: {note}", job.input.display());
+    }
     let options = ApplyOptions {
         scale: args.scale,
-        parts: args.only.unwrap_or_default(),
-        transfer: args.transfer,
+        parts,
+        transfer,
         anchor: args.anchor,
     };
     let styled = input
-        .styled(features, options)
+        .styled(&features.applied, options)
         .with_context(|| format!("applying {} to {}", label(args), job.input.display()))?;
     write_motion(&input.skeleton, &styled.clip, None, &job.output)?;
     if args.write_keys && job.output != Path::new("-") {

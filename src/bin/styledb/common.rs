@@ -46,6 +46,27 @@ impl std::str::FromStr for KeyList {
     }
 }
 
+/// A `--transfer` value: `auto` (as the library's rule chooses from how near the input is
+/// to the features' base, [`styledb::library::choice::plan_for`]) or one transfer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TransferArg {
+    Auto,
+    Fixed(styledb::apply::Transfer),
+}
+
+impl std::str::FromStr for TransferArg {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        match text {
+            "auto" => Ok(TransferArg::Auto),
+            other => other.parse().map(TransferArg::Fixed).map_err(|_: String| {
+                format!("'{other}': the transfers are auto, paper, statistics and shift")
+            }),
+        }
+    }
+}
+
 /// Reads a motion and analyses it once with its keytimes (flag, else sidecar, else
 /// automatic), reporting on stderr which keytimes it used.
 pub fn prepare(

@@ -6,6 +6,8 @@ use styledb::body::analysis::AnalysedMotion;
 use styledb::evaluate::{CaseResult, run_case};
 use styledb::library::choice::plan_for;
 
+use crate::common::TransferArg;
+
 #[derive(clap::Args)]
 #[command(after_help = "\
 Examples:
@@ -33,7 +35,7 @@ pub struct Args {
     /// of each posture number's mean and the ratio of its spread; segments stretched
     /// evenly) or shift (the shift of the mean alone).
     #[arg(long, default_value = "auto", value_name = "HOW")]
-    transfer: String,
+    transfer: TransferArg,
     /// How far each mean posture goes from the input's plus the style's change towards the
     /// reference's own: 0 the change alone (the paper's method), 1 the reference's mean
     /// posture. Joint rotations are anchored only between rigs laid out alike at rest.
@@ -304,7 +306,7 @@ pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
 pub fn run(args: Args) -> Result<()> {
     let cases = read_cases(&args.cases, args.data.as_deref())?;
     if let Some(manifest) = &args.library {
-        if args.transfer != "auto" {
+        if args.transfer != TransferArg::Auto {
             bail!("--transfer is for the cases' own pairs; --library chooses as query does");
         }
         return crate::eval_library::run(
@@ -323,13 +325,9 @@ pub fn run(args: Args) -> Result<()> {
             },
         );
     }
-    let fixed: Option<styledb::apply::Transfer> = match args.transfer.as_str() {
-        "auto" => None,
-        other => Some(
-            other
-                .parse()
-                .map_err(|e: String| anyhow::anyhow!("--transfer {e}, or auto"))?,
-        ),
+    let fixed = match args.transfer {
+        TransferArg::Auto => None,
+        TransferArg::Fixed(t) => Some(t),
     };
     let mut cache: Vec<(PathBuf, AnalysedMotion)> = Vec::new();
     let mut results = Vec::new();

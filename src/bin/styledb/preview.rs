@@ -1,9 +1,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use styledb::apply::{ApplyOptions, Parts};
+use styledb::apply::ApplyOptions;
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose, transfer_note};
+use styledb::library::choice::{ChoiceRequest, choose, furthest_distance, plan_for, transfer_note};
 use styledb::preview::{PageInfo, Track, html, scale_steps};
 use styledb::store::Store;
 
@@ -96,74 +96,78 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
         return Ok(());
     }
     let input = record(&args.input, args.keys.as_ref(), None, None, false)?;
-    let mut parts = Parts::ALL;
-    let mut transfer = styledb::apply::Transfer::Paper;
     let input_path = args.input.display().to_string();
     let input_name = file_name(&args.input);
-    let (features, style_name, label, command) = match (&args.feature, &args.style) {
-        (Some(path), _) => {
-            let stem = path
-                .file_stem()
-                .map_or_else(|| "styled".into(), |s| s.to_string_lossy().into_owned());
-            let command = shell_words(&[
-                "styledb",
-                "apply",
-                "--feature",
-                &path.display().to_string(),
-                &input_path,
-                "-o",
-                &styled_name(Path::new(""), &args.input, &stem, MotionFormat::Bvh)
-                    .display()
-                    .to_string(),
-            ]);
-            (
-                styledb::codec::read_file(path)?,
-                stem,
-                format!("features from {}", path.display()),
-                command,
-            )
-        }
-        (None, Some(style)) => {
-            let store = Store::open_to_read(db)?;
-            let choice = choose(
-                &store,
-                &ChoiceRequest {
+    let (features, style_name, label, command, (parts, transfer)) =
+        match (&args.feature, &args.style) {
+            (Some(path), _) => {
+                let stem = path
+                    .file_stem()
+                    .map_or_else(|| "styled".into(), |s| s.to_string_lossy().into_owned());
+                let command = shell_words(&[
+                    "styledb",
+                    "apply",
+                    "--feature",
+                    &path.display().to_string(),
+                    &input_path,
+                    "-o",
+                    &styled_name(Path::new(""), &args.input, &stem, MotionFormat::Bvh)
+                        .display()
+                        .to_string(),
+                ]);
+                let features = styledb::codec::read_file(path)?;
+                // As `apply` would carry the features over to this input (the command shown).
+                let distance = furthest_distance(&[&features], &input.record.descriptors);
+                let (parts, transfer, _) = plan_for(distance, None);
+                let label = format!(
+                    "features from {}{}",
+                    path.display(),
+                    transfer_note(transfer)
+                        .map(|n| format!(", {n}"))
+                        .unwrap_or_default()
+                );
+                (features, stem, label, command, (parts, transfer))
+            }
+            (None, Some(style)) => {
+                let store = Store::open_to_read(db)?;
+                let choice = choose(
+                    &store,
+                    &ChoiceRequest {
+                        style,
+                        input: &input.record.descriptors,
+                        pinned: None,
+                        only: None,
+                        top: 1,
+                    },
+                )?;
+                let label = format!(
+                    "style '{style}' from {}: feature set {}{}",
+                    db.display(),
+                    choice.id,
+                    transfer_note(choice.transfer)
+                        .map(|n| format!(", {n}"))
+                        .unwrap_or_default()
+                );
+                let command = shell_words(&[
+                    "styledb",
+                    "query",
+                    "--db",
+                    &db.display().to_string(),
+                    "--style",
                     style,
-                    input: &input.record.descriptors,
-                    pinned: None,
-                    only: None,
-                    top: 1,
-                },
-            )?;
-            let label = format!(
-                "style '{style}' from {}: feature set {}{}",
-                db.display(),
-                choice.id,
-                transfer_note(choice.transfer)
-                    .map(|n| format!(", {n}"))
-                    .unwrap_or_default()
-            );
-            parts = choice.parts;
-            transfer = choice.transfer;
-            let command = shell_words(&[
-                "styledb",
-                "query",
-                "--db",
-                &db.display().to_string(),
-                "--style",
-                style,
-                &input_path,
-                "-o",
-                &styled_name(Path::new(""), &args.input, style, MotionFormat::Bvh)
-                    .display()
-                    .to_string(),
-                "--feature",
-                &choice.id.to_string(),
-            ]);
-            (choice.features, style.clone(), label, command)
-        }
-        (None, None) => bail!("give --feature FILE or --style NAME"),
-    };
+                    &input_path,
+                    "-o",
+                    &styled_name(Path::new(""), &args.input, style, MotionFormat::Bvh)
+                        .display()
+                        .to_string(),
+                    "--feature",
+                    &choice.id.to_string(),
+                ]);
+                let plan = (choice.parts, choice.transfer);
+                (choice.features, style.clone(), label, command, plan)
+            }
+            (None, None) => bail!("give --feature FILE or --style NAME"),
+        };
     let p = &input.prepared;
     let mut styled = Vec::new();
     let mut is_loop = false;

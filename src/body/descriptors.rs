@@ -32,8 +32,9 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+use crate::body::analysis::Analysis;
+use crate::body::keytimes::EFFECTOR_NAMES;
 use crate::body::posture::Mover;
-use crate::style::features::Analysis;
 
 /// Travel slower than this (leg lengths per second) has no direction.
 const STILL: f64 = 0.1;
@@ -50,6 +51,42 @@ pub struct Descriptors {
     /// Leg lengths per second.
     pub speed: f64,
     pub action: Option<String>,
+}
+
+impl Descriptors {
+    /// Checks every number: a finite, non-negative speed, a direction within the unit
+    /// circle, finite activities and an effector that exists. The action label is the
+    /// caller's to check, as its rules are the library's.
+    ///
+    /// # Errors
+    /// A message saying which descriptor is wrong and its value.
+    pub fn check_numbers(&self) -> Result<(), String> {
+        if !self.speed.is_finite() || self.speed < 0.0 {
+            return Err(format!(
+                "the speed is {:e} leg lengths per second (a joint position or offset too large?)",
+                self.speed
+            ));
+        }
+        for (axis, v) in ["x", "z"].iter().zip(self.direction) {
+            if !v.is_finite() || v.abs() > 1.0 + 1e-9 {
+                return Err(format!("the travel direction's {axis} is {v:e}"));
+            }
+        }
+        for (e, v) in self.activity.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(format!(
+                    "the activity of the {} is {v:e}",
+                    EFFECTOR_NAMES[e]
+                ));
+            }
+        }
+        if let Some(e) = self.primary_effector
+            && e >= EFFECTOR_NAMES.len()
+        {
+            return Err(format!("primary effector {e} does not exist"));
+        }
+        Ok(())
+    }
 }
 
 /// The name of a stored effector index (`left hand`, …, `trunk`), none for none or an index
