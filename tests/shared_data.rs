@@ -145,6 +145,24 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     // statistics scored −0.37; reaching as far as the input's own leg at each moment, +0.22.
     let body = mean("body_improvement");
     assert!(body > 0.1, "mean body statistics {body:.3}");
+    // Regression: the CMU rig's two neck joints each took half of one turn towards the
+    // head's place, which turned the head about the neck's base by less than the whole:
+    // the strut's head pitch stayed 7.1° short of the actor's (the sexy walks' 3.0° and
+    // 2.2°); turned until the head points at its place, 2.2°, 1.1° and 0.9°.
+    const HEAD_PITCH: usize = 2;
+    assert_eq!(
+        styledb::evaluate::body_stats::NAMES[HEAD_PITCH],
+        "head_pitch"
+    );
+    for case in results {
+        let name = case["case"].as_str().unwrap();
+        let pitch = |clip: &str| case["stats"][clip]["values"][HEAD_PITCH].as_f64().unwrap();
+        let (output, truth) = (pitch("output"), pitch("truth"));
+        assert!(
+            (output - truth).abs() < 2.5,
+            "{name}: head pitch {output:.1}° against the actor's {truth:.1}°"
+        );
+    }
     for case in results {
         let name = case["case"].as_str().unwrap();
         let improvement = case["improvement"].as_f64().unwrap();

@@ -1058,47 +1058,39 @@ impl<'a> FrameApplier<'a> {
         edit.translate(self.carrier, centre_target - centre);
         // Back: turn the chain until the shoulder frame sits on the pelvis frame as wanted.
         let back_target = from_rotation_vector(p.get(Field::BackRotation));
-        // Turning the chain about its own joints, not the hip centre the shoulder frame is
-        // measured from, achieves only part of each correction; dividing by the part last
-        // achieved (a secant step) converges in a few rounds.
-        // The shoulder frame is all the solve reads, so only the shoulders follow each step;
+        // The chain turns about its own joints, not the hip centre the shoulder frame is
+        // measured from: a secant solve ([`SecantSteps`]). The shoulder frame is all the solve reads, so only the shoulders follow each step;
         // the hips stay where they are.
-        let mut gain = 1.0;
-        let mut last: Option<(DVec3, DVec3)> = None;
+        let mut secant = SecantSteps::default();
         let shoulders = roles.arms.each_ref().map(|a| a.upper_arm);
         let hips = body_frames(roles, &edit.global_positions);
         let want = DQuat::from_mat3(&hips.pelvis) * back_target;
         edit.turn_chain_until(&roles.back, &shoulders, 8, |positions| {
             let have = DQuat::from_mat3(&shoulder_frame(roles, positions, hips.pelvis_centre));
-            let error = canonical(want * have.inverse()).to_scaled_axis();
-            if error.length() < 1e-7 {
-                return None;
-            }
-            if let Some((before, applied)) = last {
-                let achieved = (before - error).dot(applied) / applied.length_squared().max(1e-300);
-                if (0.05..2.0).contains(&achieved) {
-                    gain = achieved;
-                }
-            }
-            let step = error / gain;
-            last = Some((error, step));
-            Some(DQuat::from_scaled_axis(step))
+            secant.step(canonical(want * have.inverse()).to_scaled_axis())
         });
         // Neck: the head's place over the shoulders, by turning the neck's joints, then its
         // orientation in the shoulder frame, by turning the head. A rig without neck joints
         // (the head on the chest) shares the turn with nothing: the head turns in place.
+        // Several neck joints (the CMU rig's two) each take a share of the turn about their
+        // own place, which turns the head about the neck's base by less than the whole: one
+        // turn left the Xia identities' head pitch where the neutral walk holds it (none of
+        // the strut's 18° forward), so the turn is repeated as the back's is, until the head
+        // points at its place.
         let f = body_frames(roles, &edit.global_positions);
         let shoulder_centre = 0.5
             * (edit.global_positions[roles.arms[0].upper_arm]
                 + edit.global_positions[roles.arms[1].upper_arm]);
         let head_place =
             shoulder_centre + f.shoulders * (p.get(Field::HeadPosition) * body.arm_length);
-        if let Some(&base) = roles.neck.first() {
-            let from = edit.global_positions[roles.head] - edit.global_positions[base];
-            let to = head_place - edit.global_positions[base];
-            if let (Some(from), Some(to)) = (from.try_normalize(), to.try_normalize()) {
-                edit.rotate_chain(&roles.neck, DQuat::from_rotation_arc(from, to));
-            }
+        if let Some(&base) = roles.neck.first()
+            && let Some(to) = (head_place - edit.global_positions[base]).try_normalize()
+        {
+            let mut secant = SecantSteps::default();
+            edit.turn_chain_until(&roles.neck, &[roles.head], 8, |positions| {
+                let from = (positions[roles.head] - positions[base]).try_normalize()?;
+                secant.step(DQuat::from_rotation_arc(from, to).to_scaled_axis())
+            });
         }
         let head_target =
             DQuat::from_mat3(&f.shoulders) * from_rotation_vector(p.get(Field::NeckRotation));
@@ -1638,6 +1630,43 @@ impl TimePlan {
             feature: (offset + i) % segments,
             t: if b > a { (time - a) / (b - a) } else { 0.0 },
         }
+    }
+}
+
+/// The steps of an iterative turn of a chain towards a target (see
+/// [`PoseEdit::turn_chain_until`]): turning a chain about its own joints, not about the point
+/// its error is measured from, achieves only part of each correction, so each step is the
+/// error divided by the part the last step achieved (a secant step), which converges in a
+/// few rounds.
+struct SecantSteps {
+    gain: f64,
+    last: Option<(DVec3, DVec3)>,
+}
+
+impl Default for SecantSteps {
+    fn default() -> Self {
+        SecantSteps {
+            gain: 1.0,
+            last: None,
+        }
+    }
+}
+
+impl SecantSteps {
+    /// The next turn for an `error` (a rotation vector), or none once it is negligible.
+    fn step(&mut self, error: DVec3) -> Option<DQuat> {
+        if error.length() < 1e-7 {
+            return None;
+        }
+        if let Some((before, applied)) = self.last {
+            let achieved = (before - error).dot(applied) / applied.length_squared().max(1e-300);
+            if (0.05..2.0).contains(&achieved) {
+                self.gain = achieved;
+            }
+        }
+        let step = error / self.gain;
+        self.last = Some((error, step));
+        Some(DQuat::from_scaled_axis(step))
     }
 }
 
