@@ -99,29 +99,31 @@
 //!
 //! | | run | walk-back |
 //! | --- | --- | --- |
-//! | the walk pair alone (library of one action) | +0.144 / +0.033 | −0.126 / +0.089 |
-//! | `k = 1` (the nearest: the dash for a run) | +0.031 / −0.148 | −0.126 / +0.089 |
-//! | `k = 2` | +0.179 / +0.137 | −0.126 / +0.089 |
-//! | `k = 3` | +0.179 / +0.137 | −0.126 / +0.089 |
-//! | `k = 3` without the shrink | +0.188 / +0.147 | −0.126 / +0.089 |
-//! | `k = 3`, sets more than [`FAR`] beyond the nearest blended too (the rule before) | +0.142 / +0.125 | −0.120 / +0.107 |
+//! | the walk pair alone (library of one action) | +0.124 / +0.055 | +0.229 / +0.126 |
+//! | `k = 1` (the nearest: the dash for a run) | +0.211 / +0.188 | +0.229 / +0.126 |
+//! | `k = 2` | +0.287 / +0.179 | +0.229 / +0.126 |
+//! | `k = 3` | +0.287 / +0.179 | +0.229 / +0.126 |
+//! | `k = 3` without the shrink | +0.288 / +0.204 | +0.229 / +0.126 |
+//! | `k = 3`, sets more than [`FAR`] beyond the nearest blended too (the rule before) | +0.260 / +0.149 | +0.234 / +0.125 |
 //!
-//! By library size (the first 1, 2, 3 and 5 actions of each style: walk, the other of run
-//! and walk-back, dash, bow, guide), `k = 3`: runs +0.144 / +0.033, +0.144 / +0.033,
-//! +0.179 / +0.137, +0.179 / +0.137; walk-backs −0.126 / +0.089 at every size. Adding
-//! examples never lowers the mean on either measure; blending the further sets too, the
-//! runs fell to +0.082 / +0.010 at two actions and the walk-backs to −0.135 at two, and
-//! the walk-backs rose to −0.120 / +0.107 at three (the run and the dash pairs, 0.7 and
-//! more beyond the walk, carried something of use there).
+//! (Measured with the near and far rules above; the numbers before them, with every set
+//! applied the paper's way or shifted, were lower throughout.) By library size (the first
+//! 1, 2, 3 and 5 actions of each style: walk, the other of run and walk-back, dash, bow,
+//! guide), `k = 3`: runs +0.124 / +0.055, +0.124 / +0.055, +0.287 / +0.179,
+//! +0.287 / +0.179; walk-backs +0.229 / +0.126 at every size (every other example is more
+//! than [`FAR`] beyond the walk). Adding examples never lowers the mean on either measure.
 //!
 //! `k = 3` is the default: with the cut above, `k = 2` and `k = 3` are the same here (the
 //! third nearest is further than [`FAR`] beyond the nearest, or non-cyclic), and 3 leaves
 //! room for libraries with more near examples. The nearest set is the best single one in
-//! 2 of 14 run cases on the signature (6 on the body statistics): the descriptors alone
-//! do not predict quality well, which is why the blend of the near ones, not the nearest,
-//! is applied. The shrink as defined costs a little on these cases (the row without it);
-//! it is kept because it is what keeps a style's action-specific changes from stacking up
-//! when the examples are many and disagree, which two or three examples rarely show.
+//! 9 of 14 run cases on the signature (11 on the body statistics), and in 10 and 6 of the
+//! 14 walk-back cases; a perfect choice of one set would score +0.302 / +0.235 on the runs
+//! and +0.299 / +0.199 on the walk-backs. The dash alone scores better on the runs' body
+//! statistics than the blend (+0.188 against +0.179) and much worse on the signature
+//! (+0.211 against +0.287), so the blend of the near ones, not the nearest, is applied.
+//! The shrink as defined costs the runs' body statistics 0.025 (the row without it); it is
+//! kept because it is what keeps a style's action-specific changes from stacking up when
+//! the examples are many and disagree, which two examples rarely show.
 //!
 //! `query`, `preview`, `demo` and `sheet` all choose through [`choose`] (with
 //! [`DEFAULT_BLEND`]), so they agree.
