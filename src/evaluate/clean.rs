@@ -162,7 +162,9 @@ pub fn stance_hover(
 /// which the output's foot slides while the input's does not: its part on the ground (the
 /// lower of ankle and toe above their planted heights) moves horizontally faster than
 /// [`SLIDING_SPEED`] leg lengths per second of output time, while the input's, over the
-/// input frame step the output was made from, moves slower. `source_times` as for
+/// input frame step the output was made from and played at the output's pace (its
+/// displacement over the input time the output step covers, per output second), moves
+/// slower. `source_times` as for
 /// [`stance_hover`]; `output_frame_time` is the output's frame time in seconds.
 pub fn stance_sliding(
     skeleton: &Skeleton,
@@ -178,7 +180,6 @@ pub fn stance_sliding(
     if n_in < 2 || output_frame_time <= 0.0 {
         return 0.0;
     }
-    let input_time = input.clip.frame_time();
     // The foot point lowest above its own ground in a pose.
     let on_ground = |points: &[(usize, f64)], gp: &[glam::DVec3]| {
         points
@@ -211,8 +212,13 @@ pub fn stance_sliding(
                 input.poses.global_positions(t0),
                 input.poses.global_positions(t0 + 1),
             );
+            // The input's foot over the same step, at the output's pace: over the input
+            // time this output step covers, per second of output time. A style that speeds
+            // the motion up plays the input's own slow creep of a planted foot faster, which
+            // is the input's creep, not sliding the style added.
+            let covered = (source_times[f] - source_times[f - 1]).abs();
             let in_speed = on_ground(points, ib)
-                .map(|k| horizontal(ib[k] - ia[k]) / input_time)
+                .map(|k| horizontal(ib[k] - ia[k]) * covered / output_frame_time)
                 .unwrap_or(0.0);
             if out_speed > limit && in_speed <= limit {
                 sliding += 1;
@@ -312,5 +318,42 @@ mod tests {
             let sliding = share(3.0 * SLIDING_SPEED);
             assert!(sliding > 0.9, "{fps} fps: {sliding:.3}");
         }
+    }
+
+    // Regression: a style that speeds the motion up (the musical dash's tempo on the run,
+    // 0.78 of its duration) played the input's own slow creep of a planted foot past the
+    // limit, and that counted as sliding the style added: 0.125 of the run's stance frames.
+    #[test]
+    fn the_inputs_own_creep_played_faster_is_not_new_sliding() {
+        use crate::body::analysis::AnalysedMotion;
+        use crate::motion::kinematics::forward_clip;
+        use crate::synth::{GaitStyle, gait, humanoid};
+        let skeleton = humanoid();
+        let still = gait(&skeleton, &GaitStyle::neutral_walk(), 2.0, 30.0);
+        let leg = {
+            let a = AnalysedMotion::automatic("walk", skeleton.clone(), &still).unwrap();
+            mean_leg_length(&a.skeleton, &a.roles)
+        };
+        let creeping = drifted(&still, 0.8 * SLIDING_SPEED, leg);
+        let faster = 1.4;
+        let share = |input_clip: &crate::motion::skeleton::Clip, output_drift: Option<f64>| {
+            let input = AnalysedMotion::automatic("walk", skeleton.clone(), input_clip).unwrap();
+            let (sk, roles, a) = (&input.skeleton, &input.roles, &input.analysis);
+            let output = match output_drift {
+                Some(speed) => drifted(input_clip, speed, leg),
+                None => input_clip.clone(),
+            };
+            let poses = forward_clip(sk, &output);
+            // Every input frame, played `faster` times as fast.
+            let own: Vec<f64> = (0..input_clip.frame_count()).map(|f| f as f64).collect();
+            stance_sliding(sk, roles, a, &poses, input_clip.frame_time() / faster, &own)
+        };
+        // The creep at 0.8 of the limit, played 1.4 times as fast, is at 1.12 of it in the
+        // output, as it is in the input at that pace.
+        let own_creep = share(&creeping, None);
+        assert!(own_creep < 0.05, "{own_creep:.3}");
+        // A drift the style adds to a foot that stood still is sliding at any pace.
+        let added = share(&still, Some(3.0 * SLIDING_SPEED / faster));
+        assert!(added > 0.9, "{added:.3}");
     }
 }
