@@ -306,7 +306,7 @@ pub fn write<W: Write>(bvh: &Bvh, out: W, name: &str) -> Result<(), BvhError> {
 /// The BVH text of `bvh`.
 ///
 /// # Errors
-/// [`BvhError::Invalid`] as for [`write`].
+/// [`BvhError::Invalid`] as for [`write()`].
 pub fn to_string(bvh: &Bvh) -> Result<String, BvhError> {
     let mut bytes = Vec::new();
     write(bvh, &mut bytes, "<memory>")?;
@@ -316,7 +316,7 @@ pub fn to_string(bvh: &Bvh) -> Result<String, BvhError> {
 /// Writes `bvh` to the file at `path`, replacing it.
 ///
 /// # Errors
-/// As [`write`], with the path in the message.
+/// As [`write()`], with the path in the message.
 pub fn write_file(bvh: &Bvh, path: impl AsRef<Path>) -> Result<(), BvhError> {
     let path = path.as_ref();
     let name = path.display().to_string();

@@ -259,7 +259,7 @@ pub struct CaseResult {
     /// would score against its scored cycle (how close another take of the very style gets),
     /// where the take has several.
     pub ceiling_improvement: Option<f64>,
-    /// The same on the body statistics (see [`body_stats`]), set by [`score_body_stats`].
+    /// The same on the body statistics (see [`mod@body_stats`]), set by [`score_body_stats`].
     pub body_improvement: Option<f64>,
     pub naive_body_improvement: Option<f64>,
     /// Of the body statistics the example changes clearly, the share the output changes the
