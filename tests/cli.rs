@@ -327,6 +327,84 @@ fn apply_carries_features_over_as_a_query_would_and_old_files_the_papers_way() {
     // Quiet is quiet.
     let (_, err) = apply("run_neutral.bvh", "run_quiet.bvh", &["-q"]);
     assert!(!err.contains("far from"), "{err}");
+    // With an old file among new ones, the note names the old one.
+    let (_, err) = ok(styledb(dir.path())
+        .args([
+            "apply",
+            "--feature",
+            "tired.sfeat:0.5",
+            "--feature",
+            "old.sfeat:0.5",
+        ])
+        .arg(sample("run_neutral.bvh"))
+        .args(["-o", "mixed.bvh"]));
+    assert!(err.contains("old.sfeat is from an older styledb"), "{err}");
+    assert!(!err.contains("tired.sfeat is"), "{err}");
+    // A file of weight 0 has no say: the tired walk alone decides, on its own base.
+    ok(styledb(dir.path())
+        .arg("extract")
+        .arg("--base")
+        .arg(sample("walk_tired.bvh"))
+        .arg("--reference")
+        .arg(sample("walk_neutral.bvh"))
+        .args(["-o", "untired.sfeat", "-q"]));
+    let (weighed, err) = (
+        std::fs::read(dir.path().join("own.bvh")).unwrap(),
+        ok(styledb(dir.path())
+            .args([
+                "apply",
+                "--feature",
+                "tired.sfeat",
+                "--feature",
+                "untired.sfeat:0",
+            ])
+            .arg(sample("walk_neutral.bvh"))
+            .args(["-o", "own_with_nothing.bvh"]))
+        .1,
+    );
+    assert!(!err.contains("transferred"), "{err}");
+    assert_eq!(
+        std::fs::read(dir.path().join("own_with_nothing.bvh")).unwrap(),
+        weighed
+    );
+    // A batch says how its inputs were carried over, once, after the progress bar.
+    let inputs = dir.path().join("inputs");
+    std::fs::create_dir(&inputs).unwrap();
+    for name in ["walk_neutral.bvh", "run_neutral.bvh"] {
+        std::fs::copy(sample(name), inputs.join(name)).unwrap();
+    }
+    let (_, err) = ok(styledb(dir.path()).args([
+        "apply",
+        "--feature",
+        "tired.sfeat",
+        "inputs",
+        "-o",
+        "styled/",
+    ]));
+    assert!(
+        err.contains("carried over: 1 the paper's way, 1 as the shift of the mean posture"),
+        "{err}"
+    );
+    let (_, err) = ok(styledb(dir.path()).args([
+        "apply",
+        "--feature",
+        "old.sfeat",
+        "inputs",
+        "-o",
+        "styled_old/",
+    ]));
+    assert!(err.contains("carried over: 2 the paper's way"), "{err}");
+    assert!(err.contains("old.sfeat is from an older styledb"), "{err}");
+    let (_, err) = ok(styledb(dir.path()).args([
+        "apply",
+        "--feature",
+        "tired.sfeat",
+        "inputs",
+        "-o",
+        "styled_quiet/",
+        "-q",
+    ]));
+    assert!(!err.contains("carried over"), "{err}");
 }
 
 #[test]

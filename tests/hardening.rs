@@ -301,7 +301,7 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
         "version 6"
     );
     // Descriptors that are not numbers, or name an effector that does not exist, are
-    // refused, as are labels that are not labels.
+    // refused, as is a label.
     let broken = |edit: fn(&mut styledb::descriptors::Descriptors)| {
         let mut g = f.clone();
         edit(g.base_descriptors.as_mut().unwrap());
@@ -310,10 +310,14 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     assert!(broken(|d| d.speed = f64::NAN));
     assert!(broken(|d| d.speed = -1.0));
     assert!(broken(|d| d.direction = [2.0, 0.0]));
+    assert!(broken(|d| d.direction = [1.0, 1.0]));
+    assert!(!broken(|d| d.direction = [0.6, -0.8]));
+    assert!(!broken(|d| d.direction = [0.0, 0.0]));
     assert!(broken(|d| d.activity[3] = f64::INFINITY));
     assert!(broken(|d| d.primary_effector = Some(5)));
-    assert!(broken(|d| d.action = Some("walk\n".into())));
-    assert!(!broken(|d| d.action = Some("walk".into())));
+    // Extraction writes no label: any label, printable or not, is not from this format.
+    assert!(broken(|d| d.action = Some("walk".into())));
+    assert!(broken(|d| d.action = Some("walk\u{202e}".into())));
     // `f` with the fields `gone` as an older format reads them: zero deltas, zero (alike)
     // statistics.
     let without = |f: &StyleFeatures, gone: &[Field]| {

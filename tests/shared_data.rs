@@ -149,14 +149,10 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
     // head's place, which turned the head about the neck's base by less than the whole:
     // the strut's head pitch stayed 7.1° short of the actor's (the sexy walks' 3.0° and
     // 2.2°); turned until the head points at its place, 2.2°, 1.1° and 0.9°.
-    const HEAD_PITCH: usize = 2;
-    assert_eq!(
-        styledb::evaluate::body_stats::NAMES[HEAD_PITCH],
-        "head_pitch"
-    );
+    let head_pitch = head_pitch_index();
     for case in results {
         let name = case["case"].as_str().unwrap();
-        let pitch = |clip: &str| case["stats"][clip]["values"][HEAD_PITCH].as_f64().unwrap();
+        let pitch = |clip: &str| case["stats"][clip]["values"][head_pitch].as_f64().unwrap();
         let (output, truth) = (pitch("output"), pitch("truth"));
         assert!(
             (output - truth).abs() < 2.5,
@@ -181,6 +177,14 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
             "{name}: a foot {below:.3} leg lengths below the ground"
         );
     }
+}
+
+/// Where the head pitch is among the body statistics' values.
+fn head_pitch_index() -> usize {
+    styledb::evaluate::body_stats::NAMES
+        .iter()
+        .position(|n| *n == "head_pitch")
+        .expect("a head pitch statistic")
 }
 
 /// `styledb eval --json` of one case on the Bandai data (`data`'s `bandai-namco-1`, names
@@ -371,17 +375,13 @@ fn the_identity_carries_the_head_where_the_actor_does() {
     else {
         return;
     };
-    const HEAD_PITCH: usize = 2;
-    assert_eq!(
-        styledb::evaluate::body_stats::NAMES[HEAD_PITCH],
-        "head_pitch"
-    );
+    let head_pitch = head_pitch_index();
     for (base, reference) in [
         ("bow_normal_001", "bow_sad_001"),
         ("walk_normal_001", "walk_chimpira_001"),
     ] {
         let case = bandai_case(&data, [base, reference, base, reference]);
-        let pitch = |clip: &str| case["stats"][clip]["values"][HEAD_PITCH].as_f64().unwrap();
+        let pitch = |clip: &str| case["stats"][clip]["values"][head_pitch].as_f64().unwrap();
         let (output, truth) = (pitch("output"), pitch("truth"));
         assert!(
             (output - truth).abs() < 2.0,

@@ -1183,3 +1183,92 @@ fn a_swing_foot_carries_a_changed_stride_at_its_own_pace() {
         );
     }
 }
+
+/// The sample humanoid with its neck in two joints (as the CMU rig's Neck and Neck1): the
+/// second takes half the neck's length and no turn of its own, so a clip keeps its poses.
+fn with_two_neck_joints(skeleton: &styledb::Skeleton, clip: &styledb::Clip) -> AnalysedMotion {
+    let neck = skeleton.find("Neck").unwrap();
+    let head = skeleton.find("Head").unwrap();
+    assert_eq!(head, neck + 1, "the head follows the neck in file order");
+    let half = skeleton.offsets()[head] * 0.5;
+    let mut specs = skeleton.to_joint_specs();
+    for spec in &mut specs {
+        spec.parent = spec.parent.map(|p| if p > neck { p + 1 } else { p });
+    }
+    specs[head].parent = Some(neck + 1);
+    specs[head].offset = half;
+    let upper = styledb::skeleton::JointSpec {
+        name: "Neck1".into(),
+        parent: Some(neck),
+        offset: half,
+        channels: specs[neck].channels.clone(),
+        end_site: None,
+    };
+    specs.insert(neck + 1, upper);
+    let split = styledb::Skeleton::new(specs).unwrap();
+    let joints = split.joint_count();
+    let (mut t, mut r) = (Vec::new(), Vec::new());
+    for f in 0..clip.frame_count() {
+        let (ft, fr) = (clip.local_translations(f), clip.local_rotations(f));
+        for j in 0..joints {
+            let (from, own) = match j.cmp(&(neck + 1)) {
+                std::cmp::Ordering::Less => (j, None),
+                std::cmp::Ordering::Equal => (j, Some(half)),
+                std::cmp::Ordering::Greater => (j - 1, None),
+            };
+            t.push(match own {
+                Some(offset) => offset,
+                None if from == head => half,
+                None => ft[from],
+            });
+            r.push(if own.is_some() {
+                glam::DQuat::IDENTITY
+            } else {
+                fr[from]
+            });
+        }
+    }
+    let clip = styledb::Clip::new(clip.frame_time(), joints, t, r).unwrap();
+    AnalysedMotion::automatic("two-joint neck", split, &clip).unwrap()
+}
+
+// Regression: one turn towards the head's place spread over two neck joints turned the head
+// about the neck's base by less than the whole (the Xia identities' head pitch stayed where
+// the neutral walk holds it); the neck is now turned until the head points at its place.
+#[test]
+fn a_neck_of_two_joints_carries_the_head_where_the_style_does() {
+    use styledb::evaluate::body_stats::{NAMES, body_stats};
+    use styledb::synth::{GaitStyle, gait, humanoid};
+    let skeleton = humanoid();
+    let walk =
+        |style: &GaitStyle| with_two_neck_joints(&skeleton, &gait(&skeleton, style, 2.0, 30.0));
+    let (base, reference) = (
+        walk(&GaitStyle::neutral_walk()),
+        walk(&GaitStyle::sad_walk()),
+    );
+    let head_pitch = NAMES.iter().position(|n| *n == "head_pitch").unwrap();
+    let pitch = |a: &styledb::features::Analysis| {
+        let keys = &a.keys;
+        let range = keys[0]..=*keys.last().unwrap();
+        body_stats(
+            &base.skeleton,
+            &base.roles,
+            &a.poses,
+            a.clip.frame_time(),
+            range,
+            keys.len() - 1,
+        )
+        .values[head_pitch]
+    };
+    let out = styled(&features(&base, &reference), &base, ApplyOptions::default());
+    let got = pitch(&output_analysis(&base, &out));
+    let (before, wanted) = (pitch(&base.analysis), pitch(&reference.analysis));
+    assert!(
+        wanted - before > 8.0,
+        "the sad walk holds its head {before:.1}° → {wanted:.1}°"
+    );
+    assert!(
+        (got - wanted).abs() < 1.0,
+        "head pitch {got:.1}° against the style's {wanted:.1}° (neutral {before:.1}°)"
+    );
+}

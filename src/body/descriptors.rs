@@ -54,9 +54,10 @@ pub struct Descriptors {
 }
 
 impl Descriptors {
-    /// Checks every number: a finite, non-negative speed, a direction within the unit
-    /// circle, finite activities and an effector that exists. The action label is the
-    /// caller's to check, as its rules are the library's.
+    /// Checks every number: a finite, non-negative speed, a direction of at most unit
+    /// length (zero for a motion that stays in place), finite activities and an effector
+    /// that exists. The action label is the caller's to check, as its rules are the
+    /// library's.
     ///
     /// # Errors
     /// A message saying which descriptor is wrong and its value.
@@ -71,6 +72,12 @@ impl Descriptors {
             if !v.is_finite() || v.abs() > 1.0 + 1e-9 {
                 return Err(format!("the travel direction's {axis} is {v:e}"));
             }
+        }
+        let [x, z] = self.direction;
+        if x.hypot(z) > 1.0 + 1e-9 {
+            return Err(format!(
+                "the travel direction ({x:e}, {z:e}) is longer than a unit vector"
+            ));
         }
         for (e, v) in self.activity.iter().enumerate() {
             if !v.is_finite() {

@@ -216,7 +216,15 @@ pub fn stance_sliding(
             // time this output step covers, per second of output time. A style that speeds
             // the motion up plays the input's own slow creep of a planted foot faster, which
             // is the input's creep, not sliding the style added.
-            let covered = (source_times[f] - source_times[f - 1]).abs();
+            // A loop's source times go round at its seam: there the step is its
+            // neighbours'.
+            let step = |g: usize| source_times[g] - source_times[g - 1];
+            let covered = [f, f + 1, f - 1]
+                .into_iter()
+                .filter(|&g| g >= 1 && g < frames)
+                .map(step)
+                .find(|&d| d >= 0.0)
+                .unwrap_or(1.0);
             let in_speed = on_ground(points, ib)
                 .map(|k| horizontal(ib[k] - ia[k]) * covered / output_frame_time)
                 .unwrap_or(0.0);

@@ -249,16 +249,21 @@ pub fn plan_for(distance: Option<f64>, only: Option<Parts>) -> (Parts, Transfer,
 }
 
 /// How far an input described by `input` is from feature sets taken from files, which no
-/// query chose: the furthest set's descriptor distance, each measured from the descriptors
-/// of its own base, for [`plan_for`] (far when any is far, as for a mix of styles). `None`
-/// when a set carries no descriptors (a file from before format 7), which then applies the
-/// paper's way, as every set did before the rule. `apply` plans by this, so that features
-/// from a file carry over as they would from the library.
-pub fn furthest_distance(sets: &[&StyleFeatures], input: &Descriptors) -> Option<f64> {
-    sets.iter().try_fold(None, |furthest: Option<f64>, set| {
-        let d = distance(set.base_descriptors.as_ref()?, input);
-        Some(Some(furthest.map_or(d, |f| f.max(d))))
-    })?
+/// query chose, each with its weight in the blend applied: the furthest set's descriptor
+/// distance, each measured from the descriptors of its own base, for [`plan_for`] (far when
+/// any is far, as for a mix of styles). A set of weight zero adds nothing to the blend and
+/// has no say. `None` when a set that weighs carries no descriptors (a file from before
+/// format 7), which then applies the paper's way, as every set did before the rule, and
+/// when no set weighs. `apply` plans by this, so that features from a file carry over as
+/// they would from the library.
+pub fn furthest_distance(sets: &[(&StyleFeatures, f64)], input: &Descriptors) -> Option<f64> {
+    sets.iter().filter(|(_, weight)| *weight != 0.0).try_fold(
+        None,
+        |furthest: Option<f64>, (set, _)| {
+            let d = distance(set.base_descriptors.as_ref()?, input);
+            Some(Some(furthest.map_or(d, |f| f.max(d))))
+        },
+    )?
 }
 
 /// What [`plan_for`]'s transfer means for the user, as a clause to follow the choice; none
@@ -651,16 +656,39 @@ mod tests {
         };
         let input = walk(1.0);
         let (same, slower) = (with_base(1.0), with_base(0.5));
-        assert_eq!(furthest_distance(&[&same], &input), Some(0.0));
+        assert_eq!(furthest_distance(&[(&same, 1.0)], &input), Some(0.0));
         let d = distance(&walk(0.5), &input);
         assert!(d > 0.0);
-        assert_eq!(furthest_distance(&[&same, &slower], &input), Some(d));
-        assert_eq!(furthest_distance(&[&slower, &same], &input), Some(d));
-        // A file that does not say what its base was leaves the distance unknown, and so
-        // does having no file at all.
+        assert_eq!(
+            furthest_distance(&[(&same, 0.5), (&slower, 0.5)], &input),
+            Some(d)
+        );
+        assert_eq!(
+            furthest_distance(&[(&slower, 0.5), (&same, 0.5)], &input),
+            Some(d)
+        );
+        // A negative weight (the style taken away) still weighs; a weight of zero does not.
+        assert_eq!(
+            furthest_distance(&[(&same, 1.0), (&slower, -0.5)], &input),
+            Some(d)
+        );
+        assert_eq!(
+            furthest_distance(&[(&same, 1.0), (&slower, 0.0)], &input),
+            Some(0.0)
+        );
+        // A file that does not say what its base was leaves the distance unknown, unless it
+        // weighs nothing, and so does having no file that weighs at all.
         let unknown = crate::style::blend::fixtures::set(0, 0.1, 1.0);
-        assert_eq!(furthest_distance(&[&same, &unknown], &input), None);
+        assert_eq!(
+            furthest_distance(&[(&same, 1.0), (&unknown, 1.0)], &input),
+            None
+        );
+        assert_eq!(
+            furthest_distance(&[(&same, 1.0), (&unknown, 0.0)], &input),
+            Some(0.0)
+        );
         assert_eq!(furthest_distance(&[], &input), None);
+        assert_eq!(furthest_distance(&[(&same, 0.0)], &input), None);
         assert_eq!(plan_for(None, None), (Parts::ALL, Transfer::Paper, false));
     }
 }

@@ -1059,8 +1059,8 @@ impl<'a> FrameApplier<'a> {
         // Back: turn the chain until the shoulder frame sits on the pelvis frame as wanted.
         let back_target = from_rotation_vector(p.get(Field::BackRotation));
         // The chain turns about its own joints, not the hip centre the shoulder frame is
-        // measured from: a secant solve ([`SecantSteps`]). The shoulder frame is all the solve reads, so only the shoulders follow each step;
-        // the hips stay where they are.
+        // measured from: a secant solve ([`SecantSteps`]). The shoulder frame is all the
+        // solve reads, so only the shoulders follow each step; the hips stay where they are.
         let mut secant = SecantSteps::default();
         let shoulders = roles.arms.each_ref().map(|a| a.upper_arm);
         let hips = body_frames(roles, &edit.global_positions);

@@ -328,6 +328,28 @@ mod tests {
     const KEEP: [f64; POSTURE_LEN] = [1.0; POSTURE_LEN];
 
     #[test]
+    fn a_blend_is_of_the_heaviest_sets_base_and_so_of_its_kind_of_motion() {
+        let described = |speed: f64| crate::body::descriptors::Descriptors {
+            cyclic: true,
+            primary_effector: Some(3),
+            activity: [0.1; 5],
+            direction: [0.0, 1.0],
+            speed,
+            action: None,
+        };
+        let with = |speed: f64| StyleFeatures {
+            base_descriptors: Some(described(speed)),
+            ..set(Field::LeftHandPosition.start(), 0.2, 1.5)
+        };
+        let (walk, run) = (with(1.5), with(3.0));
+        let b = blend(&[(&walk, 0.3), (&run, 0.7)], &KEEP).unwrap();
+        assert_eq!(b.base_descriptors, run.base_descriptors);
+        // The weight's size counts, not its sign (a style taken away weighs too).
+        let b = blend(&[(&walk, -0.8), (&run, 0.7)], &KEEP).unwrap();
+        assert_eq!(b.base_descriptors, walk.base_descriptors);
+    }
+
+    #[test]
     fn one_set_at_weight_one_blends_to_itself() {
         let a = set(Field::LeftHandPosition.start(), 0.2, 1.5);
         let b = blend(&[(&a, 1.0)], &KEEP).unwrap();

@@ -53,10 +53,6 @@ pub const FORMAT_VERSION_WITHOUT_STATISTICS: u8 = 2;
 /// The first format, without a checksum: still read.
 pub const FORMAT_VERSION_UNCHECKED: u8 = 1;
 
-/// The longest action label a feature set's base descriptors may carry, in bytes: as long
-/// as a name in the library may be.
-const MAX_LABEL_BYTES: usize = 200;
-
 /// Bytes of the checksum that closes a version 2 feature set.
 pub const CHECKSUM_LEN: usize = 32;
 
@@ -243,9 +239,9 @@ pub fn encode(features: &StyleFeatures) -> Vec<u8> {
 }
 
 /// The bytes of `features` in an older `version` (6, without the base's descriptors; 5,
-/// also postures without the head's place; 4, also without the rest layout; 3, also postures without the elbows; 1 or 2, which also
-/// have no statistics: for a reader that predates them) or the current one;
-/// `None` for a version this build does not write.
+/// also postures without the head's place; 4, also without the rest layout; 3, also
+/// postures without the elbows; 1 or 2, which also have no statistics: for a reader that
+/// predates them) or the current one; `None` for a version this build does not write.
 pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let mut out = MAGIC.to_vec();
     out.push(version);
@@ -490,12 +486,14 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
     if let Some(d) = &f.base_descriptors {
         d.check_numbers()
             .map_err(|e| format!("base motion's descriptors: {e}"))?;
-        // A label is never shown from here, but is compared: it is held to what a label
-        // may be anywhere, printable and short.
-        if let Some(a) = &d.action
-            && (a.len() > MAX_LABEL_BYTES || a.chars().any(char::is_control))
-        {
-            return Err("base motion's descriptors: an action label that is not a label".into());
+        // Extraction describes the base without a label (labels are the library's, kept
+        // with its rows), so a label here is not one this format writes.
+        if d.action.is_some() {
+            return Err(
+                "base motion's descriptors carry an action label, which feature \
+                        files do not"
+                    .into(),
+            );
         }
     }
     for (which, m) in [("base", &f.base), ("reference", &f.reference)] {

@@ -378,8 +378,8 @@ pub fn keyed_statistics(a: &Analysis) -> Statistics {
 }
 
 /// The posture statistics of an example: for a gait, over every steady cycle of the take
-/// ([`crate::body::keytimes::steady_cycles`]: one cycle is one sample of how the actor walks, several are
-/// a better one); otherwise over the keyed range.
+/// ([`crate::body::keytimes::steady_cycles`]: one cycle is one sample of how the actor
+/// walks, several are a better one); otherwise over the keyed range.
 pub fn example_statistics(a: &Analysis) -> Statistics {
     let cycles = if a.cyclic {
         crate::body::keytimes::steady_cycles(a)

@@ -378,10 +378,15 @@ pub fn mirrored(features: &StyleFeatures) -> StyleFeatures {
     // pose: they compare with an input's where its rig is laid out like that image (a rig
     // whose rest pose is symmetric is).
     out.rest = f.rest.map(|r| r.mirrored());
-    out.base_descriptors = f
-        .base_descriptors
-        .as_ref()
-        .map(|d| moved_descriptors(d, mirrored_mover, true));
+    out.base_descriptors = f.base_descriptors.as_ref().map(|d| Descriptors {
+        activity: mirrored_activity(d.activity),
+        primary_effector: d
+            .primary_effector
+            .and_then(Mover::from_index)
+            .map(|m| mirrored_mover(m).index()),
+        direction: mirrored_direction(d.direction),
+        ..d.clone()
+    });
     if swaps_segments(f) {
         let k = &out.key_deltas;
         // The closing key is shared by the cycle's first and last: their mean is it.
@@ -421,34 +426,7 @@ fn exchanged(features: &StyleFeatures) -> StyleFeatures {
     // Exchanged statistics put a hand's means in a foot's fields: their values compare with
     // no input's, so the set is not anchored at all.
     out.rest = None;
-    out.base_descriptors = f
-        .base_descriptors
-        .as_ref()
-        .map(|d| moved_descriptors(d, exchanged_mover, false));
     out
-}
-
-/// The descriptors of a base whose movers went where `to` takes them, mirrored across the
-/// sagittal plane as well if `mirror` (its travel then turns the other way sideways): what
-/// the example would be, had it been acted that way round.
-fn moved_descriptors(d: &Descriptors, to: fn(Mover) -> Mover, mirror: bool) -> Descriptors {
-    let mut activity = [0.0; 5];
-    for m in Mover::ALL {
-        activity[to(m).index()] = d.activity[m.index()];
-    }
-    Descriptors {
-        activity,
-        primary_effector: d
-            .primary_effector
-            .and_then(Mover::from_index)
-            .map(|m| to(m).index()),
-        direction: if mirror {
-            mirrored_direction(d.direction)
-        } else {
-            d.direction
-        },
-        ..d.clone()
-    }
 }
 
 /// The features of an example whose primary effector is `from`, made to drive `to` instead:
@@ -476,6 +454,20 @@ pub fn remapped(
     if exchange {
         out = exchanged(&out);
     }
+    // The base as it would have been, acted that way round: what moved `from` moves `to`.
+    out.base_descriptors = match &features.base_descriptors {
+        Some(d) => Some(Descriptors {
+            activity: remapped_activity(d.activity, from, to)?,
+            primary_effector: d
+                .primary_effector
+                .and_then(Mover::from_index)
+                .map(|m| remapped_mover(m, from, to).map(Mover::index))
+                .transpose()?,
+            direction: remapped_direction(d.direction, from, to)?,
+            ..d.clone()
+        }),
+        None => None,
+    };
     Ok(out)
 }
 

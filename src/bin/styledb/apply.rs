@@ -3,10 +3,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use styledb::apply::{ApplyOptions, Parts, Transfer};
 use styledb::features::StyleFeatures;
-use styledb::library::choice::{furthest_distance, plan_for, transfer_note};
 
 use crate::batch::{self, Job, Plan};
-use crate::common::{KeyList, TransferArg, prepare_quietly};
+use crate::common::{CarryOver, KeyList, TransferArg, carry_over, prepare_quietly};
 use crate::output::{MotionFormat, shown, write_motion};
 
 #[derive(clap::Args)]
@@ -60,7 +59,9 @@ pub struct Args {
     /// as a run styled by a walk; files from before format 7 know no base and apply the
     /// paper's way), paper (key poses and trajectory deltas), statistics (each posture
     /// number's mean shifted and spread scaled as the example's, segments stretched evenly)
-    /// or shift (the mean shifted alone).
+    /// or shift (the mean shifted alone, segments stretched evenly; auto's shift for a far
+    /// input also keeps the input's timing, as --transfer shift --only keyposes,trajectories
+    /// does). Files of weight 0 have no say in auto's choice.
     #[arg(long, default_value = "auto", value_name = "HOW")]
     transfer: TransferArg,
     /// How far each mean posture goes from the input's plus the style's change towards the
@@ -108,59 +109,28 @@ impl std::str::FromStr for WeightedFeature {
     }
 }
 
-/// The feature files as read, and what is applied: one file as it is, or several blended
-/// with their weights.
+/// The feature files as read (with their weights), and what is applied: one file as it
+/// is, or several blended with their weights.
 struct Features {
-    files: Vec<StyleFeatures>,
+    files: Vec<(StyleFeatures, f64)>,
     applied: StyleFeatures,
 }
 
 fn features_of(args: &Args) -> Result<Features> {
-    let sets: Vec<(StyleFeatures, f64)> = args
+    let files: Vec<(StyleFeatures, f64)> = args
         .feature
         .iter()
         .map(|f| Ok((styledb::codec::read_file(&f.path)?, f.weight)))
         .collect::<Result<_>>()?;
-    let applied = if let [(one, 1.0)] = sets.as_slice() {
-        one.clone()
-    } else {
-        let weighted: Vec<(&StyleFeatures, f64)> = sets.iter().map(|(f, w)| (f, *w)).collect();
-        styledb::style::blend::blend(&weighted, &[1.0; styledb::posture::POSTURE_LEN])
-            .context("blending the feature files")?
-    };
-    Ok(Features {
-        files: sets.into_iter().map(|(f, _)| f).collect(),
-        applied,
-    })
-}
-
-/// The parts and transfer for one input, and what to tell the user about the choice: with
-/// `auto`, as a query would choose for an input that far from the features' bases.
-fn plan(
-    args: &Args,
-    features: &Features,
-    input: &styledb::body::analysis::AnalysedMotion,
-) -> (Parts, Transfer, Option<String>) {
-    match args.transfer {
-        TransferArg::Fixed(transfer) => (args.only.unwrap_or_default(), transfer, None),
-        TransferArg::Auto => {
-            let sets: Vec<&StyleFeatures> = features.files.iter().collect();
-            let described = styledb::descriptors::describe(&input.analysis, None);
-            let distance = furthest_distance(&sets, &described);
-            let (parts, transfer, _) = plan_for(distance, args.only);
-            let note = match distance {
-                None if args.only.is_none() => Some(
-                    "the feature file is from an older styledb and does not say what motion \
-                     it was extracted from: applied the paper's way (extract it again to let \
-                     apply choose, or pass --transfer)"
-                        .to_string(),
-                ),
-                None => None,
-                Some(d) => transfer_note(transfer).map(|n| format!("{n} (distance {d:.2})")),
-            };
-            (parts, transfer, note)
+    let applied = match files.as_slice() {
+        [(one, w)] if *w == 1.0 => one.clone(),
+        _ => {
+            let weighted: Vec<(&StyleFeatures, f64)> = files.iter().map(|(f, w)| (f, *w)).collect();
+            styledb::style::blend::blend(&weighted, &[1.0; styledb::posture::POSTURE_LEN])
+                .context("blending the feature files")?
         }
-    }
+    };
+    Ok(Features { files, applied })
 }
 
 /// A label naming the features: the file stems joined by '+'.
@@ -176,20 +146,25 @@ fn label(args: &Args) -> String {
         .join("+")
 }
 
-/// Styles one file; the note says what was written.
-fn style_file(args: &Args, features: &Features, job: &Job, quiet: bool) -> Result<String> {
+/// Styles one file; says what was written, and how the features were carried over.
+fn style_file(
+    args: &Args,
+    features: &Features,
+    job: &Job,
+    quiet: bool,
+) -> Result<(String, CarryOver)> {
     let input = prepare_quietly(&job.input, args.keys.as_ref(), args.rig.as_ref(), quiet)?;
-    let (parts, transfer, note) = plan(args, features, &input);
-    if let Some(note) = note
-        && !quiet
-        && !crate::common::quiet()
-    {
-        eprintln!("{}: {note}", job.input.display());
-    }
+    let files: Vec<(&Path, &StyleFeatures, f64)> = args
+        .feature
+        .iter()
+        .zip(&features.files)
+        .map(|(arg, (f, w))| (arg.path.as_path(), f, *w))
+        .collect();
+    let plan = carry_over(&files, &input, args.transfer, args.only);
     let options = ApplyOptions {
         scale: args.scale,
-        parts,
-        transfer,
+        parts: plan.parts,
+        transfer: plan.transfer,
         anchor: args.anchor,
     };
     let styled = input
@@ -207,13 +182,47 @@ fn style_file(args: &Args, features: &Features, job: &Job, quiet: bool) -> Resul
         );
         styledb::keytimes::write_sidecar(&job.output, keys, &comment)?;
     }
-    Ok(format!(
+    let written = format!(
         "wrote {}: {} frames ({} in), scale {}",
         shown(&job.output),
         styled.clip.frame_count(),
         input.source_clip.frame_count(),
         args.scale
-    ))
+    );
+    Ok((written, plan))
+}
+
+/// What a batch says about how its inputs were carried over: how many went which way, and
+/// the note about older feature files once.
+fn batch_summary(plans: &[CarryOver]) -> Vec<String> {
+    let ways = [
+        (Transfer::Paper, "the paper's way"),
+        (
+            Transfer::Statistics,
+            "as the change of the posture statistics",
+        ),
+        (Transfer::Shift, "as the shift of the mean posture"),
+    ];
+    let counts: Vec<String> = ways
+        .iter()
+        .filter_map(|(transfer, how)| {
+            let n = plans.iter().filter(|p| p.transfer == *transfer).count();
+            (n > 0).then(|| format!("{n} {how}"))
+        })
+        .collect();
+    let mut lines = Vec::new();
+    if !counts.is_empty() {
+        lines.push(format!("carried over: {}", counts.join(", ")));
+    }
+    // The note about older files is the same for every input.
+    if let Some(older) = plans
+        .iter()
+        .filter_map(|p| p.note.as_deref())
+        .find(|n| n.contains("older styledb"))
+    {
+        lines.push(older.to_string());
+    }
+    lines
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -230,16 +239,35 @@ pub fn run(args: Args) -> Result<()> {
     let features = features_of(&args)?;
     match plan {
         Plan::One(job) => {
-            let note = style_file(&args, &features, &job, args.talk.quiet)?;
-            eprintln!("{note}");
+            let quiet = args.talk.quiet || crate::common::quiet();
+            let (written, plan) = style_file(&args, &features, &job, quiet)?;
+            // Said once it has worked: a choice for an input that then fails is no news.
+            if let Some(note) = plan.note.filter(|_| !quiet) {
+                let input = job.input.display().to_string();
+                eprintln!("{}: {note}", styledb::library::validate::printable(&input));
+            }
+            eprintln!("{written}");
         }
         Plan::Many(jobs) => {
             if args.keys.is_some() {
                 bail!("--keys is for one input; give each file a .keys sidecar instead");
             }
-            batch::run(&jobs, "styled", |job| {
-                style_file(&args, &features, job, true)
-            })?;
+            let plans = std::sync::Mutex::new(Vec::new());
+            let outcome = batch::run(&jobs, "styled", |job| {
+                let (written, plan) = style_file(&args, &features, job, true)?;
+                plans
+                    .lock()
+                    .map_err(|_| anyhow::anyhow!("a styling thread failed"))?
+                    .push(plan);
+                Ok(written)
+            });
+            if !(args.talk.quiet || crate::common::quiet()) {
+                let plans = plans.into_inner().unwrap_or_default();
+                for line in batch_summary(&plans) {
+                    eprintln!("{line}");
+                }
+            }
+            outcome?;
         }
     }
     Ok(())

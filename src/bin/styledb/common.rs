@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use styledb::body::analysis::{AnalysedMotion, AnalysisError, GivenKeys};
 use styledb::keytimes::KeySource;
 use styledb::kinematics::{ClipPoses, forward_clip};
+use styledb::library::validate::printable;
 use styledb::roles::{RigFile, Roles};
 
 /// The rig file at `rig`, or none.
@@ -64,6 +65,64 @@ impl std::str::FromStr for TransferArg {
                 format!("'{other}': the transfers are auto, paper, statistics and shift")
             }),
         }
+    }
+}
+
+/// How feature files carry over to one input (see `--transfer`), and what to tell the user
+/// about it.
+pub struct CarryOver {
+    pub parts: styledb::apply::Parts,
+    pub transfer: styledb::apply::Transfer,
+    /// The choice in words, for stderr; none for the paper's way by choice.
+    pub note: Option<String>,
+}
+
+/// How `files` (each with its path and weight) carry over to `input`: as asked, or with
+/// `auto` as a query would choose for an input that far from the furthest weighing file's
+/// base ([`styledb::library::choice::furthest_distance`]).
+pub fn carry_over(
+    files: &[(&Path, &styledb::features::StyleFeatures, f64)],
+    input: &AnalysedMotion,
+    how: TransferArg,
+    only: Option<styledb::apply::Parts>,
+) -> CarryOver {
+    use styledb::library::choice::{furthest_distance, plan_for, transfer_note};
+    if let TransferArg::Fixed(transfer) = how {
+        return CarryOver {
+            parts: only.unwrap_or_default(),
+            transfer,
+            note: None,
+        };
+    }
+    let sets: Vec<(&styledb::features::StyleFeatures, f64)> =
+        files.iter().map(|&(_, f, w)| (f, w)).collect();
+    let described = styledb::descriptors::describe(&input.analysis, None);
+    let distance = furthest_distance(&sets, &described);
+    let (parts, transfer, _) = plan_for(distance, only);
+    let note = match distance {
+        Some(d) => transfer_note(transfer).map(|n| format!("{n} (distance {d:.2})")),
+        None if only.is_none() => {
+            let older: Vec<String> = files
+                .iter()
+                .filter(|(_, f, w)| *w != 0.0 && f.base_descriptors.is_none())
+                .map(|(path, ..)| printable(&path.display().to_string()).into_owned())
+                .collect();
+            (!older.is_empty()).then(|| {
+                format!(
+                    "{} {} from an older styledb, which did not record what motion the features \
+                     were extracted from: applied the paper's way (extract again to let apply \
+                     choose, or pass --transfer)",
+                    older.join(", "),
+                    if older.len() == 1 { "is" } else { "are" }
+                )
+            })
+        }
+        None => None,
+    };
+    CarryOver {
+        parts,
+        transfer,
+        note,
     }
 }
 
@@ -191,7 +250,8 @@ pub fn quiet() -> bool {
 /// The `-q/--quiet` flag of the commands that choose keytimes.
 #[derive(clap::Args, Clone, Copy, Debug, Default)]
 pub struct Quiet {
-    /// Do not say on stderr which keytimes were used.
+    /// Do not say on stderr which keytimes were used (nor, for apply, how the features
+    /// were carried over).
     #[arg(short, long)]
     pub quiet: bool,
 }

@@ -3,11 +3,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use styledb::apply::ApplyOptions;
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose, furthest_distance, plan_for, transfer_note};
+use styledb::library::choice::{ChoiceRequest, choose, transfer_note};
 use styledb::preview::{PageInfo, Track, html, scale_steps};
 use styledb::store::Store;
 
-use crate::common::{KeyList, record, shell_words};
+use crate::common::{KeyList, TransferArg, carry_over, record, shell_words};
 use crate::output::{MotionFormat, check_file, shown, styled_name, write_bytes};
 
 #[derive(clap::Args)]
@@ -117,16 +117,18 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                 ]);
                 let features = styledb::codec::read_file(path)?;
                 // As `apply` would carry the features over to this input (the command shown).
-                let distance = furthest_distance(&[&features], &input.record.descriptors);
-                let (parts, transfer, _) = plan_for(distance, None);
+                let plan = carry_over(
+                    &[(path.as_path(), &features, 1.0)],
+                    &input.prepared,
+                    TransferArg::Auto,
+                    None,
+                );
                 let label = format!(
                     "features from {}{}",
                     path.display(),
-                    transfer_note(transfer)
-                        .map(|n| format!(", {n}"))
-                        .unwrap_or_default()
+                    plan.note.map(|n| format!(", {n}")).unwrap_or_default()
                 );
-                (features, stem, label, command, (parts, transfer))
+                (features, stem, label, command, (plan.parts, plan.transfer))
             }
             (None, Some(style)) => {
                 let store = Store::open_to_read(db)?;
