@@ -479,14 +479,39 @@ pub fn from_rotation_vector(v: DVec3) -> DQuat {
 
 /// `a − b`: vectors subtract, rotations give `log(q_a · q_b⁻¹)`.
 pub fn difference(a: &Posture, b: &Posture) -> Posture {
+    rotated_difference(&Rotated::new(*a), &Rotated::new(*b))
+}
+
+/// A posture with the rotation of each of its rotation fields worked out, as [`difference`]
+/// works them out on every call: for a posture that many differences are taken of (the
+/// postures of a range against its first and its mean), so that each is turned into
+/// rotations once.
+#[derive(Clone, Copy, Debug)]
+pub struct Rotated {
+    pub posture: Posture,
+    /// Per field, in layout order, its rotation (the identity for a vector field).
+    rotations: [DQuat; FIELDS.len()],
+}
+
+impl Rotated {
+    pub fn new(posture: Posture) -> Rotated {
+        Rotated {
+            posture,
+            rotations: FIELDS.map(|f| match f.kind() {
+                FieldKind::Vector => DQuat::IDENTITY,
+                FieldKind::Rotation => from_rotation_vector(posture.get(f)),
+            }),
+        }
+    }
+}
+
+/// [`difference`] of two postures whose rotations are worked out.
+pub fn rotated_difference(a: &Rotated, b: &Rotated) -> Posture {
     let mut out = Posture::ZERO;
-    for f in FIELDS {
-        let (x, y) = (a.get(f), b.get(f));
+    for (k, f) in FIELDS.into_iter().enumerate() {
         let d = match f.kind() {
-            FieldKind::Vector => x - y,
-            FieldKind::Rotation => {
-                to_rotation_vector(from_rotation_vector(x) * from_rotation_vector(y).inverse())
-            }
+            FieldKind::Vector => a.posture.get(f) - b.posture.get(f),
+            FieldKind::Rotation => to_rotation_vector(a.rotations[k] * b.rotations[k].inverse()),
         };
         out.set(f, d);
     }

@@ -16,7 +16,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::body::posture::{self, FIELDS, FieldKind, POSTURE_LEN, Posture};
+use crate::body::posture::{self, FIELDS, FieldKind, POSTURE_LEN, Posture, Rotated};
 
 /// Spread ratios are bounded to this factor either way: a field that barely moves in the
 /// base would otherwise give an unbounded ratio.
@@ -35,19 +35,22 @@ impl Statistics {
     /// # Panics
     /// If `postures` is empty.
     pub fn of(postures: &[Posture]) -> Statistics {
-        let first = postures[0];
+        // Each posture is taken a difference of twice (from the first, from the mean).
+        let rotated: Vec<Rotated> = postures.iter().map(|&p| Rotated::new(p)).collect();
+        let first = &rotated[0];
         let n = postures.len() as f64;
         let mut mean_offset = Posture::ZERO;
-        for p in postures {
-            let d = posture::difference(p, &first);
+        for p in &rotated {
+            let d = posture::rotated_difference(p, first);
             for (m, v) in mean_offset.iter_mut().zip(d.iter()) {
                 *m += v / n;
             }
         }
-        let mean = posture::add(&first, &mean_offset);
+        let mean = posture::add(&first.posture, &mean_offset);
+        let rotated_mean = Rotated::new(mean);
         let mut spread = [0.0; POSTURE_LEN];
-        for p in postures {
-            let d = posture::difference(p, &mean);
+        for p in &rotated {
+            let d = posture::rotated_difference(p, &rotated_mean);
             for (s, v) in spread.iter_mut().zip(d.iter()) {
                 *s += v * v / n;
             }
