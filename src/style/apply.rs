@@ -2083,6 +2083,22 @@ pub fn apply_clip(
     looping: Option<Looping>,
     options: ApplyOptions,
 ) -> Result<Styled, ApplyError> {
+    // The passes below run on all cores, and a caller outside the thread pool (the CLI, an
+    // engine) would hand each of them over to it and sleep until it is done: on a short
+    // clip that handing over cost as much as a pass. Entered once, the pool's own thread
+    // runs the whole styling and joins each pass itself.
+    rayon::scope(|_| style_clip(features, skeleton, roles, input, looping, options))
+}
+
+/// [`apply_clip`], run on a thread of the pool.
+fn style_clip(
+    features: &StyleFeatures,
+    skeleton: &Skeleton,
+    roles: &Roles,
+    input: &Analysis,
+    looping: Option<Looping>,
+    options: ApplyOptions,
+) -> Result<Styled, ApplyError> {
     if !options.scale.is_finite() {
         return Err(ApplyError::Scale(options.scale));
     }
