@@ -614,14 +614,26 @@ fn frame_from(x: DVec3, y: DVec3) -> DMat3 {
 
 /// The body frames of one pose.
 pub fn body_frames(roles: &Roles, positions: &[DVec3]) -> BodyFrames {
-    let hip_l = positions[roles.legs[0].thigh];
-    let hip_r = positions[roles.legs[1].thigh];
-    let centre = 0.5 * (hip_l + hip_r);
+    let centre = pelvis_centre(roles, positions);
     BodyFrames {
-        pelvis: frame_from(hip_l - hip_r, DVec3::Y),
+        pelvis: pelvis_frame(roles, positions),
         shoulders: shoulder_frame(roles, positions, centre),
         pelvis_centre: centre,
     }
+}
+
+/// The pelvis frame of [`body_frames`] alone, for a solve that reads no more of them: it is
+/// made from the hips.
+pub fn pelvis_frame(roles: &Roles, positions: &[DVec3]) -> DMat3 {
+    frame_from(
+        positions[roles.legs[0].thigh] - positions[roles.legs[1].thigh],
+        DVec3::Y,
+    )
+}
+
+/// The middle of the two hip joints ([`BodyFrames::pelvis_centre`]).
+pub fn pelvis_centre(roles: &Roles, positions: &[DVec3]) -> DVec3 {
+    0.5 * (positions[roles.legs[0].thigh] + positions[roles.legs[1].thigh])
 }
 
 /// The shoulder frame of [`body_frames`], given the hips' centre: what a solve that turns

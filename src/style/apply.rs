@@ -26,7 +26,8 @@ use rayon::prelude::*;
 use glam::{DMat3, DQuat, DVec3};
 
 use crate::body::posture::{
-    self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, shoulder_frame,
+    self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, pelvis_centre,
+    pelvis_frame, shoulder_frame,
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
 use crate::motion::ik::{PoseEdit, canonical, soft_reach, two_bone, two_bone_toward};
@@ -498,11 +499,9 @@ impl<'a> Replanting<'a> {
         edit.local_translations.copy_from_slice(&frame.0);
         edit.local_rotations.copy_from_slice(&frame.1);
         edit.refresh_joints(&self.legs);
-        // The pelvis frame is made from the hips alone, which are up to date (the
-        // shoulders' frame, from stale arms, goes unused).
-        let knee_axis = -body_frames(self.roles, &edit.global_positions)
-            .pelvis
-            .x_axis;
+        // The pelvis frame is made from the hips alone, which are up to date (the arms are
+        // stale).
+        let knee_axis = -pelvis_frame(self.roles, &edit.global_positions).x_axis;
         for (s, ((target, rotation), &w)) in targets.iter().zip(weights).enumerate() {
             let w = w.clamp(0.0, 1.0);
             if w <= 0.0 {
@@ -1054,7 +1053,7 @@ impl<'a> FrameApplier<'a> {
         edit.set_global_rotation(roles.pelvis, pelvis_rotation.normalize());
         let centre_target = input.pelvis_absolute
             + input.heading * (p.get(Field::PelvisRelativePosition) * body.leg_length);
-        let centre = body_frames(roles, &edit.global_positions).pelvis_centre;
+        let centre = pelvis_centre(roles, &edit.global_positions);
         edit.translate(self.carrier, centre_target - centre);
         // Back: turn the chain until the shoulder frame sits on the pelvis frame as wanted.
         let back_target = from_rotation_vector(p.get(Field::BackRotation));
@@ -1066,10 +1065,10 @@ impl<'a> FrameApplier<'a> {
         let mut gain = 1.0;
         let mut last: Option<(DVec3, DVec3)> = None;
         let shoulders = roles.arms.each_ref().map(|a| a.upper_arm);
-        let hips = body_frames(roles, &edit.global_positions);
-        let want = DQuat::from_mat3(&hips.pelvis) * back_target;
+        let hips_centre = pelvis_centre(roles, &edit.global_positions);
+        let want = DQuat::from_mat3(&pelvis_frame(roles, &edit.global_positions)) * back_target;
         edit.turn_chain_until(&roles.back, &shoulders, 8, |positions| {
-            let have = DQuat::from_mat3(&shoulder_frame(roles, positions, hips.pelvis_centre));
+            let have = DQuat::from_mat3(&shoulder_frame(roles, positions, hips_centre));
             let error = canonical(want * have.inverse()).to_scaled_axis();
             if error.length() < 1e-7 {
                 return None;
@@ -1087,12 +1086,16 @@ impl<'a> FrameApplier<'a> {
         // Neck: the head's place over the shoulders, by turning the neck's joints, then its
         // orientation in the shoulder frame, by turning the head. A rig without neck joints
         // (the head on the chest) shares the turn with nothing: the head turns in place.
-        let f = body_frames(roles, &edit.global_positions);
+        let shoulders_frame = shoulder_frame(
+            roles,
+            &edit.global_positions,
+            pelvis_centre(roles, &edit.global_positions),
+        );
         let shoulder_centre = 0.5
             * (edit.global_positions[roles.arms[0].upper_arm]
                 + edit.global_positions[roles.arms[1].upper_arm]);
         let head_place =
-            shoulder_centre + f.shoulders * (p.get(Field::HeadPosition) * body.arm_length);
+            shoulder_centre + shoulders_frame * (p.get(Field::HeadPosition) * body.arm_length);
         if let Some(&base) = roles.neck.first() {
             let from = edit.global_positions[roles.head] - edit.global_positions[base];
             let to = head_place - edit.global_positions[base];
@@ -1101,19 +1104,19 @@ impl<'a> FrameApplier<'a> {
             }
         }
         let head_target =
-            DQuat::from_mat3(&f.shoulders) * from_rotation_vector(p.get(Field::NeckRotation));
+            DQuat::from_mat3(&shoulders_frame) * from_rotation_vector(p.get(Field::NeckRotation));
         let correction = canonical(head_target * edit.global_rotations[roles.head].inverse());
         edit.rotate(roles.head, correction);
         // Feet targets, and a pelvis low enough for the legs to reach them.
-        let f = body_frames(roles, &edit.global_positions);
-        let pelvis_q = DQuat::from_mat3(&f.pelvis);
+        let pelvis = pelvis_frame(roles, &edit.global_positions);
+        let pelvis_q = DQuat::from_mat3(&pelvis);
         let mut styled_feet = [DVec3::ZERO; 2];
         let mut footprints = [DVec3::ZERO; 2];
         let foot_targets: [(DVec3, DQuat); 2] = std::array::from_fn(|s| {
             let leg = &roles.legs[s];
             let foot = Effector::foot(s);
             let styled = edit.global_positions[leg.thigh]
-                + f.pelvis * (p.get(foot.position()) * body.leg_length)
+                + pelvis * (p.get(foot.position()) * body.leg_length)
                 + input.swing_shift[s];
             let styled_q = pelvis_q * from_rotation_vector(p.get(foot.orientation()));
             let styled = self.above_ground(s, styled, styled_q, input_feet[s], &edit);
