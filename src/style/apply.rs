@@ -2049,21 +2049,21 @@ fn rephase_loop(
             at(0) - at(reps * looping.period)
         })
         .collect();
-    let mut out = Vec::with_capacity(cycle + 1);
-    for k in 0..=cycle {
-        let (from, wrapped) = if start + k < cycle {
-            (start + k, false)
-        } else {
-            (start + k - cycle, true)
-        };
-        let (mut t, q) = frames[from].clone();
+    // The frames moved into place rather than copied: the cycle from `start` on, then, one
+    // repetition on, its frames before `start` and `start` itself again. The closing frame
+    // has given its travel and goes.
+    let mut out = frames;
+    out.truncate(cycle);
+    out.rotate_left(start);
+    out.push(out[0].clone());
+    for (k, (t, _)) in out.iter_mut().enumerate() {
+        let wrapped = start + k >= cycle;
         for (i, &r) in carriers.iter().enumerate() {
             if wrapped {
                 t[r] += travel[i];
             }
             t[r] += back[i];
         }
-        out.push((t, q));
     }
     (out, start)
 }
