@@ -35,11 +35,9 @@ use crate::motion::signal::{Kernel, gaussian, smoothstep};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
     Analysis, EFFECTORS, MAX_STRIDE_RATIO, StyleFeatures, convert_effectors, effector_frames,
-    invert_curve, keyed_statistics,
+    invert_curve, keyed_mean,
 };
-use crate::style::statistics::{
-    ANCHOR_WEIGHT, Statistics, StatisticsChange, anchor_correction, transfer,
-};
+use crate::style::statistics::{ANCHOR_WEIGHT, StatisticsChange, anchor_correction, transfer};
 
 /// Which parts of the features to apply (`--only temporal,keyposes,trajectories`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -702,8 +700,9 @@ pub struct FrameApplier<'a> {
     /// Per foot, the lowest the input puts its ankle and its toe: the ground a styled foot
     /// may not go through.
     ground: [(f64, Option<f64>); 2],
-    /// For [`Transfer::Statistics`]: the input's statistics and the example's change.
-    statistics: Option<(Statistics, StatisticsChange)>,
+    /// For [`Transfer::Statistics`] and [`Transfer::Shift`]: the input's mean posture and
+    /// the example's change.
+    statistics: Option<(Posture, StatisticsChange)>,
     /// [`anchor_correction`] at [`ApplyOptions::anchor`], added to every delta (zero for
     /// features without statistics or a rest layout, or with the key poses left out).
     anchor: Posture,
@@ -741,18 +740,19 @@ impl<'a> FrameApplier<'a> {
         input_keys: &[usize],
         options: ApplyOptions,
     ) -> FrameApplier<'a> {
-        // The input's statistics, where a transfer of statistics or the anchor reads them
+        // The input's mean posture, where a transfer of statistics or the anchor reads it
         // (none for an input without keys or postures, which application refuses before it
-        // gets here: nothing to anchor or shift).
+        // gets here: nothing to anchor or shift). Neither reads the input's spread: the
+        // example's change of spread scales the input's deviations as they come.
         let anchored = options.parts.keyposes && options.anchor != 0.0 && features.rest.is_some();
         let needed = anchored || matches!(options.transfer, Transfer::Statistics | Transfer::Shift);
-        let input_statistics = (needed
+        let input_mean = (needed
             && features.statistics.is_some()
             && input
                 .keys
                 .first()
                 .is_some_and(|&k| k < input.track.postures.len()))
-        .then(|| keyed_statistics(input));
+        .then(|| keyed_mean(input));
         FrameApplier {
             features,
             skeleton,
@@ -761,17 +761,17 @@ impl<'a> FrameApplier<'a> {
             input_frames: effector_frames(&input.track, input_keys, features.base.cyclic),
             options,
             carrier: translation_carrier(skeleton, roles.pelvis),
-            statistics: match (options.transfer, &features.statistics, &input_statistics) {
+            statistics: match (options.transfer, &features.statistics, &input_mean) {
                 (Transfer::Statistics, Some((base, reference)), Some(own)) => {
-                    Some((own.clone(), StatisticsChange::between(base, reference)))
+                    Some((*own, StatisticsChange::between(base, reference)))
                 }
                 (Transfer::Shift, Some((base, reference)), Some(own)) => Some((
-                    own.clone(),
+                    *own,
                     StatisticsChange::between(base, reference).without_spread(),
                 )),
                 _ => None,
             },
-            anchor: match (&features.statistics, &input_statistics, &features.rest) {
+            anchor: match (&features.statistics, &input_mean, &features.rest) {
                 (Some((base, reference)), Some(own), Some(rest)) if anchored => {
                     let same_rest_layout = rest.is_like(&input.track.body.rest);
                     anchor_correction(base, reference, own, options.anchor, same_rest_layout)
@@ -955,8 +955,8 @@ impl<'a> FrameApplier<'a> {
     fn target_of(&self, posture: &Posture, at: SegmentTime) -> Posture {
         let s = self.options.scale;
         let mut delta = match &self.statistics {
-            Some((stats, change)) => {
-                let mut d = transfer(posture, stats, change);
+            Some((mean, change)) => {
+                let mut d = transfer(posture, mean, change);
                 d.iter_mut().for_each(|v| *v *= s);
                 d
             }

@@ -367,8 +367,18 @@ pub fn motion_info(name: &str, a: &Analysis) -> MotionInfo {
 /// The posture statistics of the keyed range of `a` (first keytime to last, the last
 /// excluded: for a cycle it is the next cycle's first).
 pub fn keyed_statistics(a: &Analysis) -> Statistics {
+    Statistics::of(keyed_postures(a))
+}
+
+/// The mean posture of [`keyed_statistics`] alone.
+pub fn keyed_mean(a: &Analysis) -> Posture {
+    Statistics::mean_of(keyed_postures(a))
+}
+
+/// The postures of the keyed range of `a`.
+fn keyed_postures(a: &Analysis) -> &[Posture] {
     let (first, last) = (a.keys[0], *a.keys.last().expect("keys"));
-    Statistics::of(&a.track.postures[first..last.max(first + 1)])
+    &a.track.postures[first..last.max(first + 1)]
 }
 
 /// The posture statistics of an example: for a gait, over every steady cycle of the take

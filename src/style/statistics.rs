@@ -37,17 +37,9 @@ impl Statistics {
     pub fn of(postures: &[Posture]) -> Statistics {
         // Each posture is taken a difference of twice (from the first, from the mean).
         let rotated: Vec<Rotated> = postures.iter().map(|&p| Rotated::new(p)).collect();
-        let first = &rotated[0];
-        let n = postures.len() as f64;
-        let mut mean_offset = Posture::ZERO;
-        for p in &rotated {
-            let d = posture::rotated_difference(p, first);
-            for (m, v) in mean_offset.iter_mut().zip(d.iter()) {
-                *m += v / n;
-            }
-        }
-        let mean = posture::add(&first.posture, &mean_offset);
+        let mean = mean_of_rotated(&rotated);
         let rotated_mean = Rotated::new(mean);
+        let n = postures.len() as f64;
         let mut spread = [0.0; POSTURE_LEN];
         for p in &rotated {
             let d = posture::rotated_difference(p, &rotated_mean);
@@ -64,6 +56,31 @@ impl Statistics {
     pub fn mean(&self) -> Posture {
         Posture::from_slice(&self.mean).unwrap_or_default()
     }
+
+    /// The mean of [`Statistics::of`] alone, for a reader of no spread (an input's, which
+    /// is anchored and shifted but never scaled by its own spread).
+    ///
+    /// # Panics
+    /// If `postures` is empty.
+    pub fn mean_of(postures: &[Posture]) -> Posture {
+        let rotated: Vec<Rotated> = postures.iter().map(|&p| Rotated::new(p)).collect();
+        mean_of_rotated(&rotated)
+    }
+}
+
+/// The mean posture of `postures` (at least one): rotations averaged as rotation vectors
+/// relative to the first.
+fn mean_of_rotated(postures: &[Rotated]) -> Posture {
+    let first = &postures[0];
+    let n = postures.len() as f64;
+    let mut mean_offset = Posture::ZERO;
+    for p in postures {
+        let d = posture::rotated_difference(p, first);
+        for (m, v) in mean_offset.iter_mut().zip(d.iter()) {
+            *m += v / n;
+        }
+    }
+    posture::add(&first.posture, &mean_offset)
 }
 
 /// What a style changes in the statistics: per number, the shift of the mean (a posture
@@ -115,7 +132,7 @@ impl StatisticsChange {
 pub const ANCHOR_WEIGHT: f64 = 0.5;
 
 /// The correction that moves a style's change of mean (from `base` to `reference`), applied
-/// to an input whose statistics are `input`, `weight` of the way towards the change that
+/// to an input whose mean posture is `input_mean`, `weight` of the way towards the change that
 /// would give the input the reference's own mean (see [`ANCHOR_WEIGHT`]): for vectors
 /// `weight · (base − input)`, for rotations the difference of the rotation vectors of the
 /// two changes slerped by `weight` and of the change alone.
@@ -134,13 +151,13 @@ pub const ANCHOR_WEIGHT: f64 = 0.5;
 pub fn anchor_correction(
     base: &Statistics,
     reference: &Statistics,
-    input: &Statistics,
+    input_mean: &Posture,
     weight: f64,
     same_rest_layout: bool,
 ) -> Posture {
-    let (b, r, i) = (base.mean(), reference.mean(), input.mean());
+    let (b, r) = (base.mean(), reference.mean());
     let change = posture::difference(&r, &b);
-    let to_reference = posture::difference(&r, &i);
+    let to_reference = posture::difference(&r, input_mean);
     let mut out = Posture::ZERO;
     for f in FIELDS {
         if f.is_travel() || f.is_limb_position() || (f.is_rest_relative() && !same_rest_layout) {
@@ -160,11 +177,11 @@ pub fn anchor_correction(
     out
 }
 
-/// The posture delta that gives `input` (a posture of a range whose statistics are
-/// `input_stats`) the change `change`: its deviation from its mean scaled, the mean shifted.
+/// The posture delta that gives `input` (a posture of a range whose mean posture is
+/// `input_mean`) the change `change`: its deviation from its mean scaled, the mean shifted.
 /// Absolute travel is not changed.
-pub fn transfer(input: &Posture, input_stats: &Statistics, change: &StatisticsChange) -> Posture {
-    let deviation = posture::difference(input, &input_stats.mean());
+pub fn transfer(input: &Posture, input_mean: &Posture, change: &StatisticsChange) -> Posture {
+    let deviation = posture::difference(input, input_mean);
     let mut delta = Posture::ZERO;
     for f in FIELDS {
         if f.is_travel() {
@@ -208,7 +225,7 @@ mod tests {
     fn an_input_that_is_the_base_is_not_anchored() {
         let base = statistics_at(posture_with(Field::NeckRotation, DVec3::new(0.2, 0.0, 0.0)));
         let reference = statistics_at(posture_with(Field::NeckRotation, DVec3::new(0.6, 0.1, 0.0)));
-        let c = anchor_correction(&base, &reference, &base, ANCHOR_WEIGHT, true);
+        let c = anchor_correction(&base, &reference, &base.mean(), ANCHOR_WEIGHT, true);
         assert!(c.iter().all(|v| v.abs() < 1e-12), "{c:?}");
     }
 
@@ -219,13 +236,13 @@ mod tests {
         let reference = statistics_at(posture_with(field, DVec3::new(0.2, -0.8, 0.1)));
         let input = statistics_at(posture_with(field, DVec3::new(0.1, -0.7, 0.3)));
         for weight in [0.0, 0.5, 1.0] {
-            let c = anchor_correction(&base, &reference, &input, weight, true).get(field);
+            let c = anchor_correction(&base, &reference, &input.mean(), weight, true).get(field);
             let expected = DVec3::new(0.0, -0.2, -0.3) * weight;
             assert!((c - expected).length() < 1e-12, "{weight}: {c}");
         }
         // At weight 1 the change and the correction give the input the reference's mean.
         let change = posture::difference(&reference.mean(), &base.mean()).get(field);
-        let c = anchor_correction(&base, &reference, &input, 1.0, true).get(field);
+        let c = anchor_correction(&base, &reference, &input.mean(), 1.0, true).get(field);
         let out = input.mean().get(field) + change + c;
         assert!((out - reference.mean().get(field)).length() < 1e-12);
     }
@@ -238,12 +255,13 @@ mod tests {
         let input = statistics_at(posture_with(field, DVec3::new(0.0, 0.6, 0.0)));
         let change = posture::difference(&reference.mean(), &base.mean()).get(field);
         // Weight 1: the change and the correction take the input to the reference's mean.
-        let c = anchor_correction(&base, &reference, &input, 1.0, true).get(field);
+        let c = anchor_correction(&base, &reference, &input.mean(), 1.0, true).get(field);
         let out = posture::add(&input.mean(), &posture_with(field, change + c)).get(field);
         assert!((out - reference.mean().get(field)).length() < 1e-9, "{out}");
         // Halfway: the rotation between the two changes is halved.
         let to_reference = posture::difference(&reference.mean(), &input.mean()).get(field);
-        let half = anchor_correction(&base, &reference, &input, 0.5, true).get(field) + change;
+        let half =
+            anchor_correction(&base, &reference, &input.mean(), 0.5, true).get(field) + change;
         let angle = |a: DVec3, b: DVec3| {
             posture::to_rotation_vector(
                 posture::from_rotation_vector(a) * posture::from_rotation_vector(b).inverse(),
@@ -270,7 +288,7 @@ mod tests {
         let (base, input) = (statistics_at(base), statistics_at(input));
         let reference = base.clone();
         for same_rest_layout in [true, false] {
-            let c = anchor_correction(&base, &reference, &input, 0.5, same_rest_layout);
+            let c = anchor_correction(&base, &reference, &input.mean(), 0.5, same_rest_layout);
             for f in FIELDS {
                 let kept = f.is_travel()
                     || f.is_limb_position()
@@ -311,7 +329,7 @@ mod tests {
         let (sb, sr) = (Statistics::of(&base), Statistics::of(&reference));
         let change = StatisticsChange::between(&sb, &sr);
         for (b, r) in base.iter().zip(&reference) {
-            let out = posture::add(b, &transfer(b, &sb, &change));
+            let out = posture::add(b, &transfer(b, &sb.mean(), &change));
             let d = posture::difference(&out, r);
             assert!(
                 d.iter().all(|v| v.abs() < 1e-12),
@@ -335,7 +353,7 @@ mod tests {
         let change = StatisticsChange::between(&sb, &sr).without_spread();
         assert!(change.ratio.iter().all(|&r| r == 1.0));
         for b in &base {
-            let d = transfer(b, &sb, &change).get(Field::LeftHandPosition);
+            let d = transfer(b, &sb.mean(), &change).get(Field::LeftHandPosition);
             assert!((d - DVec3::new(0.0, -0.2, 0.0)).length() < 1e-12, "{d}");
         }
     }
