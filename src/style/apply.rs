@@ -1733,9 +1733,15 @@ fn smooth_max(values: &[f64], width: f64) -> f64 {
 /// styled swing foot meets and leaves its footprint without a jump.
 fn planted_weights(input: &Analysis, times: &[f64], frame_time: f64) -> Vec<[f64; 2]> {
     let n_in = input.contacts.frame_count();
-    let contact = |side: usize, time: f64| {
-        input.contacts.feet[side][(time.round().max(0.0) as usize).min(n_in - 1)]
-    };
+    // Per output frame, whether each foot's input is in contact: each is looked at from
+    // every frame within reach.
+    let contacts: Vec<[bool; 2]> = times
+        .iter()
+        .map(|&time| {
+            let i = (time.round().max(0.0) as usize).min(n_in - 1);
+            [LEFT, RIGHT].map(|side| input.contacts.feet[side][i])
+        })
+        .collect();
     let reach = ((PLANT_HOLD + PLANT_EASE) / frame_time).ceil() as i64;
     let n = times.len() as i64;
     (0..n)
@@ -1744,7 +1750,7 @@ fn planted_weights(input: &Analysis, times: &[f64], frame_time: f64) -> Vec<[f64
                 let nearest = (0..=reach).find(|&d| {
                     [f - d, f + d]
                         .iter()
-                        .any(|&g| (0..n).contains(&g) && contact(side, times[g as usize]))
+                        .any(|&g| (0..n).contains(&g) && contacts[g as usize][side])
                 });
                 match nearest {
                     Some(d) => {
