@@ -211,11 +211,18 @@ pub struct InputFrame<'a> {
 /// Per foot, the global position and rotation its leg is solved to.
 type FootTargets = [(DVec3, DQuat); 2];
 
-/// The fewest frames one parallel task of [`apply_clip`] makes. A frame takes about ten
-/// microseconds; on the 27-frame styled run of the criterion bench, two frames per task
+/// The fewest frames one parallel task of [`apply_clip`] makes. A frame took about ten
+/// microseconds when this was measured; on the 27-frame styled run of the criterion bench, two frames per task
 /// gave 86–99 thousand frames a second against 72–92 thousand for four (two cores, noisy:
 /// the second core joins a short pass late, and smaller tasks leave it more to take).
 const FRAMES_PER_TASK: usize = 2;
+
+/// The fewest output frames [`apply_clip`] shares among the cores. A shorter clip is styled
+/// on the calling thread alone: its passes take about as long as waking another thread
+/// does on a busy machine. The 27-frame styled run of the criterion bench took 224–231 µs
+/// on the calling thread against 232–241 µs entering the pool (two cores, both busy), and
+/// 225 against 230 µs on one core; the 218-frame walk gains a quarter from two cores.
+const PARALLEL_FROM: usize = 32;
 
 /// Half-width (one standard deviation) of the smoothing of the style's edit, seconds.
 ///
@@ -2092,22 +2099,6 @@ pub fn apply_clip(
     looping: Option<Looping>,
     options: ApplyOptions,
 ) -> Result<Styled, ApplyError> {
-    // The passes below run on all cores, and a caller outside the thread pool (the CLI, an
-    // engine) would hand each of them over to it and sleep until it is done: on a short
-    // clip that handing over cost as much as a pass. Entered once, the pool's own thread
-    // runs the whole styling and joins each pass itself.
-    rayon::scope(|_| style_clip(features, skeleton, roles, input, looping, options))
-}
-
-/// [`apply_clip`], run on a thread of the pool.
-fn style_clip(
-    features: &StyleFeatures,
-    skeleton: &Skeleton,
-    roles: &Roles,
-    input: &Analysis,
-    looping: Option<Looping>,
-    options: ApplyOptions,
-) -> Result<Styled, ApplyError> {
     if !options.scale.is_finite() {
         return Err(ApplyError::Scale(options.scale));
     }
@@ -2123,31 +2114,68 @@ fn style_clip(
         looping.filter(|l| input.cyclic && input.keys.last().copied().unwrap_or(0) >= l.period);
     let is_loop = looping.is_some();
     let (keys, offset, own) = tiled_keys(features, input, is_loop);
-    let applier = FrameApplier::new(features, skeleton, roles, input, &keys, options);
-    let segments = features.segment_count();
-    let frame_time = input.clip.frame_time();
     let plan = TimePlan::new(
         features,
         &keys,
         offset,
         is_loop,
         input.clip.frame_count(),
-        frame_time,
+        input.clip.frame_time(),
         options,
     );
+    let parallel = plan.times.len() >= PARALLEL_FROM;
+    let style = move || {
+        style_clip(
+            features, skeleton, roles, input, looping, options, plan, offset, own,
+        )
+    };
+    if !parallel {
+        return Ok(style());
+    }
+    // The passes run on all cores, and a caller outside the thread pool (the CLI, an
+    // engine) would hand each of them over to it and sleep until it is done: on a short
+    // clip that handing over cost as much as a pass. Entered once, the pool's own thread
+    // runs the whole styling and joins each pass itself.
+    Ok(rayon::scope(|_| style()))
+}
+
+/// [`apply_clip`] once its input's time is planned over its tiled keys ([`tiled_keys`]:
+/// `offset` is the feature segment of the first input segment, `own` where the input's own
+/// keytimes start among the keys).
+#[allow(clippy::too_many_arguments)]
+fn style_clip(
+    features: &StyleFeatures,
+    skeleton: &Skeleton,
+    roles: &Roles,
+    input: &Analysis,
+    looping: Option<Looping>,
+    options: ApplyOptions,
+    plan: TimePlan,
+    offset: usize,
+    own: usize,
+) -> Styled {
+    let applier = FrameApplier::new(features, skeleton, roles, input, &plan.keys, options);
+    let segments = features.segment_count();
+    let frame_time = input.clip.frame_time();
     let planted = planted_weights(input, &plan.times, frame_time);
     let joints = skeleton.joint_count();
     // Two passes: the footprint shift held through a contact is the mean over it of what
     // each frame's target asks, so every target comes first. The first pass keeps each
     // frame's interpolated input pose, which the second then styles.
     let n = plan.times.len();
+    // A short clip's passes are not split: they run on the calling thread.
+    let task = if n < PARALLEL_FROM {
+        n.max(1)
+    } else {
+        FRAMES_PER_TASK
+    };
     let mut input_t = vec![DVec3::ZERO; n * joints];
     let mut input_r = vec![DQuat::IDENTITY; n * joints];
     // Frames are made independently of one another, so each pass runs on all cores.
     let first: Vec<(InputFrame, Posture, [DVec3; 2])> = plan
         .times
         .par_iter()
-        .with_min_len(FRAMES_PER_TASK)
+        .with_min_len(task)
         .zip(
             input_t
                 .par_chunks_exact_mut(joints)
@@ -2235,7 +2263,7 @@ fn style_clip(
     // those targets (see [`EDIT_SMOOTHING`]).
     let mut reaches: Vec<ReachPose> = styled_frames
         .par_iter()
-        .with_min_len(FRAMES_PER_TASK)
+        .with_min_len(task)
         .zip(&targets)
         .map(|(frame, target)| applier.reach_pose(frame, target))
         .collect();
@@ -2253,7 +2281,7 @@ fn style_clip(
     };
     let (feet, mut frames): (Vec<FootTargets>, Vec<Pose>) = reaches
         .into_par_iter()
-        .with_min_len(FRAMES_PER_TASK)
+        .with_min_len(task)
         .zip(&styled_frames)
         .zip(&targets)
         .zip(gaps)
@@ -2275,7 +2303,7 @@ fn style_clip(
             .enumerate()
             .zip(&feet)
             .zip(&planted)
-            .with_min_len(FRAMES_PER_TASK)
+            .with_min_len(task)
             .for_each_init(
                 || replanting.start.clone(),
                 |edit, (((f, frame), targets), weights)| {
@@ -2328,15 +2356,15 @@ fn style_clip(
         translations.extend(t);
         rotations.extend(q);
     }
-    Ok(Styled {
+    Styled {
         clip: Clip::new(frame_time, joints, translations, rotations)
             .expect("whole frames of the input's joints"),
         keys: out_keys,
-        is_loop,
+        is_loop: looping.is_some(),
         period,
         own_keys: own,
         source_times,
-    })
+    }
 }
 
 #[cfg(test)]
