@@ -479,14 +479,39 @@ pub fn from_rotation_vector(v: DVec3) -> DQuat {
 
 /// `a − b`: vectors subtract, rotations give `log(q_a · q_b⁻¹)`.
 pub fn difference(a: &Posture, b: &Posture) -> Posture {
+    rotated_difference(&Rotated::new(*a), &Rotated::new(*b))
+}
+
+/// A posture with the rotation of each of its rotation fields worked out, as [`difference`]
+/// works them out on every call: for a posture that many differences are taken of (the
+/// postures of a range against its first and its mean), so that each is turned into
+/// rotations once.
+#[derive(Clone, Copy, Debug)]
+pub struct Rotated {
+    pub posture: Posture,
+    /// Per field, in layout order, its rotation (the identity for a vector field).
+    rotations: [DQuat; FIELDS.len()],
+}
+
+impl Rotated {
+    pub fn new(posture: Posture) -> Rotated {
+        Rotated {
+            posture,
+            rotations: FIELDS.map(|f| match f.kind() {
+                FieldKind::Vector => DQuat::IDENTITY,
+                FieldKind::Rotation => from_rotation_vector(posture.get(f)),
+            }),
+        }
+    }
+}
+
+/// [`difference`] of two postures whose rotations are worked out.
+pub fn rotated_difference(a: &Rotated, b: &Rotated) -> Posture {
     let mut out = Posture::ZERO;
-    for f in FIELDS {
-        let (x, y) = (a.get(f), b.get(f));
+    for (k, f) in FIELDS.into_iter().enumerate() {
         let d = match f.kind() {
-            FieldKind::Vector => x - y,
-            FieldKind::Rotation => {
-                to_rotation_vector(from_rotation_vector(x) * from_rotation_vector(y).inverse())
-            }
+            FieldKind::Vector => a.posture.get(f) - b.posture.get(f),
+            FieldKind::Rotation => to_rotation_vector(a.rotations[k] * b.rotations[k].inverse()),
         };
         out.set(f, d);
     }
@@ -589,14 +614,26 @@ fn frame_from(x: DVec3, y: DVec3) -> DMat3 {
 
 /// The body frames of one pose.
 pub fn body_frames(roles: &Roles, positions: &[DVec3]) -> BodyFrames {
-    let hip_l = positions[roles.legs[0].thigh];
-    let hip_r = positions[roles.legs[1].thigh];
-    let centre = 0.5 * (hip_l + hip_r);
+    let centre = pelvis_centre(roles, positions);
     BodyFrames {
-        pelvis: frame_from(hip_l - hip_r, DVec3::Y),
+        pelvis: pelvis_frame(roles, positions),
         shoulders: shoulder_frame(roles, positions, centre),
         pelvis_centre: centre,
     }
+}
+
+/// The pelvis frame of [`body_frames`] alone, for a solve that reads no more of them: it is
+/// made from the hips.
+pub fn pelvis_frame(roles: &Roles, positions: &[DVec3]) -> DMat3 {
+    frame_from(
+        positions[roles.legs[0].thigh] - positions[roles.legs[1].thigh],
+        DVec3::Y,
+    )
+}
+
+/// The middle of the two hip joints ([`BodyFrames::pelvis_centre`]).
+pub fn pelvis_centre(roles: &Roles, positions: &[DVec3]) -> DVec3 {
+    0.5 * (positions[roles.legs[0].thigh] + positions[roles.legs[1].thigh])
 }
 
 /// The shoulder frame of [`body_frames`], given the hips' centre: what a solve that turns

@@ -26,7 +26,8 @@ use rayon::prelude::*;
 use glam::{DMat3, DQuat, DVec3};
 
 use crate::body::posture::{
-    self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, shoulder_frame,
+    self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, pelvis_centre,
+    pelvis_frame, shoulder_frame,
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
 use crate::motion::ik::{PoseEdit, canonical, soft_reach, two_bone, two_bone_toward};
@@ -34,11 +35,9 @@ use crate::motion::signal::{Kernel, gaussian, smoothstep};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
     Analysis, EFFECTORS, MAX_STRIDE_RATIO, StyleFeatures, convert_effectors, effector_frames,
-    invert_curve, keyed_statistics,
+    invert_curve, keyed_mean,
 };
-use crate::style::statistics::{
-    ANCHOR_WEIGHT, Statistics, StatisticsChange, anchor_correction, transfer,
-};
+use crate::style::statistics::{ANCHOR_WEIGHT, StatisticsChange, anchor_correction, transfer};
 
 /// Which parts of the features to apply (`--only temporal,keyposes,trajectories`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -212,11 +211,18 @@ pub struct InputFrame<'a> {
 /// Per foot, the global position and rotation its leg is solved to.
 type FootTargets = [(DVec3, DQuat); 2];
 
-/// The fewest frames one parallel task of [`apply_clip`] makes. A frame takes about ten
-/// microseconds; on the 27-frame styled run of the criterion bench, two frames per task
+/// The fewest frames one parallel task of [`apply_clip`] makes. A frame took about ten
+/// microseconds when this was measured; on the 27-frame styled run of the criterion bench, two frames per task
 /// gave 86–99 thousand frames a second against 72–92 thousand for four (two cores, noisy:
 /// the second core joins a short pass late, and smaller tasks leave it more to take).
 const FRAMES_PER_TASK: usize = 2;
+
+/// The fewest output frames [`apply_clip`] shares among the cores. A shorter clip is styled
+/// on the calling thread alone: its passes take about as long as waking another thread
+/// does on a busy machine. The 27-frame styled run of the criterion bench took 224–231 µs
+/// on the calling thread against 232–241 µs entering the pool (two cores, both busy), and
+/// 225 against 230 µs on one core; the 218-frame walk gains a quarter from two cores.
+const PARALLEL_FROM: usize = 32;
 
 /// Half-width (one standard deviation) of the smoothing of the style's edit, seconds.
 ///
@@ -498,11 +504,9 @@ impl<'a> Replanting<'a> {
         edit.local_translations.copy_from_slice(&frame.0);
         edit.local_rotations.copy_from_slice(&frame.1);
         edit.refresh_joints(&self.legs);
-        // The pelvis frame is made from the hips alone, which are up to date (the
-        // shoulders' frame, from stale arms, goes unused).
-        let knee_axis = -body_frames(self.roles, &edit.global_positions)
-            .pelvis
-            .x_axis;
+        // The pelvis frame is made from the hips alone, which are up to date (the arms are
+        // stale).
+        let knee_axis = -pelvis_frame(self.roles, &edit.global_positions).x_axis;
         for (s, ((target, rotation), &w)) in targets.iter().zip(weights).enumerate() {
             let w = w.clamp(0.0, 1.0);
             if w <= 0.0 {
@@ -703,8 +707,9 @@ pub struct FrameApplier<'a> {
     /// Per foot, the lowest the input puts its ankle and its toe: the ground a styled foot
     /// may not go through.
     ground: [(f64, Option<f64>); 2],
-    /// For [`Transfer::Statistics`]: the input's statistics and the example's change.
-    statistics: Option<(Statistics, StatisticsChange)>,
+    /// For [`Transfer::Statistics`] and [`Transfer::Shift`]: the input's mean posture and
+    /// the example's change.
+    statistics: Option<(Posture, StatisticsChange)>,
     /// [`anchor_correction`] at [`ApplyOptions::anchor`], added to every delta (zero for
     /// features without statistics or a rest layout, or with the key poses left out).
     anchor: Posture,
@@ -742,18 +747,19 @@ impl<'a> FrameApplier<'a> {
         input_keys: &[usize],
         options: ApplyOptions,
     ) -> FrameApplier<'a> {
-        // The input's statistics, where a transfer of statistics or the anchor reads them
+        // The input's mean posture, where a transfer of statistics or the anchor reads it
         // (none for an input without keys or postures, which application refuses before it
-        // gets here: nothing to anchor or shift).
+        // gets here: nothing to anchor or shift). Neither reads the input's spread: the
+        // example's change of spread scales the input's deviations as they come.
         let anchored = options.parts.keyposes && options.anchor != 0.0 && features.rest.is_some();
         let needed = anchored || matches!(options.transfer, Transfer::Statistics | Transfer::Shift);
-        let input_statistics = (needed
+        let input_mean = (needed
             && features.statistics.is_some()
             && input
                 .keys
                 .first()
                 .is_some_and(|&k| k < input.track.postures.len()))
-        .then(|| keyed_statistics(input));
+        .then(|| keyed_mean(input));
         FrameApplier {
             features,
             skeleton,
@@ -762,17 +768,17 @@ impl<'a> FrameApplier<'a> {
             input_frames: effector_frames(&input.track, input_keys, features.base.cyclic),
             options,
             carrier: translation_carrier(skeleton, roles.pelvis),
-            statistics: match (options.transfer, &features.statistics, &input_statistics) {
+            statistics: match (options.transfer, &features.statistics, &input_mean) {
                 (Transfer::Statistics, Some((base, reference)), Some(own)) => {
-                    Some((own.clone(), StatisticsChange::between(base, reference)))
+                    Some((*own, StatisticsChange::between(base, reference)))
                 }
                 (Transfer::Shift, Some((base, reference)), Some(own)) => Some((
-                    own.clone(),
+                    *own,
                     StatisticsChange::between(base, reference).without_spread(),
                 )),
                 _ => None,
             },
-            anchor: match (&features.statistics, &input_statistics, &features.rest) {
+            anchor: match (&features.statistics, &input_mean, &features.rest) {
                 (Some((base, reference)), Some(own), Some(rest)) if anchored => {
                     let same_rest_layout = rest.is_like(&input.track.body.rest);
                     anchor_correction(base, reference, own, options.anchor, same_rest_layout)
@@ -956,8 +962,8 @@ impl<'a> FrameApplier<'a> {
     fn target_of(&self, posture: &Posture, at: SegmentTime) -> Posture {
         let s = self.options.scale;
         let mut delta = match &self.statistics {
-            Some((stats, change)) => {
-                let mut d = transfer(posture, stats, change);
+            Some((mean, change)) => {
+                let mut d = transfer(posture, mean, change);
                 d.iter_mut().for_each(|v| *v *= s);
                 d
             }
@@ -1054,7 +1060,7 @@ impl<'a> FrameApplier<'a> {
         edit.set_global_rotation(roles.pelvis, pelvis_rotation.normalize());
         let centre_target = input.pelvis_absolute
             + input.heading * (p.get(Field::PelvisRelativePosition) * body.leg_length);
-        let centre = body_frames(roles, &edit.global_positions).pelvis_centre;
+        let centre = pelvis_centre(roles, &edit.global_positions);
         edit.translate(self.carrier, centre_target - centre);
         // Back: turn the chain until the shoulder frame sits on the pelvis frame as wanted.
         let back_target = from_rotation_vector(p.get(Field::BackRotation));
@@ -1063,10 +1069,10 @@ impl<'a> FrameApplier<'a> {
         // solve reads, so only the shoulders follow each step; the hips stay where they are.
         let mut secant = SecantSteps::default();
         let shoulders = roles.arms.each_ref().map(|a| a.upper_arm);
-        let hips = body_frames(roles, &edit.global_positions);
-        let want = DQuat::from_mat3(&hips.pelvis) * back_target;
+        let hips_centre = pelvis_centre(roles, &edit.global_positions);
+        let want = DQuat::from_mat3(&pelvis_frame(roles, &edit.global_positions)) * back_target;
         edit.turn_chain_until(&roles.back, &shoulders, 8, |positions| {
-            let have = DQuat::from_mat3(&shoulder_frame(roles, positions, hips.pelvis_centre));
+            let have = DQuat::from_mat3(&shoulder_frame(roles, positions, hips_centre));
             secant.step(canonical(want * have.inverse()).to_scaled_axis())
         });
         // Neck: the head's place over the shoulders, by turning the neck's joints, then its
@@ -1077,12 +1083,16 @@ impl<'a> FrameApplier<'a> {
         // turn left the Xia identities' head pitch where the neutral walk holds it (none of
         // the strut's 18° forward), so the turn is repeated as the back's is, until the head
         // points at its place.
-        let f = body_frames(roles, &edit.global_positions);
+        let shoulders_frame = shoulder_frame(
+            roles,
+            &edit.global_positions,
+            pelvis_centre(roles, &edit.global_positions),
+        );
         let shoulder_centre = 0.5
             * (edit.global_positions[roles.arms[0].upper_arm]
                 + edit.global_positions[roles.arms[1].upper_arm]);
         let head_place =
-            shoulder_centre + f.shoulders * (p.get(Field::HeadPosition) * body.arm_length);
+            shoulder_centre + shoulders_frame * (p.get(Field::HeadPosition) * body.arm_length);
         if let Some(&base) = roles.neck.first()
             && let Some(to) = (head_place - edit.global_positions[base]).try_normalize()
         {
@@ -1093,19 +1103,19 @@ impl<'a> FrameApplier<'a> {
             });
         }
         let head_target =
-            DQuat::from_mat3(&f.shoulders) * from_rotation_vector(p.get(Field::NeckRotation));
+            DQuat::from_mat3(&shoulders_frame) * from_rotation_vector(p.get(Field::NeckRotation));
         let correction = canonical(head_target * edit.global_rotations[roles.head].inverse());
         edit.rotate(roles.head, correction);
         // Feet targets, and a pelvis low enough for the legs to reach them.
-        let f = body_frames(roles, &edit.global_positions);
-        let pelvis_q = DQuat::from_mat3(&f.pelvis);
+        let pelvis = pelvis_frame(roles, &edit.global_positions);
+        let pelvis_q = DQuat::from_mat3(&pelvis);
         let mut styled_feet = [DVec3::ZERO; 2];
         let mut footprints = [DVec3::ZERO; 2];
         let foot_targets: [(DVec3, DQuat); 2] = std::array::from_fn(|s| {
             let leg = &roles.legs[s];
             let foot = Effector::foot(s);
             let styled = edit.global_positions[leg.thigh]
-                + f.pelvis * (p.get(foot.position()) * body.leg_length)
+                + pelvis * (p.get(foot.position()) * body.leg_length)
                 + input.swing_shift[s];
             let styled_q = pelvis_q * from_rotation_vector(p.get(foot.orientation()));
             let styled = self.above_ground(s, styled, styled_q, input_feet[s], &edit);
@@ -1759,9 +1769,15 @@ fn smooth_max(values: &[f64], width: f64) -> f64 {
 /// styled swing foot meets and leaves its footprint without a jump.
 fn planted_weights(input: &Analysis, times: &[f64], frame_time: f64) -> Vec<[f64; 2]> {
     let n_in = input.contacts.frame_count();
-    let contact = |side: usize, time: f64| {
-        input.contacts.feet[side][(time.round().max(0.0) as usize).min(n_in - 1)]
-    };
+    // Per output frame, whether each foot's input is in contact: each is looked at from
+    // every frame within reach.
+    let contacts: Vec<[bool; 2]> = times
+        .iter()
+        .map(|&time| {
+            let i = (time.round().max(0.0) as usize).min(n_in - 1);
+            [LEFT, RIGHT].map(|side| input.contacts.feet[side][i])
+        })
+        .collect();
     let reach = ((PLANT_HOLD + PLANT_EASE) / frame_time).ceil() as i64;
     let n = times.len() as i64;
     (0..n)
@@ -1770,7 +1786,7 @@ fn planted_weights(input: &Analysis, times: &[f64], frame_time: f64) -> Vec<[f64
                 let nearest = (0..=reach).find(|&d| {
                     [f - d, f + d]
                         .iter()
-                        .any(|&g| (0..n).contains(&g) && contact(side, times[g as usize]))
+                        .any(|&g| (0..n).contains(&g) && contacts[g as usize][side])
                 });
                 match nearest {
                     Some(d) => {
@@ -2075,21 +2091,21 @@ fn rephase_loop(
             at(0) - at(reps * looping.period)
         })
         .collect();
-    let mut out = Vec::with_capacity(cycle + 1);
-    for k in 0..=cycle {
-        let (from, wrapped) = if start + k < cycle {
-            (start + k, false)
-        } else {
-            (start + k - cycle, true)
-        };
-        let (mut t, q) = frames[from].clone();
+    // The frames moved into place rather than copied: the cycle from `start` on, then, one
+    // repetition on, its frames before `start` and `start` itself again. The closing frame
+    // has given its travel and goes.
+    let mut out = frames;
+    out.truncate(cycle);
+    out.rotate_left(start);
+    out.push(out[0].clone());
+    for (k, (t, _)) in out.iter_mut().enumerate() {
+        let wrapped = start + k >= cycle;
         for (i, &r) in carriers.iter().enumerate() {
             if wrapped {
                 t[r] += travel[i];
             }
             t[r] += back[i];
         }
-        out.push((t, q));
     }
     (out, start)
 }
@@ -2127,31 +2143,68 @@ pub fn apply_clip(
         looping.filter(|l| input.cyclic && input.keys.last().copied().unwrap_or(0) >= l.period);
     let is_loop = looping.is_some();
     let (keys, offset, own) = tiled_keys(features, input, is_loop);
-    let applier = FrameApplier::new(features, skeleton, roles, input, &keys, options);
-    let segments = features.segment_count();
-    let frame_time = input.clip.frame_time();
     let plan = TimePlan::new(
         features,
         &keys,
         offset,
         is_loop,
         input.clip.frame_count(),
-        frame_time,
+        input.clip.frame_time(),
         options,
     );
+    let parallel = plan.times.len() >= PARALLEL_FROM;
+    let style = move || {
+        style_clip(
+            features, skeleton, roles, input, looping, options, plan, offset, own,
+        )
+    };
+    if !parallel {
+        return Ok(style());
+    }
+    // The passes run on all cores, and a caller outside the thread pool (the CLI, an
+    // engine) would hand each of them over to it and sleep until it is done: on a short
+    // clip that handing over cost as much as a pass. Entered once, the pool's own thread
+    // runs the whole styling and joins each pass itself.
+    Ok(rayon::scope(|_| style()))
+}
+
+/// [`apply_clip`] once its input's time is planned over its tiled keys ([`tiled_keys`]:
+/// `offset` is the feature segment of the first input segment, `own` where the input's own
+/// keytimes start among the keys).
+#[allow(clippy::too_many_arguments)]
+fn style_clip(
+    features: &StyleFeatures,
+    skeleton: &Skeleton,
+    roles: &Roles,
+    input: &Analysis,
+    looping: Option<Looping>,
+    options: ApplyOptions,
+    plan: TimePlan,
+    offset: usize,
+    own: usize,
+) -> Styled {
+    let applier = FrameApplier::new(features, skeleton, roles, input, &plan.keys, options);
+    let segments = features.segment_count();
+    let frame_time = input.clip.frame_time();
     let planted = planted_weights(input, &plan.times, frame_time);
     let joints = skeleton.joint_count();
     // Two passes: the footprint shift held through a contact is the mean over it of what
     // each frame's target asks, so every target comes first. The first pass keeps each
     // frame's interpolated input pose, which the second then styles.
     let n = plan.times.len();
+    // A short clip's passes are not split: they run on the calling thread.
+    let task = if n < PARALLEL_FROM {
+        n.max(1)
+    } else {
+        FRAMES_PER_TASK
+    };
     let mut input_t = vec![DVec3::ZERO; n * joints];
     let mut input_r = vec![DQuat::IDENTITY; n * joints];
     // Frames are made independently of one another, so each pass runs on all cores.
     let first: Vec<(InputFrame, Posture, [DVec3; 2])> = plan
         .times
         .par_iter()
-        .with_min_len(FRAMES_PER_TASK)
+        .with_min_len(task)
         .zip(
             input_t
                 .par_chunks_exact_mut(joints)
@@ -2239,7 +2292,7 @@ pub fn apply_clip(
     // those targets (see [`EDIT_SMOOTHING`]).
     let mut reaches: Vec<ReachPose> = styled_frames
         .par_iter()
-        .with_min_len(FRAMES_PER_TASK)
+        .with_min_len(task)
         .zip(&targets)
         .map(|(frame, target)| applier.reach_pose(frame, target))
         .collect();
@@ -2257,7 +2310,7 @@ pub fn apply_clip(
     };
     let (feet, mut frames): (Vec<FootTargets>, Vec<Pose>) = reaches
         .into_par_iter()
-        .with_min_len(FRAMES_PER_TASK)
+        .with_min_len(task)
         .zip(&styled_frames)
         .zip(&targets)
         .zip(gaps)
@@ -2279,7 +2332,7 @@ pub fn apply_clip(
             .enumerate()
             .zip(&feet)
             .zip(&planted)
-            .with_min_len(FRAMES_PER_TASK)
+            .with_min_len(task)
             .for_each_init(
                 || replanting.start.clone(),
                 |edit, (((f, frame), targets), weights)| {
@@ -2332,15 +2385,15 @@ pub fn apply_clip(
         translations.extend(t);
         rotations.extend(q);
     }
-    Ok(Styled {
+    Styled {
         clip: Clip::new(frame_time, joints, translations, rotations)
             .expect("whole frames of the input's joints"),
         keys: out_keys,
-        is_loop,
+        is_loop: looping.is_some(),
         period,
         own_keys: own,
         source_times,
-    })
+    }
 }
 
 #[cfg(test)]
