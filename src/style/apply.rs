@@ -13,7 +13,7 @@
 //! difference between its footprints as it goes, at its own pace ([`InputFrame::swing_shift`]).
 //! Where the style's foot is on its way while the input's still stands, or down while the
 //! input's still swings, a gait's swing foot makes up the gap over the half swing after it
-//! lifts and the half before it lands ([`swing_gaps`]), rather than in the moment it leaves
+//! lifts and the half before it lands (`swing_gaps`), rather than in the moment it leaves
 //! or meets its footprint.
 //!
 //! [`FrameApplier`] does one frame and is what an engine calls each tick; [`apply_clip`]
@@ -196,7 +196,7 @@ pub struct InputFrame<'a> {
     /// move the foot a little; the footprint does not.
     pub footprints: [(DVec3, DQuat); 2],
     /// Per foot, how far the style moves its footprint (world, horizontal): held through
-    /// each of the input's contacts (see [`held_footprint_shifts`]), zero for none.
+    /// each of the input's contacts (see `held_footprint_shifts`), zero for none.
     pub footprint_shift: [DVec3; 2],
     /// Per foot, how far a changed stride moves it from where its hip carries it (world,
     /// horizontal): the body goes further (or less far) per cycle than the input's, but a
@@ -234,7 +234,7 @@ const PARALLEL_FROM: usize = 32;
 /// no business changing faster than a movement does; smoothed over 15 ms its corners become
 /// bends of about that length at any frame rate, well below the tenth of a second that a
 /// step's own events last. The planted feet are then put back on their footprints
-/// ([`replant`]). The p99 acceleration ratio went from 2.59 to 1.67 on the Xia identity
+/// (`Replanting::replant`). The p99 acceleration ratio went from 2.59 to 1.67 on the Xia identity
 /// (120 fps), from 2.10 to 1.42 on the Bandai styles onto the Xia walk, and from 1.39 to
 /// 1.34 on the Bandai identity (30 fps), with the signature, the body statistics and the
 /// stance hover unchanged to the third decimal. 25 ms gave 1.29 on the Bandai identity but
@@ -1194,7 +1194,7 @@ impl<'a> FrameApplier<'a> {
         );
     }
 
-    /// Moves each foot of `reach` not fully planted by `gap` (per foot, see [`swing_gaps`])
+    /// Moves each foot of `reach` not fully planted by `gap` (per foot, see `swing_gaps`)
     /// from where the style puts it, as far as it is not planted. The hips' drop stays as
     /// the styled feet asked it: a foot in the air need not be reached exactly, and lowering
     /// the hips for one moved off its styled place (by up to half a metre on dash → run)
@@ -1709,7 +1709,7 @@ const LEG_REACH_MOST: f64 = 0.999;
 
 /// Over how much of a leg length the hips' drop for an out-of-reach foot eases in. A hard
 /// `max(0, need)` starts the drop with a kink in the hips' path, and a leg held near
-/// straight there ([`LEG_REACH`]) turns the kink into a jolt of the knee, whose
+/// straight there (`LEG_REACH`) turns the kink into a jolt of the knee, whose
 /// place off the hip–ankle line changes fastest near straight. A smooth maximum (the
 /// log-sum-exp at this width) starts it gently, lowering the hips a little before a leg
 /// reaches its limit, by at most ln 3 ≈ 1.1 times this; less the same easing of the input's
