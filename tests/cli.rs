@@ -268,13 +268,10 @@ fn keys_suggests_writes_and_posture_uses_the_sidecar() {
 #[test]
 fn apply_carries_features_over_as_a_query_would_and_old_files_the_papers_way() {
     let dir = tempfile::tempdir().unwrap();
-    ok(styledb(dir.path())
-        .arg("extract")
-        .arg("--base")
-        .arg(sample("walk_neutral.bvh"))
-        .arg("--reference")
-        .arg(sample("walk_tired.bvh"))
-        .args(["-o", "tired.sfeat", "-q"]));
+    let extract = |base: &str, reference: &str, out: &str| {
+        common::extract_samples(dir.path(), base, reference, out)
+    };
+    extract("walk_neutral.bvh", "walk_tired.bvh", "tired.sfeat");
     let apply = |input: &str, out: &str, more: &[&str]| {
         let (_, err) = ok(styledb(dir.path())
             .args(["apply", "--feature", "tired.sfeat"])
@@ -341,13 +338,7 @@ fn apply_carries_features_over_as_a_query_would_and_old_files_the_papers_way() {
     assert!(err.contains("old.sfeat is from an older styledb"), "{err}");
     assert!(!err.contains("tired.sfeat is"), "{err}");
     // A file of weight 0 has no say: the tired walk alone decides, on its own base.
-    ok(styledb(dir.path())
-        .arg("extract")
-        .arg("--base")
-        .arg(sample("walk_tired.bvh"))
-        .arg("--reference")
-        .arg(sample("walk_neutral.bvh"))
-        .args(["-o", "untired.sfeat", "-q"]));
+    extract("walk_tired.bvh", "walk_neutral.bvh", "untired.sfeat");
     let (weighed, err) = (
         std::fs::read(dir.path().join("own.bvh")).unwrap(),
         ok(styledb(dir.path())

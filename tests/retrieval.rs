@@ -271,13 +271,7 @@ fn apply_blends_weighted_feature_files_of_the_same_segments_only() {
         ("happy.sfeat", "walk_neutral.bvh", "walk_happy.bvh"),
         ("strong.sfeat", "punch_straight.bvh", "punch_strong.bvh"),
     ] {
-        ok(styledb(dir.path())
-            .arg("extract")
-            .arg("--base")
-            .arg(sample(base))
-            .arg("--reference")
-            .arg(sample(reference))
-            .args(["-o", name]));
+        common::extract_samples(dir.path(), base, reference, name);
     }
     let (_, err) = ok(styledb(dir.path())
         .args([

@@ -642,14 +642,7 @@ mod tests {
 
     #[test]
     fn feature_files_are_as_far_from_an_input_as_the_furthest_base_and_unknown_without_one() {
-        let walk = |speed: f64| Descriptors {
-            cyclic: true,
-            primary_effector: Some(3),
-            activity: [0.1; 5],
-            direction: [0.0, 1.0],
-            speed,
-            action: None,
-        };
+        let walk = crate::style::blend::fixtures::gait_descriptors;
         let with_base = |speed: f64| StyleFeatures {
             base_descriptors: Some(walk(speed)),
             ..crate::style::blend::fixtures::set(0, 0.1, 1.0)

@@ -289,6 +289,18 @@ pub(crate) mod fixtures {
         }
     }
 
+    /// The descriptors of a gait's base: cyclic, forward at `speed` leg lengths a second.
+    pub(crate) fn gait_descriptors(speed: f64) -> crate::body::descriptors::Descriptors {
+        crate::body::descriptors::Descriptors {
+            cyclic: true,
+            primary_effector: Some(3),
+            activity: [0.1; 5],
+            direction: [0.0, 1.0],
+            speed,
+            action: None,
+        }
+    }
+
     /// A set that moves one number by `delta` everywhere and slows both segments by `ratio`.
     pub(crate) fn set(k: usize, delta: f64, ratio: f64) -> StyleFeatures {
         let mut key = vec![0.0; POSTURE_LEN];
@@ -329,16 +341,8 @@ mod tests {
 
     #[test]
     fn a_blend_is_of_the_heaviest_sets_base_and_so_of_its_kind_of_motion() {
-        let described = |speed: f64| crate::body::descriptors::Descriptors {
-            cyclic: true,
-            primary_effector: Some(3),
-            activity: [0.1; 5],
-            direction: [0.0, 1.0],
-            speed,
-            action: None,
-        };
         let with = |speed: f64| StyleFeatures {
-            base_descriptors: Some(described(speed)),
+            base_descriptors: Some(super::fixtures::gait_descriptors(speed)),
             ..set(Field::LeftHandPosition.start(), 0.2, 1.5)
         };
         let (walk, run) = (with(1.5), with(3.0));

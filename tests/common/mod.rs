@@ -130,6 +130,17 @@ pub fn text(bytes: &[u8]) -> String {
 }
 
 /// Runs to success; returns stdout and stderr.
+/// `styledb extract` of two sample motions (`data/` names) into `out` in `dir`, quietly.
+pub fn extract_samples(dir: &std::path::Path, base: &str, reference: &str, out: &str) {
+    ok(styledb(dir)
+        .arg("extract")
+        .arg("--base")
+        .arg(sample(base))
+        .arg("--reference")
+        .arg(sample(reference))
+        .args(["-o", out, "-q"]));
+}
+
 pub fn ok(cmd: &mut assert_cmd::Command) -> (String, String) {
     let out = cmd.assert().success().get_output().clone();
     (text(&out.stdout), text(&out.stderr))
