@@ -364,37 +364,21 @@ fn apply_carries_features_over_as_a_query_would_and_old_files_the_papers_way() {
     for name in ["walk_neutral.bvh", "run_neutral.bvh"] {
         std::fs::copy(sample(name), inputs.join(name)).unwrap();
     }
-    let (_, err) = ok(styledb(dir.path()).args([
-        "apply",
-        "--feature",
-        "tired.sfeat",
-        "inputs",
-        "-o",
-        "styled/",
-    ]));
+    let batch = |feature: &str, out: &str, more: &[&str]| {
+        ok(styledb(dir.path())
+            .args(["apply", "--feature", feature, "inputs", "-o", out])
+            .args(more))
+        .1
+    };
+    let err = batch("tired.sfeat", "styled/", &[]);
     assert!(
         err.contains("carried over: 1 the paper's way, 1 as the shift of the mean posture"),
         "{err}"
     );
-    let (_, err) = ok(styledb(dir.path()).args([
-        "apply",
-        "--feature",
-        "old.sfeat",
-        "inputs",
-        "-o",
-        "styled_old/",
-    ]));
+    let err = batch("old.sfeat", "styled_old/", &[]);
     assert!(err.contains("carried over: 2 the paper's way"), "{err}");
     assert!(err.contains("old.sfeat is from an older styledb"), "{err}");
-    let (_, err) = ok(styledb(dir.path()).args([
-        "apply",
-        "--feature",
-        "tired.sfeat",
-        "inputs",
-        "-o",
-        "styled_quiet/",
-        "-q",
-    ]));
+    let err = batch("tired.sfeat", "styled_quiet/", &["-q"]);
     assert!(!err.contains("carried over"), "{err}");
 }
 

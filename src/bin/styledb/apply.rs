@@ -217,10 +217,10 @@ fn batch_summary(plans: &[CarryOver]) -> Vec<String> {
     // The note about older files is the same for every input.
     if let Some(older) = plans
         .iter()
-        .filter_map(|p| p.note.as_deref())
-        .find(|n| n.contains("older styledb"))
+        .filter(|p| p.from_older_files)
+        .find_map(|p| p.note.clone())
     {
-        lines.push(older.to_string());
+        lines.push(older);
     }
     lines
 }
@@ -237,9 +237,9 @@ pub fn run(args: Args) -> Result<()> {
         args.force,
     )?;
     let features = features_of(&args)?;
+    let quiet = args.talk.quiet || crate::common::quiet();
     match plan {
         Plan::One(job) => {
-            let quiet = args.talk.quiet || crate::common::quiet();
             let (written, plan) = style_file(&args, &features, &job, quiet)?;
             // Said once it has worked: a choice for an input that then fails is no news.
             if let Some(note) = plan.note.filter(|_| !quiet) {
@@ -261,7 +261,7 @@ pub fn run(args: Args) -> Result<()> {
                     .push(plan);
                 Ok(written)
             });
-            if !(args.talk.quiet || crate::common::quiet()) {
+            if !quiet {
                 let plans = plans.into_inner().unwrap_or_default();
                 for line in batch_summary(&plans) {
                     eprintln!("{line}");

@@ -75,6 +75,9 @@ pub struct CarryOver {
     pub transfer: styledb::apply::Transfer,
     /// The choice in words, for stderr; none for the paper's way by choice.
     pub note: Option<String>,
+    /// Whether the paper's way was taken because feature files that weigh are from before
+    /// format 7 (the note then names them).
+    pub from_older_files: bool,
 }
 
 /// How `files` (each with its path and weight) carry over to `input`: as asked, or with
@@ -92,6 +95,7 @@ pub fn carry_over(
             parts: only.unwrap_or_default(),
             transfer,
             note: None,
+            from_older_files: false,
         };
     }
     let sets: Vec<(&styledb::features::StyleFeatures, f64)> =
@@ -99,8 +103,8 @@ pub fn carry_over(
     let described = styledb::descriptors::describe(&input.analysis, None);
     let distance = furthest_distance(&sets, &described);
     let (parts, transfer, _) = plan_for(distance, only);
-    let note = match distance {
-        Some(d) => transfer_note(transfer).map(|n| format!("{n} (distance {d:.2})")),
+    let older_note = match distance {
+        Some(_) => None,
         None if only.is_none() => {
             let older: Vec<String> = files
                 .iter()
@@ -119,10 +123,16 @@ pub fn carry_over(
         }
         None => None,
     };
+    let from_older_files = older_note.is_some();
+    let note = match distance {
+        Some(d) => transfer_note(transfer).map(|n| format!("{n} (distance {d:.2})")),
+        None => older_note,
+    };
     CarryOver {
         parts,
         transfer,
         note,
+        from_older_files,
     }
 }
 
