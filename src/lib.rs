@@ -53,7 +53,7 @@
 //! - [`body`]: the body model: [`roles`] (which joint is the pelvis, a hand, a knee…) with
 //!   [`body::rig`] (rig files that override them), [`body::measure`] (limb lengths),
 //!   [`contacts`] (foot contacts), [`keytimes`] (segment boundaries) with [`body::sidecar`]
-//!   (keytime files) and [`body::loops`] (looping clips), [`posture`] (the 48-number abstract
+//!   (keytime files) and [`body::loops`] (looping clips), [`posture`] (the 54-number abstract
 //!   posture), [`body::analysis`] (all of it computed once for a motion) and [`descriptors`]
 //!   (what kind of motion it is, which a query compares).
 //! - [`style`]: [`features`] (time warps and style features), [`style::statistics`] (the

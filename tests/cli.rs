@@ -240,13 +240,13 @@ fn keys_suggests_writes_and_posture_uses_the_sidecar() {
     let csv = String::from_utf8(out.stdout).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header.len(), 1 + 48 + 3);
+    assert_eq!(header.len(), 1 + 54 + 3);
     assert_eq!(header[1], "left_hand_position.x");
-    assert_eq!(header[51], "keytime");
+    assert_eq!(header[57], "keytime");
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 100);
     assert_eq!(
-        rows.iter().filter(|r| r[51] == "1").count(),
+        rows.iter().filter(|r| r[57] == "1").count(),
         3,
         "three keytime rows"
     );
@@ -317,9 +317,14 @@ fn apply_carries_features_over_as_a_query_would_and_old_files_the_papers_way() {
         .arg(sample("run_neutral.bvh"))
         .args(["-o", "run_old.bvh"]));
     assert!(err.contains("applied the paper's way"), "{err}");
+    // (The old format has no shoulder places, so it is compared with itself applied so.)
+    ok(styledb(dir.path())
+        .args(["apply", "--feature", "old.sfeat", "--transfer", "paper"])
+        .arg(sample("run_neutral.bvh"))
+        .args(["-o", "run_old_paper.bvh"]));
     assert_eq!(
         std::fs::read(dir.path().join("run_old.bvh")).unwrap(),
-        paper
+        std::fs::read(dir.path().join("run_old_paper.bvh")).unwrap()
     );
     // Quiet is quiet.
     let (_, err) = apply("run_neutral.bvh", "run_quiet.bvh", &["-q"]);

@@ -283,22 +283,18 @@ fn extract_writes_no_feature_file_that_apply_would_refuse() {
 #[test]
 fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     let (f, bytes) = tired_features();
-    assert_eq!(bytes[5], 7);
-    assert_eq!(codec::FORMAT_VERSION, 7);
+    assert_eq!(bytes[5], 8);
+    assert_eq!(codec::FORMAT_VERSION, 8);
     assert!(f.statistics.is_some());
     assert!(f.rest.is_some());
     assert!(f.base_descriptors.as_ref().is_some_and(|d| d.cyclic));
-    // Version 6 has no descriptors of the base: it reads without them, all else the same.
-    let without_descriptors = StyleFeatures {
-        base_descriptors: None,
-        ..f.clone()
-    };
-    let old = codec::encode_as(f, 6).unwrap();
-    assert_eq!(old[5], 6);
-    assert_eq!(
-        codec::decode(&old).unwrap(),
-        without_descriptors,
-        "version 6"
+    // The samples' rig has clavicles, and the tired walk moves its shoulders.
+    let shoulders = [Field::LeftShoulderPosition, Field::RightShoulderPosition];
+    assert!(
+        f.key_deltas.iter().any(|d| shoulders
+            .iter()
+            .any(|e| d[e.range()].iter().any(|v| *v != 0.0))),
+        "no shoulder delta"
     );
     // Descriptors that are not numbers, or name an effector that does not exist, are
     // refused, as is a label.
@@ -340,6 +336,23 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
         }
         f
     };
+    // Version 7 has no shoulder places: it reads with shoulders the style does not move;
+    // version 6 also without the descriptors of the base.
+    let without_shoulders = without(f, &shoulders);
+    let old = codec::encode_as(f, 7).unwrap();
+    assert_eq!(old[5], 7);
+    assert_eq!(codec::decode(&old).unwrap(), without_shoulders, "version 7");
+    let without_descriptors = StyleFeatures {
+        base_descriptors: None,
+        ..without_shoulders
+    };
+    let old = codec::encode_as(f, 6).unwrap();
+    assert_eq!(old[5], 6);
+    assert_eq!(
+        codec::decode(&old).unwrap(),
+        without_descriptors,
+        "version 6"
+    );
     // Versions 4 and 5 have no head place: they read with a head the style does not move,
     // and without the rest layout (which version 4 never had), so that the head's missing
     // statistics anchor nothing.

@@ -295,11 +295,13 @@ fn is_effector_orientation(field: Field) -> bool {
 }
 
 /// The posture numbers of `v` with what an exchange of arms and legs does not carry zeroed:
-/// the hand and foot orientations, and the elbows (the posture has no knees).
+/// the hand and foot orientations, the elbows and the shoulders (the posture has no knees
+/// and no hips over a pelvic girdle).
 fn without_effector_orientations(v: &[f64]) -> Vec<f64> {
     let mut out = v.to_vec();
     for f in Field::ALL.into_iter().filter(|&f| {
         is_effector_orientation(f)
+            || f.is_shoulder()
             || matches!(f, Field::LeftElbowPosition | Field::RightElbowPosition)
     }) {
         out[f.range()].fill(0.0);

@@ -159,6 +159,20 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
             "{name}: head pitch {output:.1}° against the actor's {truth:.1}°"
         );
     }
+    // Regression: the posture had no place for the shoulders over the clavicles, which the
+    // CMU rig moves (the strut raises them by 0.07 arm lengths and draws them back by 0.05):
+    // the styled hands hung from the neutral walk's shoulders, 0.017, 0.012 and 0.032 leg
+    // lengths below the actor's; with the shoulders' places, 0.001, 0.002 and 0.005.
+    let hand_height = stat_index("hand_height");
+    for case in results {
+        let name = case["case"].as_str().unwrap();
+        let height = |clip: &str| case["stats"][clip]["values"][hand_height].as_f64().unwrap();
+        let (output, truth) = (height("output"), height("truth"));
+        assert!(
+            (output - truth).abs() < 0.008,
+            "{name}: hand height {output:.3} against the actor's {truth:.3}"
+        );
+    }
     for case in results {
         let name = case["case"].as_str().unwrap();
         let improvement = case["improvement"].as_f64().unwrap();
@@ -181,10 +195,15 @@ fn features_applied_to_their_own_xia_base_give_back_the_reference() {
 
 /// Where the head pitch is among the body statistics' values.
 fn head_pitch_index() -> usize {
+    stat_index("head_pitch")
+}
+
+/// Where the statistic `name` is among the body statistics' values.
+fn stat_index(name: &str) -> usize {
     styledb::evaluate::body_stats::NAMES
         .iter()
-        .position(|n| *n == "head_pitch")
-        .expect("a head pitch statistic")
+        .position(|n| *n == name)
+        .unwrap_or_else(|| panic!("a body statistic named {name}"))
 }
 
 /// `styledb eval --json` of one case on the Bandai data (`data`'s `bandai-namco-1`, names

@@ -471,6 +471,10 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
             // The neck's joints turn the head towards its place; how far from the neck's
             // base it is stays the bones'.
             0.05
+        } else if field.name().contains("shoulder_position") {
+            // The clavicles are turned before the back, which carries them with the chest
+            // while the shoulder frame turns about the hips: a few thousandths of an arm.
+            0.01
         } else if field.name().contains("foot_position") {
             // Feet are also kept above the input's ground, with half their clearance.
             0.02
@@ -1271,4 +1275,150 @@ fn a_neck_of_two_joints_carries_the_head_where_the_style_does() {
         (got - wanted).abs() < 1.0,
         "head pitch {got:.1}° against the style's {wanted:.1}° (neutral {before:.1}°)"
     );
+}
+
+/// Mean height of the upper-arm joints over their clavicles' bases (centimetres).
+fn shoulder_rise(
+    skeleton: &styledb::Skeleton,
+    roles: &styledb::roles::Roles,
+    clip: &styledb::Clip,
+) -> f64 {
+    let poses = forward_clip(skeleton, clip);
+    let n = poses.frame_count();
+    let sum: f64 = (0..n)
+        .map(|f| {
+            let gp = poses.global_positions(f);
+            roles
+                .arms
+                .iter()
+                .map(|a| gp[a.upper_arm].y - gp[a.clavicle.unwrap()].y)
+                .sum::<f64>()
+                / 2.0
+        })
+        .sum();
+    sum / n as f64
+}
+
+/// A gait of the sample humanoid, analysed.
+fn synthetic_walk(style: &styledb::synth::GaitStyle) -> AnalysedMotion {
+    let skeleton = styledb::synth::humanoid();
+    let clip = styledb::synth::gait(&skeleton, style, 2.0, 30.0);
+    AnalysedMotion::automatic("synthetic walk", skeleton, &clip).unwrap()
+}
+
+// Regression: the posture had no place for the shoulders over the clavicles, so a style that
+// drops or raises them (tired, proud; the Xia strut raises them by 0.07 arm lengths) left
+// them where the input held them, and the hands hung from the input's shoulders.
+#[test]
+fn dropped_shoulders_are_carried_over_by_turning_the_clavicles() {
+    use styledb::synth::GaitStyle;
+    let base = synthetic_walk(&GaitStyle::neutral_walk());
+    let reference = synthetic_walk(&GaitStyle {
+        shoulder_drop: 10.0,
+        ..GaitStyle::neutral_walk()
+    });
+    let rise =
+        |a: &AnalysedMotion, clip: &styledb::Clip| shoulder_rise(&a.skeleton, &a.roles, clip);
+    let (before, wanted) = (
+        rise(&base, &base.analysis.clip),
+        rise(&reference, &reference.analysis.clip),
+    );
+    assert!(
+        wanted - before < -2.0,
+        "the style drops the shoulders: {before:.2} → {wanted:.2} cm"
+    );
+    let out = styled(&features(&base, &reference), &base, ApplyOptions::default());
+    let got = rise(&base, &out.clip);
+    assert!(
+        (got - wanted).abs() < 0.1 * (wanted - before).abs(),
+        "shoulders {got:.2} cm over the clavicles against the style's {wanted:.2} (input {before:.2})"
+    );
+}
+
+/// `motion` with its clavicles taken out: each upper arm hangs from the chest where the
+/// clavicle put it. Only for clips whose clavicles do not turn (a gait without shoulder
+/// drop), which keep their poses.
+fn without_clavicles(motion: &AnalysedMotion) -> AnalysedMotion {
+    let (skeleton, clip) = (&motion.skeleton, &motion.analysis.clip);
+    let gone: Vec<usize> = motion
+        .roles
+        .arms
+        .iter()
+        .map(|a| a.clavicle.unwrap())
+        .collect();
+    let kept: Vec<usize> = (0..skeleton.joint_count())
+        .filter(|j| !gone.contains(j))
+        .collect();
+    let specs = skeleton.to_joint_specs();
+    let new_index = |j: usize| kept.iter().position(|&k| k == j).unwrap();
+    let mut out = Vec::new();
+    for &j in &kept {
+        let mut spec = specs[j].clone();
+        if let Some(p) = spec.parent {
+            if gone.contains(&p) {
+                spec.offset += specs[p].offset;
+                spec.parent = specs[p].parent.map(new_index);
+            } else {
+                spec.parent = Some(new_index(p));
+            }
+        }
+        out.push(spec);
+    }
+    let stripped = styledb::Skeleton::new(out).unwrap();
+    let (mut t, mut r) = (Vec::new(), Vec::new());
+    for f in 0..clip.frame_count() {
+        let (ft, fr) = (clip.local_translations(f), clip.local_rotations(f));
+        for &j in &kept {
+            let parent_gone = specs[j].parent.is_some_and(|p| gone.contains(&p));
+            t.push(if parent_gone {
+                ft[j] + ft[specs[j].parent.unwrap()]
+            } else {
+                ft[j]
+            });
+            r.push(fr[j]);
+        }
+    }
+    let clip = styledb::Clip::new(clip.frame_time(), kept.len(), t, r).unwrap();
+    AnalysedMotion::automatic("without clavicles", stripped, &clip).unwrap()
+}
+
+// A pair of which one rig has clavicles and the other none differs by the clavicles
+// themselves, not by a style: extraction leaves those shoulders as the input has them.
+#[test]
+fn a_pair_of_rigs_with_and_without_clavicles_carries_no_shoulder_change() {
+    use styledb::posture::Field;
+    use styledb::synth::GaitStyle;
+    let base = synthetic_walk(&GaitStyle::neutral_walk());
+    let styled_walk = synthetic_walk(&GaitStyle {
+        arm_swing: 30.0,
+        ..GaitStyle::neutral_walk()
+    });
+    let reference = without_clavicles(&styled_walk);
+    assert!(reference.roles.arms.iter().all(|a| a.clavicle.is_none()));
+    // The stripped rig keeps its poses: the hands are where they were.
+    let hand = |a: &AnalysedMotion| {
+        let poses = &a.analysis.poses;
+        poses.global_positions(3)[a.roles.arms[0].hand]
+    };
+    assert!((hand(&reference) - hand(&styled_walk)).length() < 1e-9);
+    let f = features(&base, &reference);
+    for field in [Field::LeftShoulderPosition, Field::RightShoulderPosition] {
+        assert!(
+            f.key_deltas.iter().all(|d| d[field.range()] == [0.0; 3]),
+            "{}",
+            field.name()
+        );
+        let (b, r) = f.statistics.as_ref().unwrap();
+        assert_eq!(b.mean[field.range()], r.mean[field.range()]);
+    }
+    // The arms' own change is still there.
+    let hand_changes = f.key_deltas.iter().any(|d| {
+        d[Field::LeftHandPosition.range()]
+            .iter()
+            .any(|v| v.abs() > 1e-3)
+    });
+    assert!(hand_changes, "the wider arm swing is kept");
+    // And the set applies to the rig without clavicles, whose shoulders stay on its chest.
+    let out = styled(&f, &reference, ApplyOptions::default());
+    assert!(out.clip.frame_count() > 0);
 }

@@ -1,5 +1,6 @@
-//! The abstract posture P(t): 48 numbers per frame that describe a pose independently of the
-//! skeleton it was recorded on (§5.1, 5.3, 5.4 of the paper, the elbows and the head).
+//! The abstract posture P(t): 54 numbers per frame that describe a pose independently of the
+//! skeleton it was recorded on (§5.1, 5.3, 5.4 of the paper, the elbows, the head and the
+//! shoulders).
 //!
 //! # Layout
 //!
@@ -21,6 +22,8 @@
 //! | 39..42 | `left_elbow_position` | shoulder frame, from the left shoulder | arm lengths |
 //! | 42..45 | `right_elbow_position` | shoulder frame, from the right shoulder | arm lengths |
 //! | 45..48 | `head_position` | shoulder frame, from the middle of the shoulders | arm lengths |
+//! | 48..51 | `left_shoulder_position` | shoulder frame, from the left clavicle's base | arm lengths |
+//! | 51..54 | `right_shoulder_position` | shoulder frame, from the right clavicle's base | arm lengths |
 //!
 //! The elbows are not in the paper's posture: a hand's place and turn leave open where its
 //! elbow points (the arm can swing about the line from shoulder to hand), and the inverse
@@ -32,7 +35,13 @@
 //! forward on a bent neck and one held upright both look ahead, and the styled head's place
 //! over the shoulders came from how a rig's neck joints happened to share the turn
 //! (the head's pitch, measured from positions, was three quarters of what the Bandai
-//! identity's body statistics still missed). The head's place joins the posture.
+//! identity's body statistics still missed). The head's place joins the posture. And the
+//! hands are placed from the shoulders, but where the shoulders are over the chest (raised,
+//! dropped, drawn back: what the clavicles do) was nowhere: on the CMU rig, whose clavicles
+//! move, the Xia strut carries its shoulders 0.07 arm lengths higher and 0.05 further back
+//! than the neutral walk, and the styled hands hung from the neutral walk's shoulders (all
+//! of what the identity's hand height still missed). A rig without clavicles has its
+//! shoulders fixed to the chest: its shoulder places are zero, and nothing moves them.
 //!
 //! # Body frames
 //!
@@ -58,7 +67,7 @@
 //! # Orientations as rotation vectors
 //!
 //! Each orientation is stored as the rotation vector (axis × angle, angle ≤ π) of a rotation
-//! relative to a body frame, so P is 48 plain numbers that can be printed, plotted and
+//! relative to a body frame, so P is 54 plain numbers that can be printed, plotted and
 //! sampled. The stored value of a hand or foot orientation still depends on how the rig's
 //! joint axes are set up; what never does is a *difference*: [`difference`] takes the
 //! left quotient `log(q_a · q_b⁻¹)` in the body frame, in which a rig's fixed axis convention
@@ -85,11 +94,15 @@ use crate::motion::signal::{gaussian, smoothstep};
 use crate::motion::skeleton::Skeleton;
 
 /// Numbers per posture.
-pub const POSTURE_LEN: usize = 48;
+pub const POSTURE_LEN: usize = 54;
 
 /// Numbers per posture before the head's place joined it (feature files of formats 4 and 5
 /// hold this many).
-pub const POSTURE_LEN_WITHOUT_HEAD: usize = POSTURE_LEN - 3;
+pub const POSTURE_LEN_WITHOUT_HEAD: usize = POSTURE_LEN_WITHOUT_SHOULDERS - 3;
+
+/// Numbers per posture before the shoulders' places joined it (feature files of formats 6
+/// and 7 hold this many).
+pub const POSTURE_LEN_WITHOUT_SHOULDERS: usize = POSTURE_LEN - 6;
 
 /// Numbers of the paper's thirteen fields, which come first: what postures had before the
 /// elbows joined them (feature files of format 3 and older hold this many). Counted from
@@ -115,7 +128,7 @@ pub enum FieldKind {
     Rotation,
 }
 
-/// The sixteen three-number fields of a [`Posture`], in layout order (see the module
+/// The eighteen three-number fields of a [`Posture`], in layout order (see the module
 /// documentation for their frames and units).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 pub enum Field {
@@ -135,11 +148,13 @@ pub enum Field {
     LeftElbowPosition,
     RightElbowPosition,
     HeadPosition,
+    LeftShoulderPosition,
+    RightShoulderPosition,
 }
 
 impl Field {
     /// Every field, in layout order.
-    pub const ALL: [Field; 16] = [
+    pub const ALL: [Field; 18] = [
         Field::LeftHandPosition,
         Field::LeftHandOrientation,
         Field::RightHandPosition,
@@ -156,6 +171,8 @@ impl Field {
         Field::LeftElbowPosition,
         Field::RightElbowPosition,
         Field::HeadPosition,
+        Field::LeftShoulderPosition,
+        Field::RightShoulderPosition,
     ];
 
     /// The field's name in CSV headers and reports: `left_hand_position`, ….
@@ -177,6 +194,8 @@ impl Field {
             Field::LeftElbowPosition => "left_elbow_position",
             Field::RightElbowPosition => "right_elbow_position",
             Field::HeadPosition => "head_position",
+            Field::LeftShoulderPosition => "left_shoulder_position",
+            Field::RightShoulderPosition => "right_shoulder_position",
         }
     }
 
@@ -234,6 +253,14 @@ impl Field {
         )
     }
 
+    /// Whether the field is where a shoulder (an upper-arm joint) is over its clavicle.
+    pub const fn is_shoulder(self) -> bool {
+        matches!(
+            self,
+            Field::LeftShoulderPosition | Field::RightShoulderPosition
+        )
+    }
+
     /// Whether the field is travel rather than pose (the absolute pelvis velocity): style
     /// application and pose distances leave it out.
     pub const fn is_travel(self) -> bool {
@@ -241,13 +268,13 @@ impl Field {
     }
 
     /// Whether the field is one of the paper's thirteen, which the evaluation's posture
-    /// signature compares (the elbows and the head's place came later; left out, the
-    /// signature reads as it always has).
+    /// signature compares (the elbows, the head's place and the shoulders' came later; left
+    /// out, the signature reads as it always has).
     pub const fn is_paper(self) -> bool {
-        !matches!(
+        !(matches!(
             self,
             Field::LeftElbowPosition | Field::RightElbowPosition | Field::HeadPosition
-        )
+        ) || self.is_shoulder())
     }
 
     /// The elbow of `side` (0 left, 1 right).
@@ -259,17 +286,27 @@ impl Field {
         }
     }
 
-    /// The field a posture number `index` (0..48) belongs to.
+    /// The shoulder of `side` (0 left, 1 right): where its upper-arm joint is over its
+    /// clavicle's base.
+    pub fn shoulder(side: usize) -> Field {
+        if side == 0 {
+            Field::LeftShoulderPosition
+        } else {
+            Field::RightShoulderPosition
+        }
+    }
+
+    /// The field a posture number `index` (0..54) belongs to.
     ///
     /// # Panics
-    /// If `index` is 48 or more.
+    /// If `index` is 54 or more.
     pub fn of_index(index: usize) -> Field {
         Field::ALL[index / 3]
     }
 }
 
-/// The fifteen fields of a posture, in order.
-pub const FIELDS: [Field; 16] = Field::ALL;
+/// The eighteen fields of a posture, in order.
+pub const FIELDS: [Field; 18] = Field::ALL;
 
 /// The four end effectors: hands in the shoulder frame, feet in the pelvis frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -370,7 +407,7 @@ impl Mover {
     }
 }
 
-/// One posture: 48 numbers in [`Field`] order. Read and write it by field
+/// One posture: 54 numbers in [`Field`] order. Read and write it by field
 /// ([`Posture::get`], [`Posture::set`]); the numbers themselves are open (`p[k]`, `iter`) for
 /// what treats them all alike (interpolation, scaling, distances).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -404,7 +441,7 @@ impl Posture {
         Posture(values)
     }
 
-    /// The posture of 48 numbers, if `values` has that many.
+    /// The posture of 54 numbers, if `values` has that many.
     pub fn from_slice(values: &[f64]) -> Option<Posture> {
         values.try_into().ok().map(Posture)
     }
@@ -458,7 +495,7 @@ impl Posture {
     }
 }
 
-/// The 48 column names: `left_hand_position.x`, ….
+/// The 54 column names: `left_hand_position.x`, ….
 pub fn column_names() -> Vec<String> {
     FIELDS
         .iter()
@@ -858,6 +895,13 @@ pub fn posture_of(
             frames.shoulders.transpose() * (positions[arm.elbow] - positions[arm.upper_arm])
                 / body.arm_length,
         );
+        if let Some(clavicle) = arm.clavicle {
+            p.set(
+                Field::shoulder(side),
+                frames.shoulders.transpose() * (positions[arm.upper_arm] - positions[clavicle])
+                    / body.arm_length,
+            );
+        }
         let leg = &roles.legs[side];
         let foot = Effector::foot(side);
         let e = frames.pelvis.transpose() * (positions[leg.foot] - positions[leg.thigh])

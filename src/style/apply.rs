@@ -1018,6 +1018,34 @@ impl<'a> FrameApplier<'a> {
         self.finish_pose(input, p, reach)
     }
 
+    /// Shoulders: each upper-arm joint to its place over its clavicle's base, by turning the
+    /// clavicle (a rig without clavicles has shoulders fixed to the chest, and nothing to
+    /// turn). The place is given in the shoulder frame, which the upper-arm joints themselves
+    /// make; the turn is made in the input's frame, before the back's turn, which then
+    /// carries the clavicles with the chest and meets the back's rotation exactly. The
+    /// shoulders end within a few thousandths of an arm of their places: the turn moves the
+    /// frame by a fraction of itself, and the chest turns about its spine while the frame is
+    /// measured from the hips (a second turn in the frame the first left changed no eval mean
+    /// by more than 0.002;
+    /// turned again after the back, they moved the frame the back had been solved for).
+    fn place_shoulders(&self, edit: &mut PoseEdit<'_>, p: &Posture, hips_centre: DVec3) {
+        let roles = self.roles;
+        if roles.arms.iter().all(|a| a.clavicle.is_none()) {
+            return;
+        }
+        let frame = shoulder_frame(roles, &edit.global_positions, hips_centre);
+        for (side, arm) in roles.arms.iter().enumerate() {
+            let Some(clavicle) = arm.clavicle else {
+                continue;
+            };
+            let from = edit.global_positions[arm.upper_arm] - edit.global_positions[clavicle];
+            let to = frame * p.get(Field::shoulder(side));
+            if let (Some(from), Some(to)) = (from.try_normalize(), to.try_normalize()) {
+                edit.rotate(clavicle, DQuat::from_rotation_arc(from, to));
+            }
+        }
+    }
+
     /// The first half of [`FrameApplier::apply_posture`]: the pelvis, back and neck posed,
     /// the feet's targets, and how far the hips must come down for the legs to reach them.
     pub fn reach_pose(&self, input: &InputFrame, p: &Posture) -> ReachPose<'a> {
@@ -1062,6 +1090,12 @@ impl<'a> FrameApplier<'a> {
             + input.heading * (p.get(Field::PelvisRelativePosition) * body.leg_length);
         let centre = pelvis_centre(roles, &edit.global_positions);
         edit.translate(self.carrier, centre_target - centre);
+        // The shoulders first, as the style places them over the clavicles: the shoulder
+        // frame the back is turned for is made of the upper-arm joints, which the clavicles
+        // move. Placed after the back, a raised or drawn-back shoulder moved that frame off
+        // the back's (the Xia strut leaned 3° more than the actor).
+        let hips_centre = pelvis_centre(roles, &edit.global_positions);
+        self.place_shoulders(&mut edit, &p, hips_centre);
         // Back: turn the chain until the shoulder frame sits on the pelvis frame as wanted.
         let back_target = from_rotation_vector(p.get(Field::BackRotation));
         // The chain turns about its own joints, not the hip centre the shoulder frame is
@@ -1069,7 +1103,6 @@ impl<'a> FrameApplier<'a> {
         // solve reads, so only the shoulders follow each step; the hips stay where they are.
         let mut secant = SecantSteps::default();
         let shoulders = roles.arms.each_ref().map(|a| a.upper_arm);
-        let hips_centre = pelvis_centre(roles, &edit.global_positions);
         let want = DQuat::from_mat3(&pelvis_frame(roles, &edit.global_positions)) * back_target;
         edit.turn_chain_until(&roles.back, &shoulders, 8, |positions| {
             let have = DQuat::from_mat3(&shoulder_frame(roles, positions, hips_centre));

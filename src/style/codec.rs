@@ -9,7 +9,9 @@
 //! numbers, the head's place last (older files read with a head the style does not move,
 //! and without their rest layout, so that the head's missing statistics anchor nothing);
 //! from version 7 on, they carry the descriptors of their base's motion (older files read
-//! without them, and `apply` applies them the paper's way).
+//! without them, and `apply` applies them the paper's way); from version 8 on, postures have
+//! 54 numbers, the shoulders' places over the clavicles last (older files read with
+//! shoulders the style does not move).
 //! bincode is pinned and unmaintained, so it stays behind this module: a
 //! later format can change the encoding behind a new version byte while old files still
 //! decode.
@@ -23,17 +25,23 @@ use std::path::Path;
 
 use sha2::{Digest, Sha256};
 
-use crate::body::posture::{PAPER_POSTURE_LEN, POSTURE_LEN, POSTURE_LEN_WITHOUT_HEAD};
+use crate::body::posture::{
+    PAPER_POSTURE_LEN, POSTURE_LEN, POSTURE_LEN_WITHOUT_HEAD, POSTURE_LEN_WITHOUT_SHOULDERS,
+};
 use crate::style::features::StyleFeatures;
 use crate::style::statistics::Statistics;
 
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes: version 7, bincode then a SHA-256 checksum; the features
+/// The format this build writes: version 8, bincode then a SHA-256 checksum; the features
 /// carry their posture statistics, the reference's rest layout and the base's descriptors,
-/// and postures their elbows and the head's place.
-pub const FORMAT_VERSION: u8 = 7;
+/// and postures their elbows, the head's place and the shoulders' places.
+pub const FORMAT_VERSION: u8 = 8;
+
+/// The format with the base's descriptors but postures of 48 numbers (no shoulder places):
+/// still read.
+pub const FORMAT_VERSION_WITHOUT_SHOULDERS: u8 = 7;
 
 /// The format with postures of 48 numbers but without the base's descriptors: still read.
 pub const FORMAT_VERSION_WITHOUT_DESCRIPTORS: u8 = 6;
@@ -238,7 +246,8 @@ pub fn encode(features: &StyleFeatures) -> Vec<u8> {
     encode_as(features, FORMAT_VERSION).expect("the current format is known")
 }
 
-/// The bytes of `features` in an older `version` (6, without the base's descriptors; 5,
+/// The bytes of `features` in an older `version` (7, postures without the shoulders'
+/// places; 6, also without the base's descriptors; 5,
 /// also postures without the head's place; 4, also without the rest layout; 3, also
 /// postures without the elbows; 1 or 2, which also have no statistics: for a reader that
 /// predates them) or the current one; `None` for a version this build does not write.
@@ -248,7 +257,11 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let config = bincode::config::standard();
     let narrow;
     let features = match version {
-        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_DESCRIPTORS => features,
+        FORMAT_VERSION => features,
+        FORMAT_VERSION_WITHOUT_SHOULDERS | FORMAT_VERSION_WITHOUT_DESCRIPTORS => {
+            narrow = narrowed(features, POSTURE_LEN_WITHOUT_SHOULDERS);
+            &narrow
+        }
         FORMAT_VERSION_WITHOUT_HEAD | FORMAT_VERSION_WITHOUT_REST => {
             narrow = narrowed(features, POSTURE_LEN_WITHOUT_HEAD);
             &narrow
@@ -259,7 +272,9 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
         }
     };
     match version {
-        FORMAT_VERSION => bincode::serde::encode_into_std_write(features, &mut out, config),
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_SHOULDERS => {
+            bincode::serde::encode_into_std_write(features, &mut out, config)
+        }
         FORMAT_VERSION_WITHOUT_DESCRIPTORS | FORMAT_VERSION_WITHOUT_HEAD => {
             bincode::serde::encode_into_std_write(
                 FeaturesWithoutDescriptors::from(features),
@@ -306,6 +321,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
     let payload = match version {
         FORMAT_VERSION
+        | FORMAT_VERSION_WITHOUT_SHOULDERS
         | FORMAT_VERSION_WITHOUT_DESCRIPTORS
         | FORMAT_VERSION_WITHOUT_HEAD
         | FORMAT_VERSION_WITHOUT_REST
@@ -328,7 +344,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     };
     let config = bincode::config::standard().with_limit::<LIMIT>();
     let corrupt = |e: bincode::error::DecodeError| CodecError::Corrupt(e.to_string());
-    let (features, used): (StyleFeatures, usize) = if version == FORMAT_VERSION {
+    let (features, used): (StyleFeatures, usize) = if version >= FORMAT_VERSION_WITHOUT_SHOULDERS {
         bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?
     } else if version >= FORMAT_VERSION_WITHOUT_HEAD {
         let (older, used): (FeaturesWithoutDescriptors, usize) =
@@ -350,7 +366,10 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         )));
     }
     let features = match version {
-        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_DESCRIPTORS => features,
+        FORMAT_VERSION => features,
+        FORMAT_VERSION_WITHOUT_SHOULDERS | FORMAT_VERSION_WITHOUT_DESCRIPTORS => {
+            widened(features, POSTURE_LEN_WITHOUT_SHOULDERS)
+        }
         FORMAT_VERSION_WITHOUT_HEAD | FORMAT_VERSION_WITHOUT_REST => StyleFeatures {
             rest: None,
             ..widened(features, POSTURE_LEN_WITHOUT_HEAD)
@@ -362,7 +381,8 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
 }
 
 /// `features` with every posture cut to its first `len` numbers, as older formats hold them
-/// (39, the paper's, in formats 3 and older; 45, without the head, in formats 4 and 5).
+/// (39, the paper's, in formats 3 and older; 45, without the head, in formats 4 and 5; 48,
+/// without the shoulders, in formats 6 and 7).
 fn narrowed(features: &StyleFeatures, len: usize) -> StyleFeatures {
     let cut = |v: &Vec<f64>| v[..v.len().min(len)].to_vec();
     let mut f = features.clone();

@@ -30,6 +30,7 @@ use crate::body::posture::{
     self, Effector, Field, POSTURE_LEN, Posture, PostureTrack, motion_frame,
 };
 use crate::body::rest::RestLayout;
+use crate::body::roles::{LEFT, RIGHT};
 use crate::style::statistics::Statistics;
 
 /// Samples per segment of the time warps and trajectory deltas.
@@ -69,14 +70,14 @@ pub struct MotionInfo {
 pub struct StyleFeatures {
     /// Samples per segment in `time_warps` and `trajectory_deltas`.
     pub resolution: usize,
-    /// ΔP_j per keytime (48 numbers each), hand and foot fields in motion-direction frames.
+    /// ΔP_j per keytime (54 numbers each), hand and foot fields in motion-direction frames.
     pub key_deltas: Vec<Vec<f64>>,
     /// Per segment: the reference's normalised time at `resolution` evenly spaced normalised
     /// base times (monotone, from 0 to 1).
     pub time_warps: Vec<Vec<f64>>,
     /// Per segment: reference duration / base duration.
     pub duration_ratios: Vec<f64>,
-    /// ΔQ_i(t) per segment: `resolution × 48`.
+    /// ΔQ_i(t) per segment: `resolution × 54`.
     pub trajectory_deltas: Vec<Array2<f64>>,
     pub base: MotionInfo,
     pub reference: MotionInfo,
@@ -498,7 +499,7 @@ pub fn extract(
         time_warps.push(warp);
         trajectory_deltas.push(q);
     }
-    Ok(StyleFeatures {
+    let mut features = StyleFeatures {
         resolution: RESOLUTION,
         key_deltas: key_deltas.iter().map(|d| d.to_vec()).collect(),
         time_warps,
@@ -509,7 +510,38 @@ pub fn extract(
         statistics: Some((example_statistics(base), example_statistics(reference))),
         rest: Some(reference.track.body.rest),
         base_descriptors: Some(describe(base, None)),
-    })
+    };
+    for side in [LEFT, RIGHT] {
+        if has_shoulder(&base.track, side) != has_shoulder(&reference.track, side) {
+            leave_shoulder(&mut features, side);
+        }
+    }
+    Ok(features)
+}
+
+/// Whether the rig of `track` moves the shoulder of `side` on a clavicle: the posture has no
+/// shoulder place where it has no clavicle (the field stays zero).
+fn has_shoulder(track: &PostureTrack, side: usize) -> bool {
+    track
+        .postures
+        .first()
+        .is_some_and(|p| p.get(Field::shoulder(side)) != DVec3::ZERO)
+}
+
+/// `features` with the shoulder of `side` left as the input has it: for a pair of which only
+/// one rig has that clavicle, whose difference would be the clavicle itself, not a style.
+fn leave_shoulder(features: &mut StyleFeatures, side: usize) {
+    let range = Field::shoulder(side).range();
+    for d in &mut features.key_deltas {
+        d[range.clone()].fill(0.0);
+    }
+    for q in &mut features.trajectory_deltas {
+        q.slice_mut(ndarray::s![.., range.clone()]).fill(0.0);
+    }
+    if let Some((base, reference)) = &mut features.statistics {
+        reference.mean[range.clone()].copy_from_slice(&base.mean[range.clone()]);
+        reference.spread[range.clone()].copy_from_slice(&base.spread[range.clone()]);
+    }
 }
 
 #[cfg(test)]

@@ -232,6 +232,8 @@ fn mirrored_field(field: Field) -> Field {
         Field::RightFootOrientation => Field::LeftFootOrientation,
         Field::LeftElbowPosition => Field::RightElbowPosition,
         Field::RightElbowPosition => Field::LeftElbowPosition,
+        Field::LeftShoulderPosition => Field::RightShoulderPosition,
+        Field::RightShoulderPosition => Field::LeftShoulderPosition,
         other => other,
     }
 }
@@ -261,10 +263,17 @@ fn is_effector_orientation(field: Field) -> bool {
     )
 }
 
-/// Whether an exchange of arms and legs leaves `field` without a counterpart (the elbows:
-/// the posture has no knees), so that it is not carried over.
+/// Whether an exchange of arms and legs leaves `field` without a counterpart (the elbows
+/// and the shoulders: the posture has no knees, and no hips over a pelvic girdle), so that
+/// it is not carried over.
 fn has_no_counterpart(field: Field) -> bool {
-    matches!(field, Field::LeftElbowPosition | Field::RightElbowPosition)
+    matches!(
+        field,
+        Field::LeftElbowPosition
+            | Field::RightElbowPosition
+            | Field::LeftShoulderPosition
+            | Field::RightShoulderPosition
+    )
 }
 
 /// The signs a mirror gives a field's three numbers: a vector negates x, a rotation vector

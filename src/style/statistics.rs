@@ -143,7 +143,10 @@ pub const ANCHOR_WEIGHT: f64 = 0.5;
 /// inverse kinematics must reach and the ground and the contacts hold (anchored, a guide's
 /// hand places moved a bow's arms so far that the elbows swung over within a few frames,
 /// peaks 1.8 → 2.5 times the input's acceleration, and a walk's feet, anchored on a run
-/// with its lower hips, were asked to go through the ground); and, unless
+/// with its lower hips, were asked to go through the ground); where the shoulders are over
+/// the clavicles, whose length and start are the rig's own (the CMU rig's clavicles start
+/// together at the top of the spine, the Bandai-Namco rig's 5 cm to either side of it), so
+/// that one rig's shoulders are no place for another's; and, unless
 /// `same_rest_layout`, the joint rotations, whose values do not compare between rigs laid
 /// out differently at rest ([`posture::Field::is_rest_relative`]). Application anchors
 /// only sets that know their reference's rest layout
@@ -160,7 +163,11 @@ pub fn anchor_correction(
     let to_reference = posture::difference(&r, input_mean);
     let mut out = Posture::ZERO;
     for f in FIELDS {
-        if f.is_travel() || f.is_limb_position() || (f.is_rest_relative() && !same_rest_layout) {
+        if f.is_travel()
+            || f.is_limb_position()
+            || f.is_shoulder()
+            || (f.is_rest_relative() && !same_rest_layout)
+        {
             continue;
         }
         let (c, t) = (change.get(f), to_reference.get(f));
@@ -274,7 +281,7 @@ mod tests {
     }
 
     #[test]
-    fn limb_positions_travel_and_other_rigs_joint_rotations_are_not_anchored() {
+    fn limb_positions_shoulders_travel_and_other_rigs_joint_rotations_are_not_anchored() {
         let mut base = Posture::ZERO;
         let mut input = Posture::ZERO;
         for f in FIELDS {
@@ -292,6 +299,7 @@ mod tests {
             for f in FIELDS {
                 let kept = f.is_travel()
                     || f.is_limb_position()
+                    || f.is_shoulder()
                     || (f.is_rest_relative() && !same_rest_layout);
                 let moved = c.get(f).length() > 1e-3;
                 assert_eq!(moved, !kept, "{} ({same_rest_layout})", f.name());

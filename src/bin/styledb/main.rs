@@ -69,7 +69,7 @@ enum Command {
     /// Suggest keytimes (segment boundaries) and say whether a motion is cyclic; write
     /// sidecars.
     Keys(keys::Args),
-    /// Print the 48-number abstract posture of every frame, with contacts and keytimes.
+    /// Print the 54-number abstract posture of every frame, with contacts and keytimes.
     Posture(posture::Args),
     /// Extract style features from a neutral and a styled example of the same action.
     Extract(extract::Args),

@@ -13,7 +13,7 @@ Example:
 pub struct Args {
     /// The BVH file.
     file: PathBuf,
-    /// CSV: a header row, then one row per frame (48 posture columns, contact flags per foot,
+    /// CSV: a header row, then one row per frame (54 posture columns, contact flags per foot,
     /// a keytime marker).
     #[arg(long)]
     csv: bool,
