@@ -191,6 +191,8 @@ fn query_json_and_explain_show_each_term_and_list_the_action_and_effector() {
     }
     assert_eq!(report["choice"]["used"].as_array().unwrap().len(), 2);
     assert!(report["applied"]["transfer"].is_string());
+    // Whatever the choice keeps of the timing, a gait takes the example's stride.
+    assert_eq!(report["applied"]["stride"], true, "{}", report["applied"]);
     assert_eq!(
         report["applied"]["anchor"].as_f64(),
         Some(styledb::style::statistics::ANCHOR_WEIGHT)

@@ -301,6 +301,47 @@ fn a_walk_style_on_the_backward_walk_holds_the_hands_as_the_actor_does() {
     }
 }
 
+/// Regression: a far input kept its own timing and with it its own stride, so a slow style
+/// (old, sad, not confident: strides 0.57, 0.73 and 0.48 of the neutral walk's) left the
+/// backward walk at its own speed, where the actor's styled backward walks go at 0.41, 0.36
+/// and 0.51 of it. The stride comes without the timing: the input's cadence, the example's
+/// distance per cycle.
+#[test]
+fn a_far_input_takes_the_examples_stride_at_its_own_cadence() {
+    let Some(data) =
+        common::shared_data("a_far_input_takes_the_examples_stride_at_its_own_cadence")
+    else {
+        return;
+    };
+    let (speed, cadence) = (stat_index("speed"), stat_index("cadence"));
+    for style in ["old", "sad", "not-confident"] {
+        let case = bandai_case(
+            &data,
+            [
+                "walk_normal_001",
+                &format!("walk_{style}_001"),
+                "walk-back_normal_001",
+                &format!("walk-back_{style}_001"),
+            ],
+        );
+        assert_eq!(case["transfer"], "shift", "{style}: far");
+        let value = |clip: &str, k: usize| case["stats"][clip]["values"][k].as_f64().unwrap();
+        let (input, output, truth) = (
+            value("input", speed),
+            value("output", speed),
+            value("truth", speed),
+        );
+        assert!(
+            output < 0.9 * input && (output - truth).abs() < (input - truth).abs(),
+            "{style}: speed {output:.3} from {input:.3}, the actor's {truth:.3}"
+        );
+        assert!(
+            (value("output", cadence) - value("input", cadence)).abs() < 1e-9,
+            "{style}: the input's own cadence"
+        );
+    }
+}
+
 /// Regression: the old walk-back's long double support lifts and lands each foot at another
 /// moment of the step than the neutral one. Its features applied to their own base left
 /// each foot to catch up with its styled place within the tenth of a second a plant eases

@@ -510,6 +510,7 @@ fn a_take_holds_the_delta_of_the_keys_that_bound_its_keyed_range() {
             temporal: false,
             keyposes: true,
             trajectories: false,
+            stride: false,
         },
         ..ApplyOptions::default()
     };
@@ -672,6 +673,7 @@ fn a_longer_stride_carries_the_body_further_with_feet_planted() {
         ApplyOptions {
             parts: Parts {
                 temporal: false,
+                stride: false,
                 ..Parts::ALL
             },
             ..ApplyOptions::default()
@@ -687,9 +689,34 @@ fn a_longer_stride_carries_the_body_further_with_feet_planted() {
             ratio,
             1.0,
             1e-6,
-            "travel without the temporal part or at scale 0",
+            "travel without the temporal part and the stride, or at scale 0",
         );
     }
+    // The stride without the timing (what a far input gets): the input's frames, the
+    // example's stride, feet still planted.
+    let own_timing = styled(
+        &f,
+        &walk,
+        ApplyOptions {
+            parts: Parts {
+                temporal: false,
+                ..Parts::ALL
+            },
+            ..ApplyOptions::default()
+        },
+    );
+    assert_eq!(own_timing.clip.frame_count(), source.frame_count());
+    let ratio = travel(&own_timing.clip).length() / had.length();
+    assert_close(ratio, longer, 0.02, "travel ratio with the input's timing");
+    let planted = sliding_where_input_plants(&walk, &own_timing);
+    assert!(
+        planted < 0.02,
+        "planted feet slide in {planted:.3} of contact steps with the input's timing"
+    );
+    // `--only temporal` brings the stride with the timing; `stride` alone is a part.
+    let parts = |s: &str| s.parse::<Parts>().unwrap();
+    assert!(parts("temporal").stride && !parts("keyposes").stride);
+    assert!(parts("stride").stride && !parts("stride").temporal);
 }
 
 /// A changed stride carries a loop's ground root along with the body and keeps the seam

@@ -32,7 +32,15 @@
 //!   §8, suggests leaving them out), while "this much lower, this much more bent" carries
 //!   over. A far input also keeps its own timing and its own amplitudes: a walk's change of
 //!   tempo or of swing says little about a run's, whose speed sets both, and scaling a run's
-//!   swing by a walk's ratio scales its accelerations with it. On the 28 Bandai walk → run
+//!   swing by a walk's ratio scales its accelerations with it. It does take the example's
+//!   stride, how far the body travels per cycle, at its own cadence: over the 28 cases
+//!   below, the styled takes' stride over the neutral take's is nearer the example's ratio
+//!   than one (mean error 0.19 against 0.26), while their cadence ratio is not (0.17
+//!   against 0.13 for keeping the input's). With the stride the cases' body statistics went
+//!   from +0.093 to +0.106 (backward walks +0.125 → +0.141), the library without the
+//!   backward walk from +0.126 to +0.163, the p99 acceleration ratio from 1.00 to 0.96
+//!   (worst 1.10 → 1.28, a longer stride), the signature (no travel in it) and new sliding
+//!   unchanged. On the 28 Bandai walk → run
 //!   and walk → backward-walk cases the shift alone against shift and spread ratio: signature
 //!   +0.009 against +0.005, body statistics +0.066 against +0.075, p99 acceleration ratio
 //!   1.18 against 1.50 (worst 1.81 against 2.29); dash → run and guide → bow: −0.061 against
@@ -99,27 +107,27 @@
 //!
 //! | | run | walk-back |
 //! | --- | --- | --- |
-//! | the walk pair alone (library of one action) | +0.124 / +0.055 | +0.229 / +0.126 |
-//! | `k = 1` (the nearest: the dash for a run) | +0.211 / +0.188 | +0.229 / +0.126 |
-//! | `k = 2` | +0.287 / +0.179 | +0.229 / +0.126 |
-//! | `k = 3` | +0.287 / +0.179 | +0.229 / +0.126 |
-//! | `k = 3` without the shrink | +0.288 / +0.204 | +0.229 / +0.126 |
-//! | `k = 3`, sets more than [`FAR`] beyond the nearest blended too (the rule before) | +0.260 / +0.149 | +0.234 / +0.125 |
+//! | the walk pair alone (library of one action) | +0.125 / +0.064 | +0.230 / +0.163 |
+//! | `k = 1` (the nearest: the dash for a run) | +0.211 / +0.193 | +0.230 / +0.163 |
+//! | `k = 2` | +0.287 / +0.179 | +0.230 / +0.163 |
+//! | `k = 3` | +0.287 / +0.179 | +0.230 / +0.163 |
+//! | `k = 3` without the shrink (before far inputs took the stride) | +0.288 / +0.204 | +0.229 / +0.126 |
+//! | `k = 3`, sets more than [`FAR`] beyond the nearest blended too (the rule before; before the stride) | +0.260 / +0.149 | +0.234 / +0.125 |
 //!
 //! (Measured with the near and far rules above; the numbers before them, with every set
 //! applied the paper's way or shifted, were lower throughout.) By library size (the first
 //! 1, 2, 3 and 5 actions of each style: walk, the other of run and walk-back, dash, bow,
-//! guide), `k = 3`: runs +0.124 / +0.055, +0.124 / +0.055, +0.287 / +0.179,
-//! +0.287 / +0.179; walk-backs +0.229 / +0.126 at every size (every other example is more
+//! guide), `k = 3`: runs +0.125 / +0.064, +0.125 / +0.064, +0.287 / +0.179,
+//! +0.287 / +0.179; walk-backs +0.230 / +0.163 at every size (every other example is more
 //! than [`FAR`] beyond the walk). Adding examples never lowers the mean on either measure.
 //!
 //! `k = 3` is the default: with the cut above, `k = 2` and `k = 3` are the same here (the
 //! third nearest is further than [`FAR`] beyond the nearest, or non-cyclic), and 3 leaves
 //! room for libraries with more near examples. The nearest set is the best single one in
 //! 9 of 14 run cases on the signature (11 on the body statistics), and in 10 and 6 of the
-//! 14 walk-back cases; a perfect choice of one set would score +0.302 / +0.235 on the runs
-//! and +0.299 / +0.199 on the walk-backs. The dash alone scores better on the runs' body
-//! statistics than the blend (+0.188 against +0.179) and much worse on the signature
+//! 14 walk-back cases; a perfect choice of one set would score +0.303 / +0.243 on the runs
+//! and +0.300 / +0.242 on the walk-backs. The dash alone scores better on the runs' body
+//! statistics than the blend (+0.193 against +0.179) and much worse on the signature
 //! (+0.211 against +0.287), so the blend of the near ones, not the nearest, is applied.
 //! The shrink as defined costs the runs' body statistics 0.025 (the row without it); it is
 //! kept because it is what keeps a style's action-specific changes from stacking up when
@@ -628,11 +636,13 @@ mod tests {
             );
         }
         let (parts, transfer, far) = plan_for(Some(FAR + 0.1), None);
-        assert!(far && transfer == Transfer::Shift && !parts.temporal);
+        // Far: the input's own timing, with the example's stride.
+        assert!(far && transfer == Transfer::Shift && !parts.temporal && parts.stride);
         let only = Parts {
             temporal: true,
             keyposes: false,
             trajectories: true,
+            stride: true,
         };
         assert_eq!(
             plan_for(Some(10.0), Some(only)),

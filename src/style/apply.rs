@@ -6,8 +6,8 @@
 //! their chains, and hands and feet are put in place by two-bone IK that keeps the input's
 //! elbow and knee directions. Feet the input has planted stay where the input put them, moved
 //! apart or together only by the style's change of step width, held through each contact so
-//! that they do not slide ([`FrameApplier::target_and_footprint_shifts`]). A gait styled
-//! with its timing also takes the example's stride ([`StyleFeatures::stride_ratio`]): the
+//! that they do not slide ([`FrameApplier::target_and_footprint_shifts`]). A gait takes
+//! the example's stride ([`StyleFeatures::stride_ratio`], with its timing or alone): the
 //! body travels that much further or less far per cycle along the input's path, from the
 //! input's start, each footprint moved on with it and each foot in the air making up the
 //! difference between its footprints as it goes, at its own pace ([`InputFrame::swing_shift`]).
@@ -39,7 +39,7 @@ use crate::style::features::{
 };
 use crate::style::statistics::{ANCHOR_WEIGHT, StatisticsChange, anchor_correction, transfer};
 
-/// Which parts of the features to apply (`--only temporal,keyposes,trajectories`).
+/// Which parts of the features to apply (`--only temporal,keyposes,trajectories,stride`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Parts {
     /// The time warps and duration ratios T_i.
@@ -48,6 +48,11 @@ pub struct Parts {
     pub keyposes: bool,
     /// The trajectory deltas ΔQ_i(t).
     pub trajectories: bool,
+    /// A gait's stride: how much further or less far the body travels per cycle
+    /// ([`StyleFeatures::stride_ratio`]). `temporal` asks for it too, as the example's
+    /// timing comes with its stride; alone, the input keeps its own timing and covers the
+    /// example's share of its ground per cycle.
+    pub stride: bool,
 }
 
 impl Parts {
@@ -55,6 +60,7 @@ impl Parts {
         temporal: true,
         keyposes: true,
         trajectories: true,
+        stride: true,
     };
 }
 
@@ -72,15 +78,20 @@ impl FromStr for Parts {
             temporal: false,
             keyposes: false,
             trajectories: false,
+            stride: false,
         };
         for word in s.split(',').map(str::trim).filter(|w| !w.is_empty()) {
             match word {
-                "temporal" => parts.temporal = true,
+                "temporal" => {
+                    parts.temporal = true;
+                    parts.stride = true;
+                }
                 "keyposes" => parts.keyposes = true,
                 "trajectories" => parts.trajectories = true,
+                "stride" => parts.stride = true,
                 other => {
                     return Err(format!(
-                        "'{other}': the parts are temporal, keyposes and trajectories"
+                        "'{other}': the parts are temporal, keyposes, trajectories and stride"
                     ));
                 }
             }
@@ -2264,10 +2275,11 @@ fn style_clip(
         targets.push(target);
         shifts.push(shift);
     }
-    // A gait styled with its timing also takes the example's stride: the body goes that
-    // much further per cycle along the input's path, and each planted foot with it.
+    // A gait takes the example's stride (with its timing, or alone where the input keeps
+    // its own): the body goes that much further per cycle along the input's path, and each
+    // planted foot with it.
     let stride = match features.stride_ratio() {
-        Some(r) if options.parts.temporal => r
+        Some(r) if options.parts.stride => r
             .powf(options.scale)
             .clamp(1.0 / MAX_STRIDE_RATIO, MAX_STRIDE_RATIO),
         _ => 1.0,

@@ -40,7 +40,8 @@ pub struct Args {
     /// Keytimes of the input (else its sidecar, else automatic); one input only.
     #[arg(long, value_name = "LIST")]
     keys: Option<KeyList>,
-    /// Apply only these parts: temporal, keyposes, trajectories (comma-separated).
+    /// Apply only these parts: temporal (the timing, with its stride), keyposes,
+    /// trajectories, stride (a gait's distance per cycle alone) (comma-separated).
     #[arg(long, value_name = "PARTS")]
     only: Option<Parts>,
     /// A rig file overriding joint roles of the inputs.
@@ -60,8 +61,8 @@ pub struct Args {
     /// paper's way), paper (key poses and trajectory deltas), statistics (each posture
     /// number's mean shifted and spread scaled as the example's, segments stretched evenly)
     /// or shift (the mean shifted alone, segments stretched evenly; auto's shift for a far
-    /// input also keeps the input's timing, as --transfer shift --only keyposes,trajectories
-    /// does). Files of weight 0 have no say in auto's choice.
+    /// input also keeps the input's timing, with the example's stride, as --transfer shift --only
+    /// keyposes,trajectories,stride does). Files of weight 0 have no say in auto's choice.
     #[arg(long, default_value = "auto", value_name = "HOW")]
     transfer: TransferArg,
     /// How far each mean posture goes from the input's plus the style's change towards the

@@ -26,7 +26,8 @@ pub struct Args {
     /// Style scale for every case.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     scale: f64,
-    /// Apply only these parts: temporal, keyposes, trajectories (comma-separated).
+    /// Apply only these parts: temporal (the timing, with its stride), keyposes,
+    /// trajectories, stride (a gait's distance per cycle alone) (comma-separated).
     #[arg(long, value_name = "PARTS")]
     only: Option<styledb::apply::Parts>,
     /// How the postural change is carried over: auto (as `query` chooses: the paper's for

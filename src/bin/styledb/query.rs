@@ -283,6 +283,7 @@ fn report(
             "temporal": choice.parts.temporal,
             "keyposes": choice.parts.keyposes,
             "trajectories": choice.parts.trajectories,
+            "stride": choice.parts.stride,
             "transfer": format!("{:?}", choice.transfer).to_lowercase(),
             "anchor": args.anchor,
         },
