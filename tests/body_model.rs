@@ -183,6 +183,11 @@ fn rig_file_errors_name_the_problem() {
     let err = Roles::find_with(&s, None, &rig).unwrap_err().to_string();
     assert!(err.contains("left arm"), "{err}");
     assert!(err.contains("not a chain"), "{err}");
+    // A clavicle is turned to move its shoulder, so it must carry the arm.
+    let rig = RigFile::from_text("[left]\nclavicle = \"RightShoulder\"\n", "r.toml").unwrap();
+    let err = Roles::find_with(&s, None, &rig).unwrap_err().to_string();
+    assert!(err.contains("left clavicle"), "{err}");
+    assert!(err.contains("not above the upper arm 'LeftArm'"), "{err}");
 }
 
 #[test]

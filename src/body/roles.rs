@@ -757,6 +757,20 @@ impl<'a> Finder<'a> {
                     Some(Part::Hand),
                 ));
             }
+            // Application turns the clavicle to move the shoulder: it must carry the arm.
+            if let Some(clavicle) = arm.clavicle
+                && !chain_ok(clavicle, arm.upper_arm)
+            {
+                return Err(self.error(
+                    &format!("{label} clavicle"),
+                    &format!(
+                        "'{}' is not above the upper arm '{}'",
+                        self.name(clavicle),
+                        self.name(arm.upper_arm)
+                    ),
+                    Some(Part::Clavicle),
+                ));
+            }
             let leg = &legs[s];
             if !chain_ok(leg.knee, leg.foot) || !chain_ok(leg.thigh, leg.knee) {
                 return Err(self.error(
