@@ -183,11 +183,29 @@ fn rig_file_errors_name_the_problem() {
     let err = Roles::find_with(&s, None, &rig).unwrap_err().to_string();
     assert!(err.contains("left arm"), "{err}");
     assert!(err.contains("not a chain"), "{err}");
-    // A clavicle is turned to move its shoulder, so it must carry the arm.
-    let rig = RigFile::from_text("[left]\nclavicle = \"RightShoulder\"\n", "r.toml").unwrap();
-    let err = Roles::find_with(&s, None, &rig).unwrap_err().to_string();
-    assert!(err.contains("left clavicle"), "{err}");
-    assert!(err.contains("not above the upper arm 'LeftArm'"), "{err}");
+    // A clavicle is turned to move its shoulder, so it must lie between the chest and its
+    // arm, a joint of its own: not the other side's, not the chest, not the hips.
+    for (toml, named) in [
+        ("[left]\nclavicle = \"RightShoulder\"\n", "RightShoulder"),
+        ("[left]\nclavicle = \"Spine1\"\n", "Spine1"),
+        (
+            "[left]\nclavicle = \"Hips\"\n[right]\nclavicle = \"Hips\"\n",
+            "Hips",
+        ),
+        ("[right]\nclavicle = \"LeftShoulder\"\n", "LeftShoulder"),
+    ] {
+        let rig = RigFile::from_text(toml, "r.toml").unwrap();
+        let err = Roles::find_with(&s, None, &rig).unwrap_err().to_string();
+        assert!(err.contains("clavicle"), "{toml}: {err}");
+        assert!(
+            err.contains(&format!("'{named}' is not a joint of its own")),
+            "{toml}: {err}"
+        );
+    }
+    // The right one, named in a rig file, is taken and said so.
+    let rig = RigFile::from_text("[left]\nclavicle = \"LeftShoulder\"\n", "r.toml").unwrap();
+    let roles = Roles::find_with(&s, None, &rig).unwrap();
+    assert_eq!(roles.found_by["left clavicle"], "rig file");
 }
 
 #[test]

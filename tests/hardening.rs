@@ -336,6 +336,18 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
         }
         f
     };
+    // A version 7 file whose postures already have today's 54 numbers is not one: refused,
+    // not read unwidened.
+    let mut relabelled = bytes.clone();
+    relabelled[5] = 7;
+    let body = relabelled.len() - codec::CHECKSUM_LEN;
+    let digest = <sha2::Sha256 as sha2::Digest>::digest(&relabelled[..body]);
+    relabelled[body..].copy_from_slice(&digest);
+    let err = codec::decode(&relabelled).unwrap_err().to_string();
+    assert!(
+        err.contains("54 numbers in a format whose postures have 48"),
+        "{err}"
+    );
     // Version 7 has no shoulder places: it reads with shoulders the style does not move;
     // version 6 also without the descriptors of the base.
     let without_shoulders = without(f, &shoulders);

@@ -717,6 +717,43 @@ fn a_longer_stride_carries_the_body_further_with_feet_planted() {
     let parts = |s: &str| s.parse::<Parts>().unwrap();
     assert!(parts("temporal").stride && !parts("keyposes").stride);
     assert!(parts("stride").stride && !parts("stride").temporal);
+    // Regression: an action is no gait, and has no stride to change. A far kick (the plan a
+    // walk's features get on it) scaled its hips' sway by the stride ratio, and the whole
+    // body drifted along it.
+    use styledb::apply::Transfer;
+    let kick = {
+        let m = styledb::read_motion(sample("kick_front.bvh")).unwrap();
+        let given = styledb::body::analysis::GivenKeys {
+            keys: vec![0, 30, 60],
+            source: styledb::body::keytimes::KeySource::Flag,
+        };
+        let rig = styledb::roles::RigFile::default();
+        AnalysedMotion::new("kick", m.skeleton, m.clip, &rig, Some(given)).unwrap()
+    };
+    assert!(!kick.analysis.cyclic);
+    let far = ApplyOptions {
+        parts: Parts {
+            temporal: false,
+            ..Parts::ALL
+        },
+        transfer: Transfer::Shift,
+        ..ApplyOptions::default()
+    };
+    let (with, without) = (
+        styled(&f, &kick, far),
+        styled(
+            &f,
+            &kick,
+            ApplyOptions {
+                parts: Parts {
+                    stride: false,
+                    ..far.parts
+                },
+                ..far
+            },
+        ),
+    );
+    assert_eq!(with.clip, without.clip, "a kick takes no stride");
 }
 
 /// A changed stride carries a loop's ground root along with the body and keeps the seam
@@ -1435,8 +1472,17 @@ fn a_pair_of_rigs_with_and_without_clavicles_carries_no_shoulder_change() {
             "{}",
             field.name()
         );
+        assert!(
+            f.trajectory_deltas.iter().all(|q| q
+                .slice(ndarray::s![.., field.range()])
+                .iter()
+                .all(|v| *v == 0.0)),
+            "{}",
+            field.name()
+        );
         let (b, r) = f.statistics.as_ref().unwrap();
         assert_eq!(b.mean[field.range()], r.mean[field.range()]);
+        assert_eq!(b.spread[field.range()], r.spread[field.range()]);
     }
     // The arms' own change is still there.
     let hand_changes = f.key_deltas.iter().any(|d| {
@@ -1445,7 +1491,27 @@ fn a_pair_of_rigs_with_and_without_clavicles_carries_no_shoulder_change() {
             .any(|v| v.abs() > 1e-3)
     });
     assert!(hand_changes, "the wider arm swing is kept");
-    // And the set applies to the rig without clavicles, whose shoulders stay on its chest.
-    let out = styled(&f, &reference, ApplyOptions::default());
-    assert!(out.clip.frame_count() > 0);
+    // And the set applies to the rig with clavicles, whose shoulders stay where the input
+    // holds them over the clavicles, while the arms take the wider swing.
+    let out = styled(&f, &base, ApplyOptions::default());
+    let rise =
+        |a: &AnalysedMotion, clip: &styledb::Clip| shoulder_rise(&a.skeleton, &a.roles, clip);
+    assert!(
+        (rise(&base, &out.clip) - rise(&base, &base.analysis.clip)).abs() < 0.05,
+        "the shoulders are left alone"
+    );
+    let swing = |clip: &styledb::Clip| {
+        let poses = forward_clip(&base.skeleton, clip);
+        let z: Vec<f64> = (0..poses.frame_count())
+            .map(|f| {
+                let g = poses.global_positions(f);
+                (g[base.roles.arms[0].hand] - g[base.roles.pelvis]).z
+            })
+            .collect();
+        z.iter().copied().fold(f64::MIN, f64::max) - z.iter().copied().fold(f64::MAX, f64::min)
+    };
+    assert!(
+        swing(&out.clip) > swing(&base.analysis.clip) * 1.1,
+        "the arms swing wider"
+    );
 }

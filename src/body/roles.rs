@@ -730,6 +730,7 @@ impl<'a> Finder<'a> {
             self.set_from_rig(&role("foot"), &side.foot, &mut legs[s].foot)?;
             if let Some(j) = self.rig_joint(&role("clavicle"), &side.clavicle)? {
                 arms[s].clavicle = Some(j);
+                self.found_by.insert(role("clavicle"), "rig file".into());
             }
             if let Some(j) = self.rig_joint(&role("toe"), &side.toe)? {
                 legs[s].toe = Some(j);
@@ -755,20 +756,6 @@ impl<'a> Finder<'a> {
                         self.name(arm.hand)
                     ),
                     Some(Part::Hand),
-                ));
-            }
-            // Application turns the clavicle to move the shoulder: it must carry the arm.
-            if let Some(clavicle) = arm.clavicle
-                && !chain_ok(clavicle, arm.upper_arm)
-            {
-                return Err(self.error(
-                    &format!("{label} clavicle"),
-                    &format!(
-                        "'{}' is not above the upper arm '{}'",
-                        self.name(clavicle),
-                        self.name(arm.upper_arm)
-                    ),
-                    Some(Part::Clavicle),
                 ));
             }
             let leg = &legs[s];
@@ -839,6 +826,36 @@ impl<'a> Finder<'a> {
             ));
         }
         Ok(chest)
+    }
+
+    /// Checks that each clavicle lies between the chest and its arm's upper arm, and that
+    /// the two are not one joint: application turns a clavicle to move its shoulder, and a
+    /// rig file may name a spine joint or the other side's, which would turn the chest or
+    /// the whole body.
+    fn check_clavicles(&self, arms: &[Arm; 2], chest: usize) -> Result<(), RoleError> {
+        for (s, arm) in arms.iter().enumerate() {
+            let Some(clavicle) = arm.clavicle else {
+                continue;
+            };
+            let label = SIDES[s];
+            let between = clavicle != chest
+                && self.is_ancestor(chest, clavicle)
+                && self.is_ancestor(clavicle, arm.upper_arm);
+            let shared = arms[1 - s].clavicle == Some(clavicle);
+            if !between || shared {
+                return Err(self.error(
+                    &format!("{label} clavicle"),
+                    &format!(
+                        "'{}' is not a joint of its own between the chest '{}' and the upper arm '{}'",
+                        self.name(clavicle),
+                        self.name(chest),
+                        self.name(arm.upper_arm)
+                    ),
+                    Some(Part::Clavicle),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The head: from `rig`, else a joint named like one above `chest` outside the arms, else
@@ -979,6 +996,7 @@ impl Roles {
         f.check_limb_chains(&arms, &legs)?;
         let pelvis = f.pelvis(rig, &legs, topology_pelvis)?;
         let chest = f.chest(&arms, pelvis)?;
+        f.check_clavicles(&arms, chest)?;
         let head = f.head(rig, &arms, chest)?;
         let (back, neck) = f.back_and_neck(rig, pelvis, chest, head)?;
         Ok(Roles {

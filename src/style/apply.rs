@@ -49,9 +49,9 @@ pub struct Parts {
     /// The trajectory deltas ΔQ_i(t).
     pub trajectories: bool,
     /// A gait's stride: how much further or less far the body travels per cycle
-    /// ([`StyleFeatures::stride_ratio`]). `temporal` asks for it too, as the example's
-    /// timing comes with its stride; alone, the input keeps its own timing and covers the
-    /// example's share of its ground per cycle.
+    /// ([`StyleFeatures::stride_ratio`]), for a gait input only. The word `temporal` of
+    /// `--only` sets it too, as the example's timing comes with its stride; alone, the
+    /// input keeps its own timing and covers the example's share of its ground per cycle.
     pub stride: bool,
 }
 
@@ -2277,9 +2277,10 @@ fn style_clip(
     }
     // A gait takes the example's stride (with its timing, or alone where the input keeps
     // its own): the body goes that much further per cycle along the input's path, and each
-    // planted foot with it.
+    // planted foot with it. Only a gait: an action's travel (a kick's sway of the hips) is
+    // not a stride, and scaled by a walk's it drifted the whole body.
     let stride = match features.stride_ratio() {
-        Some(r) if options.parts.stride => r
+        Some(r) if options.parts.stride && input.cyclic => r
             .powf(options.scale)
             .clamp(1.0 / MAX_STRIDE_RATIO, MAX_STRIDE_RATIO),
         _ => 1.0,

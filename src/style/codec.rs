@@ -368,13 +368,13 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     let features = match version {
         FORMAT_VERSION => features,
         FORMAT_VERSION_WITHOUT_SHOULDERS | FORMAT_VERSION_WITHOUT_DESCRIPTORS => {
-            widened(features, POSTURE_LEN_WITHOUT_SHOULDERS)
+            widened(features, POSTURE_LEN_WITHOUT_SHOULDERS).map_err(CodecError::Corrupt)?
         }
         FORMAT_VERSION_WITHOUT_HEAD | FORMAT_VERSION_WITHOUT_REST => StyleFeatures {
             rest: None,
-            ..widened(features, POSTURE_LEN_WITHOUT_HEAD)
+            ..widened(features, POSTURE_LEN_WITHOUT_HEAD).map_err(CodecError::Corrupt)?
         },
-        _ => widened(features, PAPER_POSTURE_LEN),
+        _ => widened(features, PAPER_POSTURE_LEN).map_err(CodecError::Corrupt)?,
     };
     validate(&features).map_err(CodecError::Corrupt)?;
     Ok(features)
@@ -406,8 +406,36 @@ fn narrowed(features: &StyleFeatures, len: usize) -> StyleFeatures {
 
 /// `features` of an older format, postures of `len` numbers extended by the fields it did
 /// not have, which the style then does not change: zero deltas, and statistics alike in
-/// base and reference. Anything of another length is left for [`validate`].
-fn widened(mut f: StyleFeatures, len: usize) -> StyleFeatures {
+/// base and reference.
+///
+/// # Errors
+/// A message naming the first posture row of another length than its format's: a row
+/// already as long as today's would otherwise pass [`validate`] unwidened.
+fn widened(mut f: StyleFeatures, len: usize) -> Result<StyleFeatures, String> {
+    let rows = f
+        .key_deltas
+        .iter()
+        .map(|d| ("a key delta", d.len()))
+        .chain(
+            f.trajectory_deltas
+                .iter()
+                .map(|q| ("a trajectory delta", q.ncols())),
+        )
+        .chain(f.statistics.iter().flat_map(|(b, r)| {
+            [b, r].into_iter().flat_map(|st| {
+                [
+                    ("statistics", st.mean.len()),
+                    ("statistics", st.spread.len()),
+                ]
+            })
+        }));
+    for (what, n) in rows {
+        if n != len {
+            return Err(format!(
+                "{what} with {n} numbers in a format whose postures have {len}"
+            ));
+        }
+    }
     let extend = |v: &mut Vec<f64>| {
         if v.len() == len {
             v.resize(POSTURE_LEN, 0.0);
@@ -427,7 +455,7 @@ fn widened(mut f: StyleFeatures, len: usize) -> StyleFeatures {
             extend(&mut st.spread);
         }
     }
-    f
+    Ok(f)
 }
 
 /// Checks that the parts of a feature set fit together and that every number is usable.

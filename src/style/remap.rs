@@ -307,8 +307,8 @@ fn mirror_numbers(values: &[f64], signed: bool) -> Vec<f64> {
     out
 }
 
-/// Posture numbers with arms and legs exchanged; effector orientations, and the elbows, which
-/// have no counterpart, set to `orientation`.
+/// Posture numbers with arms and legs exchanged; effector orientations, and the elbows and
+/// shoulders, which have no counterpart, set to `orientation`.
 fn exchange_numbers(values: &[f64], orientation: f64) -> Vec<f64> {
     if values.len() != POSTURE_LEN {
         return values.to_vec();

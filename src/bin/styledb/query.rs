@@ -70,8 +70,9 @@ pub struct Args {
     /// Keytimes of the input (else its sidecar, else automatic); one input only.
     #[arg(long, value_name = "LIST")]
     keys: Option<KeyList>,
-    /// Apply only these parts (default: all, but without trajectories when even the nearest
-    /// feature set is far from the input).
+    /// Apply only these parts: temporal (the timing, with its stride), keyposes,
+    /// trajectories, stride (comma-separated; default: all, but without the timing, its
+    /// stride kept, when even the nearest feature set is far from the input).
     #[arg(long, value_name = "PARTS")]
     only: Option<Parts>,
     /// Overwrite an input when -o names it.
