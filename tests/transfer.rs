@@ -1341,13 +1341,11 @@ fn a_neck_of_two_joints_carries_the_head_where_the_style_does() {
     );
 }
 
-/// Mean height of the upper-arm joints over their clavicles' bases (centimetres).
-fn shoulder_rise(
-    skeleton: &styledb::Skeleton,
-    roles: &styledb::roles::Roles,
-    clip: &styledb::Clip,
-) -> f64 {
-    let poses = forward_clip(skeleton, clip);
+/// Mean height of the upper-arm joints over their clavicles' bases (centimetres) in `clip`,
+/// a clip of `motion`'s rig.
+fn shoulder_rise(motion: &AnalysedMotion, clip: &styledb::Clip) -> f64 {
+    let roles = &motion.roles;
+    let poses = forward_clip(&motion.skeleton, clip);
     let n = poses.frame_count();
     let sum: f64 = (0..n)
         .map(|f| {
@@ -1381,18 +1379,16 @@ fn dropped_shoulders_are_carried_over_by_turning_the_clavicles() {
         shoulder_drop: 10.0,
         ..GaitStyle::neutral_walk()
     });
-    let rise =
-        |a: &AnalysedMotion, clip: &styledb::Clip| shoulder_rise(&a.skeleton, &a.roles, clip);
     let (before, wanted) = (
-        rise(&base, &base.analysis.clip),
-        rise(&reference, &reference.analysis.clip),
+        shoulder_rise(&base, &base.analysis.clip),
+        shoulder_rise(&reference, &reference.analysis.clip),
     );
     assert!(
         wanted - before < -2.0,
         "the style drops the shoulders: {before:.2} → {wanted:.2} cm"
     );
     let out = styled(&features(&base, &reference), &base, ApplyOptions::default());
-    let got = rise(&base, &out.clip);
+    let got = shoulder_rise(&base, &out.clip);
     assert!(
         (got - wanted).abs() < 0.1 * (wanted - before).abs(),
         "shoulders {got:.2} cm over the clavicles against the style's {wanted:.2} (input {before:.2})"
@@ -1494,10 +1490,8 @@ fn a_pair_of_rigs_with_and_without_clavicles_carries_no_shoulder_change() {
     // And the set applies to the rig with clavicles, whose shoulders stay where the input
     // holds them over the clavicles, while the arms take the wider swing.
     let out = styled(&f, &base, ApplyOptions::default());
-    let rise =
-        |a: &AnalysedMotion, clip: &styledb::Clip| shoulder_rise(&a.skeleton, &a.roles, clip);
     assert!(
-        (rise(&base, &out.clip) - rise(&base, &base.analysis.clip)).abs() < 0.05,
+        (shoulder_rise(&base, &out.clip) - shoulder_rise(&base, &base.analysis.clip)).abs() < 0.05,
         "the shoulders are left alone"
     );
     let swing = |clip: &styledb::Clip| {
