@@ -283,9 +283,10 @@ pub fn transfer_note(transfer: Transfer) -> Option<&'static str> {
             "near the examples but not their own motion: the change of their posture \
              statistics transferred, timed segment by segment",
         ),
-        Transfer::Shift => {
-            Some("far from the examples: the shift of their mean posture transferred")
-        }
+        Transfer::Shift => Some(
+            "far from the examples: the shift of their mean posture transferred, the input's \
+             own timing kept (a gait takes their stride)",
+        ),
     }
 }
 
