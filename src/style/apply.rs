@@ -1036,9 +1036,9 @@ impl<'a> FrameApplier<'a> {
     /// carries the clavicles with the chest and meets the back's rotation exactly. The
     /// shoulders end within a few thousandths of an arm of their places: the turn moves the
     /// frame by a fraction of itself, and the chest turns about its spine while the frame is
-    /// measured from the hips (a second turn in the frame the first left changed no eval mean
-    /// by more than 0.002;
-    /// turned again after the back, they moved the frame the back had been solved for).
+    /// measured from the hips. A second turn in the frame the first left changed no eval mean
+    /// by more than 0.002; turned again after the back, the clavicles moved the frame the
+    /// back had been solved for.
     fn place_shoulders(&self, edit: &mut PoseEdit<'_>, p: &Posture, hips_centre: DVec3) {
         let roles = self.roles;
         if roles.arms.iter().all(|a| a.clavicle.is_none()) {

@@ -267,13 +267,7 @@ fn is_effector_orientation(field: Field) -> bool {
 /// and the shoulders: the posture has no knees, and no hips over a pelvic girdle), so that
 /// it is not carried over.
 fn has_no_counterpart(field: Field) -> bool {
-    matches!(
-        field,
-        Field::LeftElbowPosition
-            | Field::RightElbowPosition
-            | Field::LeftShoulderPosition
-            | Field::RightShoulderPosition
-    )
+    matches!(field, Field::LeftElbowPosition | Field::RightElbowPosition) || field.is_shoulder()
 }
 
 /// The signs a mirror gives a field's three numbers: a vector negates x, a rotation vector
