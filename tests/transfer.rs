@@ -1509,3 +1509,70 @@ fn a_pair_of_rigs_with_and_without_clavicles_carries_no_shoulder_change() {
         "the arms swing wider"
     );
 }
+
+/// Between gaits the anchor carries the reference's arm places (a gait's arms are carried
+/// where the style carries them); in any other action the arms do the action, and the
+/// anchor leaves where the hands and elbows are to the input and the style's change.
+#[test]
+fn the_anchor_moves_the_arms_places_between_gaits_only() {
+    use styledb::apply::Transfer;
+    use styledb::body::posture::Field;
+    let arms = [
+        Field::LeftHandPosition,
+        Field::RightHandPosition,
+        Field::LeftElbowPosition,
+        Field::RightElbowPosition,
+    ];
+    // Mean distance, over the arms' places, between two mean postures.
+    let apart = |a: &styledb::body::posture::Posture, b: &styledb::body::posture::Posture| {
+        arms.iter()
+            .map(|&f| (a.get(f) - b.get(f)).length())
+            .sum::<f64>()
+            / arms.len() as f64
+    };
+    let options = |anchor| ApplyOptions {
+        parts: Parts {
+            temporal: false,
+            ..Parts::ALL
+        },
+        transfer: Transfer::Shift,
+        anchor,
+        ..ApplyOptions::default()
+    };
+    let output_mean = |f: &StyleFeatures, input: &AnalysedMotion, anchor: f64| {
+        let s = styled(f, input, options(anchor));
+        styledb::features::keyed_mean(&output_analysis(input, &s))
+    };
+
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let sad = prepare(&sample("walk_sad.bvh"));
+    let run = prepare(&sample("run_neutral.bvh"));
+    let f = features(&walk, &sad);
+    let reference = styledb::features::keyed_mean(&sad.analysis);
+    let (free, anchored) = (output_mean(&f, &run, 0.0), output_mean(&f, &run, 1.0));
+    let before = apart(&free, &reference);
+    let after = apart(&anchored, &reference);
+    assert!(
+        before > 0.02,
+        "the run's arms start {before:.3} from the sad walk's"
+    );
+    assert!(
+        after < 0.5 * before,
+        "anchored, the run's arms are {after:.3} arm lengths from the sad walk's, against {before:.3}"
+    );
+
+    let straight = prepare(&sample("punch_straight.bvh"));
+    let strong = prepare(&sample("punch_strong.bvh"));
+    let uppercut = prepare(&sample("punch_uppercut.bvh"));
+    assert!(!uppercut.analysis.cyclic);
+    let f = features(&straight, &strong);
+    let (free, anchored) = (
+        output_mean(&f, &uppercut, 0.0),
+        output_mean(&f, &uppercut, 1.0),
+    );
+    let moved = apart(&free, &anchored);
+    assert!(
+        moved < 0.01,
+        "the punch's arms moved {moved:.4} arm lengths with the anchor"
+    );
+}

@@ -253,6 +253,17 @@ impl Field {
         )
     }
 
+    /// Whether the field is where an arm's joint is (a hand or an elbow).
+    pub const fn is_arm_position(self) -> bool {
+        matches!(
+            self,
+            Field::LeftHandPosition
+                | Field::RightHandPosition
+                | Field::LeftElbowPosition
+                | Field::RightElbowPosition
+        )
+    }
+
     /// Whether the field is where a shoulder (an upper-arm joint) is over its clavicle.
     pub const fn is_shoulder(self) -> bool {
         matches!(

@@ -37,7 +37,9 @@ use crate::style::features::{
     Analysis, EFFECTORS, MAX_STRIDE_RATIO, StyleFeatures, convert_effectors, effector_frames,
     invert_curve, keyed_mean,
 };
-use crate::style::statistics::{ANCHOR_WEIGHT, StatisticsChange, anchor_correction, transfer};
+use crate::style::statistics::{
+    ANCHOR_WEIGHT, AnchorScope, StatisticsChange, anchor_correction, transfer,
+};
 
 /// Which parts of the features to apply (`--only temporal,keyposes,trajectories,stride`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -791,8 +793,11 @@ impl<'a> FrameApplier<'a> {
             },
             anchor: match (&features.statistics, &input_mean, &features.rest) {
                 (Some((base, reference)), Some(own), Some(rest)) if anchored => {
-                    let same_rest_layout = rest.is_like(&input.track.body.rest);
-                    anchor_correction(base, reference, own, options.anchor, same_rest_layout)
+                    let scope = AnchorScope {
+                        same_rest_layout: rest.is_like(&input.track.body.rest),
+                        gaits: features.base.cyclic && features.reference.cyclic && input.cyclic,
+                    };
+                    anchor_correction(base, reference, own, options.anchor, scope)
                 }
                 _ => Posture::ZERO,
             },

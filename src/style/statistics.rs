@@ -131,6 +131,18 @@ impl StatisticsChange {
 /// the base (the identity) both are the same.
 pub const ANCHOR_WEIGHT: f64 = 0.5;
 
+/// What an anchor may move, by what the example and the input have in common
+/// ([`anchor_correction`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AnchorScope {
+    /// The reference and the input are laid out alike at rest, so that their joint
+    /// rotations compare ([`posture::Field::is_rest_relative`]).
+    pub same_rest_layout: bool,
+    /// The example and the input are both gaits (cyclic), whose arms are carried rather
+    /// than acting: where the hands and elbows are is then part of the carriage.
+    pub gaits: bool,
+}
+
 /// The correction that moves a style's change of mean (from `base` to `reference`), applied
 /// to an input whose mean posture is `input_mean`, `weight` of the way towards the change that
 /// would give the input the reference's own mean (see [`ANCHOR_WEIGHT`]): for vectors
@@ -138,36 +150,44 @@ pub const ANCHOR_WEIGHT: f64 = 0.5;
 /// two changes slerped by `weight` and of the change alone.
 ///
 /// What is anchored is the body's carriage: how the hands, feet, pelvis, back and head are
-/// turned, where the pelvis rides over its path and where the head sits over the shoulders.
-/// Left at zero: travel; where the limbs' joints are (hands, elbows, feet), which their
-/// inverse kinematics must reach and the ground and the contacts hold (anchored, a guide's
-/// hand places moved a bow's arms so far that the elbows swung over within a few frames,
-/// peaks 1.8 → 2.5 times the input's acceleration, and a walk's feet, anchored on a run
-/// with its lower hips, were asked to go through the ground); where the shoulders are over
-/// the clavicles, whose length and start are the rig's own (the CMU rig's clavicles start
-/// together at the top of the spine, the Bandai-Namco rig's 5 cm to either side of it), so
-/// that one rig's shoulders are no place for another's; and, unless
-/// `same_rest_layout`, the joint rotations, whose values do not compare between rigs laid
-/// out differently at rest ([`posture::Field::is_rest_relative`]). Application anchors
-/// only sets that know their reference's rest layout
-/// ([`crate::style::features::StyleFeatures::rest`]).
+/// turned, where the pelvis rides over its path and where the head sits over the shoulders;
+/// and, between gaits (`scope.gaits`), where the hands and elbows are. Left at zero: travel;
+/// where the feet are, which the ground and the contacts hold (anchored, a walk's feet on a
+/// run with its lower hips were asked to go through the ground); where the hands and elbows
+/// are in any other action, whose arms do the action (anchored, a guide's hand places moved
+/// a bow's arms so far that the elbows swung over within a few frames, peaks 1.8 → 2.5
+/// times the input's acceleration; on the 14 guide → bow cases the p99 went from 1.10 to
+/// 1.38 times the input's); where the shoulders are over the clavicles, whose length and
+/// start are the rig's own (the CMU rig's clavicles start together at the top of the spine,
+/// the Bandai-Namco rig's 5 cm to either side of it), so that one rig's shoulders are no
+/// place for another's; and, unless `scope.same_rest_layout`, the joint rotations, whose
+/// values do not compare between rigs laid out differently at rest
+/// ([`posture::Field::is_rest_relative`]). Application anchors only sets that know their
+/// reference's rest layout ([`crate::style::features::StyleFeatures::rest`]).
+///
+/// A gait's arms swing about where the style carries them, whatever the legs do: over the
+/// Bandai-Namco set, a styled backward walk holds its hands where the same style's forward
+/// walk holds them (the neutral backward walk clasps them behind the back, 0.45 arm
+/// lengths behind the shoulders), and a styled run carries its hands nearer the styled
+/// walk's than the neutral run plus the walks' change does. Anchoring the arms' places
+/// between gaits took the 28 walk → run and walk-back cases from +0.177 to +0.202 on the
+/// signature and from +0.106 to +0.138 on the body statistics, and the 14 dash → run
+/// cases from +0.211 to +0.243 and from +0.164 to +0.312, at the acceleration they had; the
+/// not-confident backward walk, whose styled take keeps the hands behind the back, lost
+/// body statistics (+0.151 to −0.069).
 pub fn anchor_correction(
     base: &Statistics,
     reference: &Statistics,
     input_mean: &Posture,
     weight: f64,
-    same_rest_layout: bool,
+    scope: AnchorScope,
 ) -> Posture {
     let (b, r) = (base.mean(), reference.mean());
     let change = posture::difference(&r, &b);
     let to_reference = posture::difference(&r, input_mean);
     let mut out = Posture::ZERO;
     for f in FIELDS {
-        if f.is_travel()
-            || f.is_limb_position()
-            || f.is_shoulder()
-            || (f.is_rest_relative() && !same_rest_layout)
-        {
+        if !is_anchored(f, scope) {
             continue;
         }
         let (c, t) = (change.get(f), to_reference.get(f));
@@ -182,6 +202,15 @@ pub fn anchor_correction(
         out.set(f, v);
     }
     out
+}
+
+/// Whether [`anchor_correction`] moves field `f` within `scope`.
+pub fn is_anchored(f: posture::Field, scope: AnchorScope) -> bool {
+    let limb_kept = f.is_limb_position() && !(scope.gaits && f.is_arm_position());
+    !(f.is_travel()
+        || limb_kept
+        || f.is_shoulder()
+        || (f.is_rest_relative() && !scope.same_rest_layout))
 }
 
 /// The posture delta that gives `input` (a posture of a range whose mean posture is
@@ -224,6 +253,12 @@ mod tests {
         p
     }
 
+    /// Two gaits on rigs laid out alike: everything a scope can let through.
+    const GAITS: AnchorScope = AnchorScope {
+        same_rest_layout: true,
+        gaits: true,
+    };
+
     fn statistics_at(mean: Posture) -> Statistics {
         Statistics::of(&[mean])
     }
@@ -232,7 +267,7 @@ mod tests {
     fn an_input_that_is_the_base_is_not_anchored() {
         let base = statistics_at(posture_with(Field::NeckRotation, DVec3::new(0.2, 0.0, 0.0)));
         let reference = statistics_at(posture_with(Field::NeckRotation, DVec3::new(0.6, 0.1, 0.0)));
-        let c = anchor_correction(&base, &reference, &base.mean(), ANCHOR_WEIGHT, true);
+        let c = anchor_correction(&base, &reference, &base.mean(), ANCHOR_WEIGHT, GAITS);
         assert!(c.iter().all(|v| v.abs() < 1e-12), "{c:?}");
     }
 
@@ -243,13 +278,13 @@ mod tests {
         let reference = statistics_at(posture_with(field, DVec3::new(0.2, -0.8, 0.1)));
         let input = statistics_at(posture_with(field, DVec3::new(0.1, -0.7, 0.3)));
         for weight in [0.0, 0.5, 1.0] {
-            let c = anchor_correction(&base, &reference, &input.mean(), weight, true).get(field);
+            let c = anchor_correction(&base, &reference, &input.mean(), weight, GAITS).get(field);
             let expected = DVec3::new(0.0, -0.2, -0.3) * weight;
             assert!((c - expected).length() < 1e-12, "{weight}: {c}");
         }
         // At weight 1 the change and the correction give the input the reference's mean.
         let change = posture::difference(&reference.mean(), &base.mean()).get(field);
-        let c = anchor_correction(&base, &reference, &input.mean(), 1.0, true).get(field);
+        let c = anchor_correction(&base, &reference, &input.mean(), 1.0, GAITS).get(field);
         let out = input.mean().get(field) + change + c;
         assert!((out - reference.mean().get(field)).length() < 1e-12);
     }
@@ -262,13 +297,13 @@ mod tests {
         let input = statistics_at(posture_with(field, DVec3::new(0.0, 0.6, 0.0)));
         let change = posture::difference(&reference.mean(), &base.mean()).get(field);
         // Weight 1: the change and the correction take the input to the reference's mean.
-        let c = anchor_correction(&base, &reference, &input.mean(), 1.0, true).get(field);
+        let c = anchor_correction(&base, &reference, &input.mean(), 1.0, GAITS).get(field);
         let out = posture::add(&input.mean(), &posture_with(field, change + c)).get(field);
         assert!((out - reference.mean().get(field)).length() < 1e-9, "{out}");
         // Halfway: the rotation between the two changes is halved.
         let to_reference = posture::difference(&reference.mean(), &input.mean()).get(field);
         let half =
-            anchor_correction(&base, &reference, &input.mean(), 0.5, true).get(field) + change;
+            anchor_correction(&base, &reference, &input.mean(), 0.5, GAITS).get(field) + change;
         let angle = |a: DVec3, b: DVec3| {
             posture::to_rotation_vector(
                 posture::from_rotation_vector(a) * posture::from_rotation_vector(b).inverse(),
@@ -281,7 +316,7 @@ mod tests {
     }
 
     #[test]
-    fn limb_positions_shoulders_travel_and_other_rigs_joint_rotations_are_not_anchored() {
+    fn feet_shoulders_travel_other_rigs_joint_rotations_and_arms_outside_gaits_are_not_anchored() {
         let mut base = Posture::ZERO;
         let mut input = Posture::ZERO;
         for f in FIELDS {
@@ -295,14 +330,30 @@ mod tests {
         let (base, input) = (statistics_at(base), statistics_at(input));
         let reference = base.clone();
         for same_rest_layout in [true, false] {
-            let c = anchor_correction(&base, &reference, &input.mean(), 0.5, same_rest_layout);
-            for f in FIELDS {
-                let kept = f.is_travel()
-                    || f.is_limb_position()
-                    || f.is_shoulder()
-                    || (f.is_rest_relative() && !same_rest_layout);
-                let moved = c.get(f).length() > 1e-3;
-                assert_eq!(moved, !kept, "{} ({same_rest_layout})", f.name());
+            for gaits in [true, false] {
+                let scope = AnchorScope {
+                    same_rest_layout,
+                    gaits,
+                };
+                let c = anchor_correction(&base, &reference, &input.mean(), 0.5, scope);
+                for f in FIELDS {
+                    let arm = matches!(
+                        f,
+                        Field::LeftHandPosition
+                            | Field::RightHandPosition
+                            | Field::LeftElbowPosition
+                            | Field::RightElbowPosition
+                    );
+                    let foot = matches!(f, Field::LeftFootPosition | Field::RightFootPosition);
+                    let kept = f.is_travel()
+                        || foot
+                        || (arm && !gaits)
+                        || f.is_shoulder()
+                        || (f.is_rest_relative() && !same_rest_layout);
+                    let moved = c.get(f).length() > 1e-3;
+                    assert_eq!(moved, !kept, "{} ({scope:?})", f.name());
+                    assert_eq!(is_anchored(f, scope), !kept, "{}", f.name());
+                }
             }
         }
     }
