@@ -251,7 +251,8 @@ fn eval_json_with(
 /// style's walk. A walk's change of style added to the backward walk kept that turn, and
 /// the styled backward walks came out further from the actor's than the input was (tired
 /// −0.43, old −0.18, masculinity −0.28); anchored halfway to the reference's own mean
-/// posture, +0.13, +0.35 and +0.21, and the body statistics agree.
+/// posture, +0.13, +0.35 and +0.21, and the body statistics agree (with the arms' places
+/// anchored too between gaits, +0.17, +0.43 and +0.26).
 #[test]
 fn a_walk_style_on_the_backward_walk_holds_the_hands_as_the_actor_does() {
     let Some(data) =

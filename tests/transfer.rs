@@ -1547,6 +1547,7 @@ fn the_anchor_moves_the_arms_places_between_gaits_only() {
     let walk = prepare(&sample("walk_neutral.bvh"));
     let sad = prepare(&sample("walk_sad.bvh"));
     let run = prepare(&sample("run_neutral.bvh"));
+    assert!(walk.analysis.cyclic && sad.analysis.cyclic && run.analysis.cyclic);
     let f = features(&walk, &sad);
     let reference = styledb::features::keyed_mean(&sad.analysis);
     let (free, anchored) = (output_mean(&f, &run, 0.0), output_mean(&f, &run, 1.0));
@@ -1575,4 +1576,40 @@ fn the_anchor_moves_the_arms_places_between_gaits_only() {
         moved < 0.01,
         "the punch's arms moved {moved:.4} arm lengths with the anchor"
     );
+    // The punch is anchored all the same, elsewhere: its back turns.
+    assert!(f.rest.is_some());
+    let back = styledb::body::posture::difference(&free, &anchored)
+        .get(Field::BackRotation)
+        .length();
+    assert!(back > 0.01, "the anchor turned the back by {back:.4} rad");
+}
+
+/// The anchor's scope: the arms' places only where the example's base and reference and
+/// the input are all gaits; joint rotations where the rigs are laid out alike.
+#[test]
+fn the_anchor_scope_needs_gaits_on_both_sides_for_the_arms() {
+    use styledb::apply::anchor_scope;
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let sad = prepare(&sample("walk_sad.bvh"));
+    let run = prepare(&sample("run_neutral.bvh"));
+    let straight = prepare(&sample("punch_straight.bvh"));
+    let strong = prepare(&sample("punch_strong.bvh"));
+    let uppercut = prepare(&sample("punch_uppercut.bvh"));
+    let gait = features(&walk, &sad);
+    let punch = features(&straight, &strong);
+    let scope = |f: &StyleFeatures, input: &AnalysedMotion| {
+        anchor_scope(f, &input.analysis).expect("a rest layout")
+    };
+    // A gait's example on a gait.
+    assert!(scope(&gait, &run).gaits);
+    // A gait's example on an action, and an action's example on a gait or an action.
+    assert!(!scope(&gait, &uppercut).gaits);
+    assert!(!scope(&punch, &run).gaits);
+    assert!(!scope(&punch, &uppercut).gaits);
+    // The samples share one rig.
+    assert!(scope(&gait, &run).same_rest_layout);
+    // A set that knows no rest layout is not anchored at all.
+    let mut unknown = gait.clone();
+    unknown.rest = None;
+    assert!(anchor_scope(&unknown, &run.analysis).is_none());
 }

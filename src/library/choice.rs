@@ -57,8 +57,9 @@
 //!   evenly by its duration ratio), not the paper's trajectory deltas and the warps' pacing
 //!   within segments. Those carry the example's own timing of every joint, exact on the
 //!   example's base but not on another motion's events: the styled foot rolled where the
-//!   input's stood flat and came down late and hard. Dash → run (0.47 apart), the paper's
-//!   way against the statistics': signature +0.217 against +0.211, body statistics +0.143
+//!   input's stood flat and came down late and hard. Measured before gaits anchored their
+//!   arms' places ([`crate::style::statistics::AnchorScope`]): dash → run (0.47 apart), the
+//!   paper's way against the statistics': signature +0.217 against +0.211, body statistics +0.143
 //!   against +0.158, p99 acceleration 2.34 against 1.12 times the input's (14 against 2 of
 //!   the 14 above 1.3); the Bandai walk styles on the CMU walk (0.22): 1.49 against 1.08
 //!   (10 against 3 above 1.3), new sliding 0.069 against 0.015, peak 1.90 against 0.74. The
@@ -72,7 +73,8 @@
 //!   [`FAR`] of the nearest, so blended) lends the blend its change of mean posture but not
 //!   its change of spread, as it would be applied alone (the far rule): a walk's change of
 //!   swing scaled a run's in the blend of a dash and a walk on the neutral run. The library
-//!   without the run: body statistics +0.169 → +0.179, p99 acceleration 1.00 → 0.91 times
+//!   without the run, before gaits anchored their arms' places: body statistics
+//!   +0.169 → +0.179, p99 acceleration 1.00 → 0.91 times
 //!   the run's, signature +0.287 either way. Where even the nearest is far the shift is
 //!   applied, which reads no spread.
 //! - An explicit choice of parts (`--only`) overrides the rule.
@@ -595,7 +597,7 @@ mod tests {
     }
 
     // Regression: blended with a near dash, a walk's doubled swing scaled a run's as much as
-    // the dash's did (the library without the run: body statistics +0.169, now +0.179).
+    // the dash's did (the library without the run: body statistics +0.169, then +0.179).
     #[test]
     fn a_far_set_in_a_blend_lends_its_change_of_mean_but_not_of_spread() {
         let k = Field::LeftHandPosition.start();

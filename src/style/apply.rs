@@ -728,6 +728,21 @@ pub struct FrameApplier<'a> {
     anchor: Posture,
 }
 
+/// What the anchor may move when `features` are applied to the motion analysed in `input`
+/// ([`AnchorScope`]): joint rotations where the reference's rig and the input's are laid out
+/// alike at rest, the arms' places where the example and the input are all gaits. None for
+/// features that know no rest layout, which are not anchored
+/// ([`StyleFeatures::rest`](crate::style::features::StyleFeatures::rest)). A blend carries
+/// the descriptors of its heaviest set ([`crate::style::blend`]), so that set says whether
+/// the blend's example is a gait.
+pub fn anchor_scope(features: &StyleFeatures, input: &Analysis) -> Option<AnchorScope> {
+    let rest = features.rest.as_ref()?;
+    Some(AnchorScope {
+        same_rest_layout: rest.is_like(&input.track.body.rest),
+        gaits: features.base.cyclic && features.reference.cyclic && input.cyclic,
+    })
+}
+
 /// The lowest height joint `j` reaches in `poses`.
 fn lowest(poses: &crate::motion::kinematics::ClipPoses, j: usize) -> f64 {
     (0..poses.frame_count())
@@ -791,12 +806,12 @@ impl<'a> FrameApplier<'a> {
                 )),
                 _ => None,
             },
-            anchor: match (&features.statistics, &input_mean, &features.rest) {
-                (Some((base, reference)), Some(own), Some(rest)) if anchored => {
-                    let scope = AnchorScope {
-                        same_rest_layout: rest.is_like(&input.track.body.rest),
-                        gaits: features.base.cyclic && features.reference.cyclic && input.cyclic,
-                    };
+            anchor: match (
+                &features.statistics,
+                &input_mean,
+                anchor_scope(features, input),
+            ) {
+                (Some((base, reference)), Some(own), Some(scope)) if anchored => {
                     anchor_correction(base, reference, own, options.anchor, scope)
                 }
                 _ => Posture::ZERO,

@@ -156,7 +156,7 @@ pub struct AnchorScope {
 /// run with its lower hips were asked to go through the ground); where the hands and elbows
 /// are in any other action, whose arms do the action (anchored, a guide's hand places moved
 /// a bow's arms so far that the elbows swung over within a few frames, peaks 1.8 → 2.5
-/// times the input's acceleration; on the 14 guide → bow cases the p99 went from 1.10 to
+/// times the input's acceleration; on the 14 guide → bow cases the p99 went from 1.11 to
 /// 1.38 times the input's); where the shoulders are over the clavicles, whose length and
 /// start are the rig's own (the CMU rig's clavicles start together at the top of the spine,
 /// the Bandai-Namco rig's 5 cm to either side of it), so that one rig's shoulders are no
