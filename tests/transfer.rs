@@ -1511,36 +1511,47 @@ fn a_pair_of_rigs_with_and_without_clavicles_carries_no_shoulder_change() {
 }
 
 /// Between gaits the anchor carries the reference's arm places (a gait's arms are carried
-/// where the style carries them); in any other action the arms do the action, and the
-/// anchor leaves where the hands and elbows are to the input and the style's change.
+/// where the style carries them); onto another action (the shift) only which way the arms
+/// lie, each keeping its reach; in any other action the arms do the action, and the anchor
+/// leaves where the hands and elbows are to the input and the style's change.
 #[test]
 fn the_anchor_moves_the_arms_places_between_gaits_only() {
     use styledb::apply::Transfer;
-    use styledb::body::posture::Field;
+    use styledb::body::posture::{Field, Posture};
     let arms = [
         Field::LeftHandPosition,
         Field::RightHandPosition,
         Field::LeftElbowPosition,
         Field::RightElbowPosition,
     ];
-    // Mean distance, over the arms' places, between two mean postures.
-    let apart = |a: &styledb::body::posture::Posture, b: &styledb::body::posture::Posture| {
-        arms.iter()
-            .map(|&f| (a.get(f) - b.get(f)).length())
-            .sum::<f64>()
-            / arms.len() as f64
+    let mean_over_arms = |value: &dyn Fn(Field) -> f64| {
+        arms.iter().map(|&f| value(f)).sum::<f64>() / arms.len() as f64
     };
-    let options = |anchor| ApplyOptions {
+    // Mean distance, over the arms' places, between two mean postures.
+    let apart = |a: &Posture, b: &Posture| mean_over_arms(&|f| (a.get(f) - b.get(f)).length());
+    // Mean angle, about the shoulder, between the hands' places of two mean postures (the
+    // elbows follow from the hands' places and the bones' lengths).
+    let turned = |a: &Posture, b: &Posture| {
+        [Field::LeftHandPosition, Field::RightHandPosition]
+            .iter()
+            .map(|&f| a.get(f).angle_between(b.get(f)) / 2.0)
+            .sum::<f64>()
+    };
+    // Mean difference of the arms' reach from the shoulder.
+    let reach = |a: &Posture, b: &Posture| {
+        mean_over_arms(&|f| (a.get(f).length() - b.get(f).length()).abs())
+    };
+    let options = |transfer, anchor| ApplyOptions {
         parts: Parts {
             temporal: false,
             ..Parts::ALL
         },
-        transfer: Transfer::Shift,
+        transfer,
         anchor,
         ..ApplyOptions::default()
     };
-    let output_mean = |f: &StyleFeatures, input: &AnalysedMotion, anchor: f64| {
-        let s = styled(f, input, options(anchor));
+    let output_mean = |f: &StyleFeatures, input: &AnalysedMotion, transfer, anchor| {
+        let s = styled(f, input, options(transfer, anchor));
         styledb::features::keyed_mean(&output_analysis(input, &s))
     };
 
@@ -1550,9 +1561,10 @@ fn the_anchor_moves_the_arms_places_between_gaits_only() {
     assert!(walk.analysis.cyclic && sad.analysis.cyclic && run.analysis.cyclic);
     let f = features(&walk, &sad);
     let reference = styledb::features::keyed_mean(&sad.analysis);
-    let (free, anchored) = (output_mean(&f, &run, 0.0), output_mean(&f, &run, 1.0));
-    let before = apart(&free, &reference);
-    let after = apart(&anchored, &reference);
+    // Anchored whole (the statistics' transfer, for a near input).
+    let free = output_mean(&f, &run, Transfer::Statistics, 0.0);
+    let anchored = output_mean(&f, &run, Transfer::Statistics, 1.0);
+    let (before, after) = (apart(&free, &reference), apart(&anchored, &reference));
     assert!(
         before > 0.02,
         "the run's arms start {before:.3} from the sad walk's"
@@ -1561,34 +1573,47 @@ fn the_anchor_moves_the_arms_places_between_gaits_only() {
         after < 0.5 * before,
         "anchored, the run's arms are {after:.3} arm lengths from the sad walk's, against {before:.3}"
     );
+    // Anchored in direction alone (the shift, for another action).
+    let free = output_mean(&f, &run, Transfer::Shift, 0.0);
+    let anchored = output_mean(&f, &run, Transfer::Shift, 1.0);
+    let (before, after) = (turned(&free, &reference), turned(&anchored, &reference));
+    assert!(
+        after < 0.5 * before,
+        "shifted and anchored, the run's arms lie {after:.3} rad from the sad walk's, against {before:.3}"
+    );
+    let kept = reach(&free, &anchored);
+    assert!(
+        kept < 0.02,
+        "the run's arms' reach changed by {kept:.3} arm lengths"
+    );
 
     let straight = prepare(&sample("punch_straight.bvh"));
     let strong = prepare(&sample("punch_strong.bvh"));
     let uppercut = prepare(&sample("punch_uppercut.bvh"));
     assert!(!uppercut.analysis.cyclic);
     let f = features(&straight, &strong);
-    let (free, anchored) = (
-        output_mean(&f, &uppercut, 0.0),
-        output_mean(&f, &uppercut, 1.0),
-    );
-    let moved = apart(&free, &anchored);
-    assert!(
-        moved < 0.01,
-        "the punch's arms moved {moved:.4} arm lengths with the anchor"
-    );
-    // The punch is anchored all the same, elsewhere: its back turns.
-    assert!(f.rest.is_some());
-    let back = styledb::body::posture::difference(&free, &anchored)
-        .get(Field::BackRotation)
-        .length();
-    assert!(back > 0.01, "the anchor turned the back by {back:.4} rad");
+    for transfer in [Transfer::Statistics, Transfer::Shift] {
+        let free = output_mean(&f, &uppercut, transfer, 0.0);
+        let anchored = output_mean(&f, &uppercut, transfer, 1.0);
+        let moved = apart(&free, &anchored);
+        assert!(
+            moved < 0.01,
+            "the punch's arms moved {moved:.4} arm lengths with the anchor ({transfer:?})"
+        );
+        // The punch is anchored all the same, elsewhere: its back turns.
+        assert!(f.rest.is_some());
+        let back = styledb::body::posture::difference(&free, &anchored)
+            .get(Field::BackRotation)
+            .length();
+        assert!(back > 0.01, "the anchor turned the back by {back:.4} rad");
+    }
 }
 
 /// The anchor's scope: the arms' places only where the example's base and reference and
 /// the input are all gaits; joint rotations where the rigs are laid out alike.
 #[test]
 fn the_anchor_scope_needs_gaits_on_both_sides_for_the_arms() {
-    use styledb::apply::anchor_scope;
+    use styledb::apply::{Transfer, anchor_scope};
     let walk = prepare(&sample("walk_neutral.bvh"));
     let sad = prepare(&sample("walk_sad.bvh"));
     let run = prepare(&sample("run_neutral.bvh"));
@@ -1598,7 +1623,7 @@ fn the_anchor_scope_needs_gaits_on_both_sides_for_the_arms() {
     let gait = features(&walk, &sad);
     let punch = features(&straight, &strong);
     let scope = |f: &StyleFeatures, input: &AnalysedMotion| {
-        anchor_scope(f, &input.analysis).expect("a rest layout")
+        anchor_scope(f, &input.analysis, Transfer::Shift).expect("a rest layout")
     };
     // A gait's example on a gait.
     assert!(scope(&gait, &run).gaits);
@@ -1611,5 +1636,5 @@ fn the_anchor_scope_needs_gaits_on_both_sides_for_the_arms() {
     // A set that knows no rest layout is not anchored at all.
     let mut unknown = gait.clone();
     unknown.rest = None;
-    assert!(anchor_scope(&unknown, &run.analysis).is_none());
+    assert!(anchor_scope(&unknown, &run.analysis, Transfer::Shift).is_none());
 }

@@ -109,10 +109,10 @@
 //!
 //! | | run | walk-back |
 //! | --- | --- | --- |
-//! | the walk pair alone (library of one action) | +0.130 / +0.086 | +0.274 / +0.194 |
-//! | `k = 1` (the nearest: the dash for a run) | +0.243 / +0.302 | +0.274 / +0.194 |
-//! | `k = 2` | +0.318 / +0.289 | +0.274 / +0.194 |
-//! | `k = 3` | +0.318 / +0.289 | +0.274 / +0.194 |
+//! | the walk pair alone (library of one action) | +0.132 / +0.105 | +0.271 / +0.205 |
+//! | `k = 1` (the nearest: the dash for a run) | +0.243 / +0.302 | +0.271 / +0.205 |
+//! | `k = 2` | +0.318 / +0.289 | +0.271 / +0.205 |
+//! | `k = 3` | +0.318 / +0.289 | +0.271 / +0.205 |
 //! | `k = 3` before gaits anchored their arms' places ([`crate::style::statistics::AnchorScope`]) | +0.287 / +0.179 | +0.230 / +0.163 |
 //! | `k = 3` without the shrink (before far inputs took the stride) | +0.288 / +0.204 | +0.229 / +0.126 |
 //! | `k = 3`, sets more than [`FAR`] beyond the nearest blended too (the rule before; before the stride) | +0.260 / +0.149 | +0.234 / +0.125 |
@@ -120,16 +120,16 @@
 //! (Measured with the near and far rules above; the numbers before them, with every set
 //! applied the paper's way or shifted, were lower throughout.) By library size (the first
 //! 1, 2, 3 and 5 actions of each style: walk, the other of run and walk-back, dash, bow,
-//! guide), `k = 3`: runs +0.130 / +0.086, +0.130 / +0.086, +0.318 / +0.289,
-//! +0.318 / +0.289; walk-backs +0.274 / +0.194 at every size (every other example is more
+//! guide), `k = 3`: runs +0.132 / +0.105, +0.132 / +0.105, +0.318 / +0.289,
+//! +0.318 / +0.289; walk-backs +0.271 / +0.205 at every size (every other example is more
 //! than [`FAR`] beyond the walk). Adding examples never lowers the mean on either measure.
 //!
 //! `k = 3` is the default: with the cut above, `k = 2` and `k = 3` are the same here (the
 //! third nearest is further than [`FAR`] beyond the nearest, or non-cyclic), and 3 leaves
 //! room for libraries with more near examples. The nearest set is the best single one in
-//! 10 of 14 run cases on the signature (11 on the body statistics), and in 8 and 8 of the
-//! 14 walk-back cases; a perfect choice of one set would score +0.327 / +0.325 on the runs
-//! and +0.351 / +0.263 on the walk-backs. The dash alone scores a little better on the
+//! 10 of 14 run cases on the signature (12 on the body statistics), and in 8 and 6 of the
+//! 14 walk-back cases; a perfect choice of one set would score +0.327 / +0.326 on the runs
+//! and +0.347 / +0.272 on the walk-backs. The dash alone scores a little better on the
 //! runs' body statistics than the blend (+0.302 against +0.289) and much worse on the
 //! signature (+0.243 against +0.318), so the blend of the near ones, not the nearest, is
 //! applied. The shrink as defined cost the runs' body statistics 0.025 (the row without it,

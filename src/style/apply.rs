@@ -735,11 +735,16 @@ pub struct FrameApplier<'a> {
 /// ([`StyleFeatures::rest`](crate::style::features::StyleFeatures::rest)). A blend carries
 /// the descriptors of its heaviest set ([`crate::style::blend`]), so that set says whether
 /// the blend's example is a gait.
-pub fn anchor_scope(features: &StyleFeatures, input: &Analysis) -> Option<AnchorScope> {
+pub fn anchor_scope(
+    features: &StyleFeatures,
+    input: &Analysis,
+    transfer: Transfer,
+) -> Option<AnchorScope> {
     let rest = features.rest.as_ref()?;
     Some(AnchorScope {
         same_rest_layout: rest.is_like(&input.track.body.rest),
         gaits: features.base.cyclic && features.reference.cyclic && input.cyclic,
+        reach_kept: transfer == Transfer::Shift,
     })
 }
 
@@ -809,7 +814,7 @@ impl<'a> FrameApplier<'a> {
             anchor: match (
                 &features.statistics,
                 &input_mean,
-                anchor_scope(features, input),
+                anchor_scope(features, input, options.transfer),
             ) {
                 (Some((base, reference)), Some(own), Some(scope)) if anchored => {
                     anchor_correction(base, reference, own, options.anchor, scope)

@@ -141,6 +141,11 @@ pub struct AnchorScope {
     /// The example and the input are both gaits (cyclic), whose arms are carried rather
     /// than acting: where the hands and elbows are is then part of the carriage.
     pub gaits: bool,
+    /// The input is another action than the example's (its change is shifted onto it,
+    /// [`crate::style::apply::Transfer::Shift`]): how far each hand and elbow reach from
+    /// the shoulder, how bent the arm is, is the input's action's, and only the arm's
+    /// direction is anchored.
+    pub reach_kept: bool,
 }
 
 /// The correction that moves a style's change of mean (from `base` to `reference`), applied
@@ -151,7 +156,8 @@ pub struct AnchorScope {
 ///
 /// What is anchored is the body's carriage: how the hands, feet, pelvis, back and head are
 /// turned, where the pelvis rides over its path and where the head sits over the shoulders;
-/// and, between gaits (`scope.gaits`), where the hands and elbows are. Left at zero: travel;
+/// and, between gaits (`scope.gaits`), where the hands and elbows are (onto another action,
+/// `scope.reach_kept`, only which way they lie from the shoulder). Left at zero: travel;
 /// where the feet are, which the ground and the contacts hold (anchored, a walk's feet on a
 /// run with its lower hips were asked to go through the ground); where the hands and elbows
 /// are in any other action, whose arms do the action (anchored, a guide's hand places moved
@@ -172,9 +178,21 @@ pub struct AnchorScope {
 /// walk's than the neutral run plus the walks' change does. Anchoring the arms' places
 /// between gaits took the 28 walk → run and walk-back cases from +0.177 to +0.202 on the
 /// signature and from +0.106 to +0.138 on the body statistics, and the 14 dash → run
-/// cases from +0.211 to +0.243 and from +0.164 to +0.312, at the acceleration they had; the
-/// not-confident backward walk, whose styled take keeps the hands behind the back, lost
-/// body statistics (+0.151 to −0.069).
+/// cases from +0.211 to +0.243 and from +0.164 to +0.312, at the acceleration they had.
+///
+/// How bent an arm is, though, belongs to the action: a run carries its elbows bent
+/// whatever the style (the neutral run's mean elbow angle 131°, the active, angry and sad
+/// runs' 78–90°), and a walk's reference holds its arms straighter. Anchored whole, a
+/// walk's style drew the run's hands out and down (the elbow angle further from the
+/// actor's than the input's in 9 of the 14 runs, the hand height in 8). So onto another action (the shift, for an input
+/// far from the example) only the arms' direction is anchored, each hand and elbow kept at
+/// the distance from the shoulder that the input and the change give it; near inputs (a
+/// dash's style on a run), whose examples bend their arms as the input does, are anchored
+/// whole. On the 28 cases that took the body statistics from +0.138 to +0.151 (runs
+/// +0.085 → +0.104, backward walks +0.190 → +0.199; the not-confident backward walk, whose
+/// styled take keeps its hands behind the back, back from −0.069 to +0.158), the signature
+/// from +0.202 to +0.201. Anchored in direction alone on the near dash → run too, the body
+/// statistics fell from +0.312 to +0.182.
 pub fn anchor_correction(
     base: &Statistics,
     reference: &Statistics,
@@ -192,6 +210,16 @@ pub fn anchor_correction(
         }
         let (c, t) = (change.get(f), to_reference.get(f));
         let v = match f.kind() {
+            FieldKind::Vector if scope.reach_kept && f.is_arm_position() => {
+                // The place the change alone gives, turned towards the anchored one about
+                // the shoulder, at its own distance from it.
+                let own = input_mean.get(f) + c;
+                let anchored = own + (t - c) * weight;
+                match anchored.try_normalize() {
+                    Some(direction) => direction * own.length() - own,
+                    None => (t - c) * weight,
+                }
+            }
             FieldKind::Vector => (t - c) * weight,
             FieldKind::Rotation => {
                 let blended = posture::from_rotation_vector(c)
@@ -257,6 +285,7 @@ mod tests {
     const GAITS: AnchorScope = AnchorScope {
         same_rest_layout: true,
         gaits: true,
+        reach_kept: false,
     };
 
     fn statistics_at(mean: Posture) -> Statistics {
@@ -334,6 +363,7 @@ mod tests {
                 let scope = AnchorScope {
                     same_rest_layout,
                     gaits,
+                    reach_kept: false,
                 };
                 let c = anchor_correction(&base, &reference, &input.mean(), 0.5, scope);
                 for f in FIELDS {
@@ -356,6 +386,44 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn onto_another_action_an_arm_keeps_its_reach_and_turns_towards_the_reference() {
+        let field = Field::LeftHandPosition;
+        // The base hangs the hand straight down, the reference a little forward; the input
+        // (a run) carries it bent, higher and forward.
+        let base = statistics_at(posture_with(field, DVec3::new(0.0, -0.9, 0.0)));
+        let reference = statistics_at(posture_with(field, DVec3::new(0.0, -0.9, 0.3)));
+        let input = statistics_at(posture_with(field, DVec3::new(0.1, -0.5, 0.3)));
+        let far = AnchorScope {
+            reach_kept: true,
+            ..GAITS
+        };
+        let change = posture::difference(&reference.mean(), &base.mean()).get(field);
+        let own = input.mean().get(field) + change;
+        let out = own + anchor_correction(&base, &reference, &input.mean(), 0.5, far).get(field);
+        // The change alone's distance from the shoulder…
+        assert!(
+            (out.length() - own.length()).abs() < 1e-12,
+            "{out} against {own}"
+        );
+        // …turned part of the way towards where the whole anchor puts it.
+        let whole =
+            own + anchor_correction(&base, &reference, &input.mean(), 0.5, GAITS).get(field);
+        let angle = |a: DVec3, b: DVec3| a.angle_between(b);
+        assert!(angle(out, whole) < 1e-9, "{out} {whole}");
+        assert!(angle(own, out) > 0.05);
+        // A foot is never anchored, far or near.
+        let foot = Field::LeftFootPosition;
+        let c = anchor_correction(
+            &statistics_at(posture_with(foot, DVec3::new(0.0, -0.9, 0.0))),
+            &statistics_at(posture_with(foot, DVec3::new(0.0, -0.9, 0.3))),
+            &posture_with(foot, DVec3::new(0.1, -0.5, 0.3)),
+            0.5,
+            far,
+        );
+        assert_eq!(c.get(foot), DVec3::ZERO);
     }
 
     #[test]

@@ -40,7 +40,8 @@ pub struct Args {
     /// How far each mean posture goes from the input's plus the style's change towards the
     /// reference's own: 0 the change alone (the paper's method), 1 the reference's mean
     /// posture. Joint rotations are anchored only between rigs laid out alike at rest, the
-    /// hands' and elbows' places only from a gait onto a gait.
+    /// hands' and elbows' places only from a gait onto a gait (onto another action, the
+    /// shift, only which way they lie from the shoulder).
     #[arg(long, default_value_t = styledb::style::statistics::ANCHOR_WEIGHT,
           value_parser = styledb::style::validate::parse_anchor, value_name = "W")]
     anchor: f64,
