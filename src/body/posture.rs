@@ -242,15 +242,7 @@ impl Field {
     /// Whether the field is where a limb's joint is (a hand, an elbow or a foot): what the
     /// limbs' inverse kinematics must reach, and the ground and the contacts hold.
     pub const fn is_limb_position(self) -> bool {
-        matches!(
-            self,
-            Field::LeftHandPosition
-                | Field::RightHandPosition
-                | Field::LeftElbowPosition
-                | Field::RightElbowPosition
-                | Field::LeftFootPosition
-                | Field::RightFootPosition
-        )
+        self.is_arm_position() || matches!(self, Field::LeftFootPosition | Field::RightFootPosition)
     }
 
     /// Whether the field is where an arm's joint is (a hand or an elbow).

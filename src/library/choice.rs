@@ -59,10 +59,11 @@
 //!   example's base but not on another motion's events: the styled foot rolled where the
 //!   input's stood flat and came down late and hard. Measured before gaits anchored their
 //!   arms' places ([`crate::style::statistics::AnchorScope`]): dash → run (0.47 apart), the
-//!   paper's way against the statistics': signature +0.217 against +0.211, body statistics +0.143
-//!   against +0.158, p99 acceleration 2.34 against 1.12 times the input's (14 against 2 of
-//!   the 14 above 1.3); the Bandai walk styles on the CMU walk (0.22): 1.49 against 1.08
-//!   (10 against 3 above 1.3), new sliding 0.069 against 0.015, peak 1.90 against 0.74. The
+//!   paper's way against the statistics': signature +0.217 against +0.211, body statistics
+//!   +0.143 against +0.158, p99 acceleration 2.34 against 1.12 times the input's (14
+//!   against 2 of the 14 above 1.3); the Bandai walk styles on the CMU walk (0.22): 1.49
+//!   against 1.08 (10 against 3 above 1.3), new sliding 0.069 against 0.015, peak 1.90
+//!   against 0.74. The
 //!   library without the run, whose runs are near its dashes: signature +0.309 against
 //!   +0.287, body statistics +0.226 against +0.169 (the dashes' trajectories carried their
 //!   sway and foot lift), p99 1.60 against 1.00, new sliding 0.061 against 0.000. Near ends
@@ -74,8 +75,8 @@
 //!   its change of spread, as it would be applied alone (the far rule): a walk's change of
 //!   swing scaled a run's in the blend of a dash and a walk on the neutral run. The library
 //!   without the run, before gaits anchored their arms' places: body statistics
-//!   +0.169 → +0.179, p99 acceleration 1.00 → 0.91 times
-//!   the run's, signature +0.287 either way. Where even the nearest is far the shift is
+//!   +0.169 → +0.179, p99 acceleration 1.00 → 0.91 times the run's, signature +0.287
+//!   either way. Where even the nearest is far the shift is
 //!   applied, which reads no spread.
 //! - An explicit choice of parts (`--only`) overrides the rule.
 //!
@@ -133,9 +134,9 @@
 //! runs' body statistics than the blend (+0.302 against +0.289) and much worse on the
 //! signature (+0.243 against +0.318), so the blend of the near ones, not the nearest, is
 //! applied. The shrink as defined cost the runs' body statistics 0.025 (the row without it,
-//! measured before the stride); it is
-//! kept because it is what keeps a style's action-specific changes from stacking up when
-//! the examples are many and disagree, which two examples rarely show.
+//! measured before the stride); it is kept because it is what keeps a style's
+//! action-specific changes from stacking up when the examples are many and disagree, which
+//! two examples rarely show.
 //!
 //! `query`, `preview`, `demo` and `sheet` all choose through [`choose`] (with
 //! [`DEFAULT_BLEND`]), so they agree.

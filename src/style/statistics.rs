@@ -184,15 +184,15 @@ pub struct AnchorScope {
 /// whatever the style (the neutral run's mean elbow angle 131°, the active, angry and sad
 /// runs' 78–90°), and a walk's reference holds its arms straighter. Anchored whole, a
 /// walk's style drew the run's hands out and down (the elbow angle further from the
-/// actor's than the input's in 9 of the 14 runs, the hand height in 8). So onto another action (the shift, for an input
-/// far from the example) only the arms' direction is anchored, each hand and elbow kept at
-/// the distance from the shoulder that the input and the change give it; near inputs (a
-/// dash's style on a run), whose examples bend their arms as the input does, are anchored
-/// whole. On the 28 cases that took the body statistics from +0.138 to +0.151 (runs
-/// +0.085 → +0.104, backward walks +0.190 → +0.199; the not-confident backward walk, whose
-/// styled take keeps its hands behind the back, back from −0.069 to +0.158), the signature
-/// from +0.202 to +0.201. Anchored in direction alone on the near dash → run too, the body
-/// statistics fell from +0.312 to +0.182.
+/// actor's than the input's in 9 of the 14 runs, the hand height in 8). So onto another
+/// action (the shift, for an input far from the example) only the arms' direction is
+/// anchored, each hand and elbow kept at the distance from the shoulder that the input and
+/// the change give it; near inputs (a dash's style on a run), whose examples bend their
+/// arms as the input does, are anchored whole. On the 28 cases that took the body
+/// statistics from +0.138 to +0.151 (runs +0.085 → +0.104, backward walks +0.190 → +0.199;
+/// the not-confident backward walk, whose styled take keeps its hands behind the back, back
+/// from −0.069 to +0.158), the signature from +0.202 to +0.201. Anchored in direction
+/// alone on the near dash → run too, the body statistics fell from +0.312 to +0.182.
 pub fn anchor_correction(
     base: &Statistics,
     reference: &Statistics,
