@@ -4,7 +4,12 @@
 //! gain there could be the method agreeing with itself. These statistics are computed from
 //! world joint positions and the frame time alone — no posture, no joint rotation, no body
 //! frame the method uses for its edits beyond the hip and shoulder lines — over the keyed
-//! range of a clip (one cycle of locomotion, the whole action otherwise):
+//! range of a clip (one cycle of locomotion, the whole action otherwise). One point is not a
+//! joint: a wrist's turn moves no joint, so each hand carries a marker, one unit out from the
+//! wrist along the line its forearm has at rest, placed by the hand joint's world rotation
+//! (as a marker glued to the back of the hand would be). Without it the measure was blind to
+//! the hands' turn, which is about 70 % of what the signature still finds between a styled
+//! output and the actor's take.
 //!
 //! | statistic | what | unit |
 //! | --- | --- | --- |
@@ -17,6 +22,8 @@
 //! | `hand_height` | mean hand height relative to the hip centre | leg lengths |
 //! | `hand_spread` | mean sideways distance of the hands from the body's middle | leg lengths |
 //! | `elbow` | mean elbow angle | degrees |
+//! | `wrist` | mean angle at the wrist between the elbow and the hand's marker | degrees |
+//! | `hand_pitch` | mean forward tilt of the wrist→marker line from hanging straight down | degrees |
 //! | `knee` | mean knee angle | degrees |
 //! | `foot_lift` | highest ankle above its planted height, mean of both feet | leg lengths |
 //! | `speed` | horizontal hip-centre travel over the range | leg lengths per second |
@@ -36,8 +43,11 @@ use crate::body::roles::Roles;
 use crate::motion::kinematics::ClipPoses;
 use crate::motion::skeleton::Skeleton;
 
+/// How many statistics there are.
+pub const STAT_COUNT: usize = 15;
+
 /// The statistics' names, in [`BodyStats::values`] order.
-pub const NAMES: [&str; 13] = [
+pub const NAMES: [&str; STAT_COUNT] = [
     "lean",
     "sway",
     "head_pitch",
@@ -47,6 +57,8 @@ pub const NAMES: [&str; 13] = [
     "hand_height",
     "hand_spread",
     "elbow",
+    "wrist",
+    "hand_pitch",
     "knee",
     "foot_lift",
     "speed",
@@ -56,7 +68,7 @@ pub const NAMES: [&str; 13] = [
 /// The statistics of one clip (see the module documentation).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BodyStats {
-    pub values: [f64; 13],
+    pub values: [f64; STAT_COUNT],
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -102,11 +114,13 @@ pub fn body_stats(
         })
         .collect();
     let ankle_floor = percentile(&mut ankles, 0.05);
-    let mut s: [Vec<f64>; 13] = Default::default();
+    let tips = [0, 1].map(|side| hand_tip_offset(skeleton, roles.arms[side].hand));
+    let mut series = Series::default();
     let mut swing: [Vec<f64>; 2] = Default::default();
     let mut lift = [f64::NEG_INFINITY; 2];
     for f in start..=end {
         let gp = poses.global_positions(f);
+        let gr = poses.global_rotations(f);
         let frames = body_frames(roles, gp);
         let centre = frames.pelvis_centre;
         let forward = horizontal(frames.pelvis.z_axis)
@@ -115,22 +129,39 @@ pub fn body_stats(
         let lateral = DVec3::Y.cross(forward);
         let shoulders = 0.5 * (gp[roles.arms[0].upper_arm] + gp[roles.arms[1].upper_arm]);
         let trunk = shoulders - centre;
-        s[0].push(trunk.dot(forward).atan2(trunk.y).to_degrees());
-        s[1].push(trunk.dot(lateral).atan2(trunk.y).to_degrees());
+        series
+            .lean
+            .push(trunk.dot(forward).atan2(trunk.y).to_degrees());
+        series
+            .sway
+            .push(trunk.dot(lateral).atan2(trunk.y).to_degrees());
         let neck = gp[roles.head] - shoulders;
         let tilt = |v: DVec3| v.dot(forward).atan2(v.y).to_degrees();
-        s[2].push(tilt(neck) - tilt(trunk));
-        s[3].push((centre.y - ankle_floor) / leg);
-        s[4].push(centre.y / leg);
+        series.head_pitch.push(tilt(neck) - tilt(trunk));
+        series.pelvis_height.push((centre.y - ankle_floor) / leg);
+        series.pelvis_y.push(centre.y / leg);
         for side in 0..2 {
             let a = &roles.arms[side];
             let (shoulder, elbow, hand) = (gp[a.upper_arm], gp[a.elbow], gp[a.hand]);
             swing[side].push((hand - shoulder).dot(forward) / arm);
-            s[6].push((hand.y - centre.y) / leg);
-            s[7].push((hand - centre).dot(lateral).abs() / leg);
-            s[8].push(angle_at(shoulder, elbow, hand));
+            series.hand_height.push((hand.y - centre.y) / leg);
+            series
+                .hand_spread
+                .push((hand - centre).dot(lateral).abs() / leg);
+            series.elbow.push(angle_at(shoulder, elbow, hand));
+            if let Some(offset) = tips[side] {
+                // A point on the hand, where the wrist's turn shows in a position.
+                let tip = hand + gr[a.hand] * offset;
+                series.wrist.push(angle_at(elbow, hand, tip));
+                let pointing = tip - hand;
+                series
+                    .hand_pitch
+                    .push(pointing.dot(forward).atan2(-pointing.y).to_degrees());
+            }
             let l = &roles.legs[side];
-            s[9].push(angle_at(gp[l.thigh], gp[l.knee], gp[l.foot]));
+            series
+                .knee
+                .push(angle_at(gp[l.thigh], gp[l.knee], gp[l.foot]));
             lift[side] = lift[side].max((gp[l.foot].y - ankle_floor) / leg);
         }
     }
@@ -142,16 +173,18 @@ pub fn body_stats(
     .length();
     BodyStats {
         values: [
-            mean(&s[0]),
-            spread(&s[1]),
-            mean(&s[2]),
-            mean(&s[3]),
-            spread(&s[4]),
+            mean(&series.lean),
+            spread(&series.sway),
+            mean(&series.head_pitch),
+            mean(&series.pelvis_height),
+            spread(&series.pelvis_y),
             0.5 * (spread(&swing[0]) + spread(&swing[1])),
-            mean(&s[6]),
-            mean(&s[7]),
-            mean(&s[8]),
-            mean(&s[9]),
+            mean(&series.hand_height),
+            mean(&series.hand_spread),
+            mean(&series.elbow),
+            mean(&series.wrist),
+            mean(&series.hand_pitch),
+            mean(&series.knee),
             0.5 * (lift[0] + lift[1]),
             travel / leg / seconds,
             segments.max(1) as f64 / seconds,
@@ -159,10 +192,34 @@ pub fn body_stats(
     }
 }
 
+/// The per-frame values the statistics are taken over.
+#[derive(Default)]
+struct Series {
+    lean: Vec<f64>,
+    sway: Vec<f64>,
+    head_pitch: Vec<f64>,
+    pelvis_height: Vec<f64>,
+    pelvis_y: Vec<f64>,
+    hand_height: Vec<f64>,
+    hand_spread: Vec<f64>,
+    elbow: Vec<f64>,
+    wrist: Vec<f64>,
+    hand_pitch: Vec<f64>,
+    knee: Vec<f64>,
+}
+
+/// A point on the hand, in the hand joint's frame: one unit along the line the forearm has
+/// at rest (the hand joint's own offset from the elbow), carried by the hand as a marker on
+/// it would be. End Sites are no guide: the Bandai-Namco walk's hands end at the wrist
+/// (an End Site of length zero) and its run's 5 cm beyond it. `None` for a hand at its elbow.
+fn hand_tip_offset(skeleton: &Skeleton, hand: usize) -> Option<DVec3> {
+    skeleton.offsets()[hand].try_normalize()
+}
+
 /// The spread of each statistic among a set of clips: what one unit of difference means.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Spreads {
-    pub values: [f64; 13],
+    pub values: [f64; STAT_COUNT],
 }
 
 impl Spreads {
@@ -181,10 +238,10 @@ impl Spreads {
 
     /// The root mean square of the spread-normalised differences of `a` and `b`.
     pub fn distance(&self, a: &BodyStats, b: &BodyStats) -> f64 {
-        let sum: f64 = (0..13)
+        let sum: f64 = (0..STAT_COUNT)
             .map(|k| ((a.values[k] - b.values[k]) / self.values[k]).powi(2))
             .sum();
-        (sum / 13.0).sqrt()
+        (sum / STAT_COUNT as f64).sqrt()
     }
 
     /// Of the statistics that an example changes clearly (by more than half a spread from
@@ -198,7 +255,7 @@ impl Spreads {
         output: &BodyStats,
     ) -> Option<f64> {
         let (mut clear, mut same) = (0usize, 0usize);
-        for k in 0..13 {
+        for k in 0..STAT_COUNT {
             let example = (reference.values[k] - base.values[k]) / self.values[k];
             if example.abs() <= 0.5 {
                 continue;
@@ -217,19 +274,96 @@ mod tests {
     use super::*;
 
     #[test]
-    fn identical_stats_are_at_distance_zero_and_a_spread_away_at_one_over_root_13() {
-        let a = BodyStats { values: [1.0; 13] };
+    fn identical_stats_are_at_distance_zero_and_a_spread_away_at_one_over_the_root_of_their_count()
+    {
+        let a = BodyStats {
+            values: [1.0; STAT_COUNT],
+        };
         let mut b = a.clone();
         let spreads = Spreads::of(&[&a, &b]);
         assert_eq!(spreads.distance(&a, &b), 0.0);
         b.values[3] += spreads.values[3];
-        assert!((spreads.distance(&a, &b) - (1.0f64 / 13.0).sqrt()).abs() < 1e-12);
+        assert!((spreads.distance(&a, &b) - (1.0 / STAT_COUNT as f64).sqrt()).abs() < 1e-12);
+    }
+
+    /// The rest pose of `skeleton` (one frame), with `turn` given to joint `turned`.
+    fn rest_with(skeleton: &Skeleton, turned: usize, turn: glam::DQuat) -> ClipPoses {
+        let mut rotations = vec![glam::DQuat::IDENTITY; skeleton.joint_count()];
+        rotations[turned] = turn;
+        let clip = crate::motion::skeleton::Clip::new(
+            1.0 / 30.0,
+            skeleton.joint_count(),
+            skeleton.offsets().to_vec(),
+            rotations,
+        )
+        .unwrap();
+        crate::motion::kinematics::forward_clip(skeleton, &clip)
+    }
+
+    fn value(stats: &BodyStats, name: &str) -> f64 {
+        stats.values[NAMES.iter().position(|n| *n == name).unwrap()]
+    }
+
+    #[test]
+    fn a_hand_bent_at_the_wrist_shows_in_the_wrist_angle_and_the_hand_pitch() {
+        let skeleton = crate::synth::humanoid();
+        let roles = Roles::find(&skeleton, None).unwrap();
+        let hand = roles.arms[0].hand;
+        let stats = |turn: glam::DQuat| {
+            let poses = rest_with(&skeleton, hand, turn);
+            body_stats(&skeleton, &roles, &poses, 1.0 / 30.0, 0..=0, 1)
+        };
+        // At rest the humanoid's arms and hands hang straight down.
+        let straight = stats(glam::DQuat::IDENTITY);
+        assert!((value(&straight, "wrist") - 180.0).abs() < 1e-6);
+        assert!(value(&straight, "hand_pitch").abs() < 1e-6);
+        // The left hand tipped 30° forward: its wrist at 150°, the right's at 180°.
+        let tipped = stats(glam::DQuat::from_rotation_x(-30f64.to_radians()));
+        assert!((value(&tipped, "wrist") - 165.0).abs() < 1e-6, "{tipped:?}");
+        assert!(
+            (value(&tipped, "hand_pitch") - 15.0).abs() < 1e-6,
+            "{tipped:?}"
+        );
+        // Turned about the forearm's own line, the hand shows no bend.
+        let twisted = stats(glam::DQuat::from_rotation_y(1.0));
+        assert!((value(&twisted, "wrist") - 180.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_hands_marker_ignores_the_hands_end_site_and_children() {
+        let skeleton = crate::synth::humanoid();
+        let mut specs = skeleton.to_joint_specs();
+        for spec in &mut specs {
+            // A hand whose child and End Site point across the palm, and one ending at
+            // the wrist (as the Bandai-Namco walk's hands do).
+            match spec.name.as_str() {
+                "LeftHandEnd" => {
+                    spec.offset = glam::DVec3::new(5.0, 0.0, 0.0);
+                    spec.end_site = Some(glam::DVec3::ZERO);
+                }
+                "RightHandEnd" => spec.end_site = Some(glam::DVec3::new(0.0, 0.0, 3.0)),
+                _ => {}
+            }
+        }
+        let other = Skeleton::new(specs).unwrap();
+        let roles = Roles::find(&skeleton, None).unwrap();
+        let turn = glam::DQuat::from_rotation_z(0.4);
+        let [a, b] = [&skeleton, &other].map(|s| {
+            let poses = rest_with(s, roles.arms[1].hand, turn);
+            body_stats(s, &roles, &poses, 1.0 / 30.0, 0..=0, 1)
+        });
+        assert_eq!(a, b);
+        assert!(value(&a, "wrist") < 179.0, "{a:?}");
     }
 
     #[test]
     fn agreement_counts_only_clear_changes() {
-        let spreads = Spreads { values: [1.0; 13] };
-        let zero = BodyStats { values: [0.0; 13] };
+        let spreads = Spreads {
+            values: [1.0; STAT_COUNT],
+        };
+        let zero = BodyStats {
+            values: [0.0; STAT_COUNT],
+        };
         let mut reference = zero.clone();
         reference.values[0] = 2.0;
         reference.values[1] = -3.0;

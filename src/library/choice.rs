@@ -106,14 +106,21 @@
 //! would have scored best, and how often the first choice is that one. On the Bandai
 //! leave-one-action-out libraries (`examples/bandai-library-without-run.tsv` queried with the
 //! 14 neutral-run cases, `…-without-walk-back.tsv` with the 14 walk-back cases; five actions
-//! per style), mean improvement on the posture signature / the body statistics:
+//! per style), mean improvement on the posture signature / the body statistics (with the
+//! wrists, [`mod@crate::evaluate::body_stats`]):
 //!
 //! | | run | walk-back |
 //! | --- | --- | --- |
-//! | the walk pair alone (library of one action) | +0.132 / +0.105 | +0.271 / +0.205 |
-//! | `k = 1` (the nearest: the dash for a run) | +0.243 / +0.302 | +0.271 / +0.205 |
-//! | `k = 2` | +0.318 / +0.289 | +0.271 / +0.205 |
-//! | `k = 3` | +0.318 / +0.289 | +0.271 / +0.205 |
+//! | the walk pair alone (library of one action) | +0.132 / +0.092 | +0.271 / +0.212 |
+//! | `k = 1` (the nearest: the dash for a run) | +0.243 / +0.266 | +0.271 / +0.212 |
+//! | `k = 2` | +0.318 / +0.301 | +0.271 / +0.212 |
+//! | `k = 3` | +0.318 / +0.301 | +0.271 / +0.212 |
+//!
+//! Measured earlier, on the thirteen body statistics before they read the wrists (which
+//! gave the rows above +0.105, +0.302, +0.289 for the runs and +0.205 for the walk-backs):
+//!
+//! | | run | walk-back |
+//! | --- | --- | --- |
 //! | `k = 3` before gaits anchored their arms' places ([`crate::style::statistics::AnchorScope`]) | +0.287 / +0.179 | +0.230 / +0.163 |
 //! | `k = 3` without the shrink (before far inputs took the stride) | +0.288 / +0.204 | +0.229 / +0.126 |
 //! | `k = 3`, sets more than [`FAR`] beyond the nearest blended too (the rule before; before the stride) | +0.260 / +0.149 | +0.234 / +0.125 |
@@ -121,21 +128,22 @@
 //! (Measured with the near and far rules above; the numbers before them, with every set
 //! applied the paper's way or shifted, were lower throughout.) By library size (the first
 //! 1, 2, 3 and 5 actions of each style: walk, the other of run and walk-back, dash, bow,
-//! guide), `k = 3`: runs +0.132 / +0.105, +0.132 / +0.105, +0.318 / +0.289,
-//! +0.318 / +0.289; walk-backs +0.271 / +0.205 at every size (every other example is more
+//! guide), `k = 3`: runs +0.132 / +0.092, +0.132 / +0.092, +0.318 / +0.301,
+//! +0.318 / +0.301; walk-backs +0.271 / +0.212 at every size (every other example is more
 //! than [`FAR`] beyond the walk). Adding examples never lowers the mean on either measure.
 //!
 //! `k = 3` is the default: with the cut above, `k = 2` and `k = 3` are the same here (the
 //! third nearest is further than [`FAR`] beyond the nearest, or non-cyclic), and 3 leaves
 //! room for libraries with more near examples. The nearest set is the best single one in
-//! 10 of 14 run cases on the signature (12 on the body statistics), and in 8 and 6 of the
-//! 14 walk-back cases; a perfect choice of one set would score +0.327 / +0.326 on the runs
-//! and +0.347 / +0.272 on the walk-backs. The dash alone scores a little better on the
-//! runs' body statistics than the blend (+0.302 against +0.289) and much worse on the
-//! signature (+0.243 against +0.318), so the blend of the near ones, not the nearest, is
-//! applied. The shrink as defined cost the runs' body statistics 0.025 (the row without it,
-//! measured before the stride); it is kept because it is what keeps a style's
-//! action-specific changes from stacking up when the examples are many and disagree, which
+//! 10 of 14 run cases on the signature (11 on the body statistics), and in 8 and 10 of the
+//! 14 walk-back cases; a perfect choice of one set would score +0.327 / +0.290 on the runs
+//! and +0.347 / +0.258 on the walk-backs. The dash alone scores worse than the blend of the
+//! near ones on both measures (+0.243 / +0.266 against +0.318 / +0.301; on the thirteen
+//! statistics without the wrists it had scored a little better on the body, +0.302 against
+//! +0.289), so the blend, not the nearest, is applied. The shrink as defined cost the runs'
+//! body statistics 0.025 (the row without it, measured before the stride); it is kept
+//! because it is what keeps a style's action-specific changes from stacking up when the
+//! examples are many and disagree, which
 //! two examples rarely show.
 //!
 //! `query`, `preview`, `demo` and `sheet` all choose through [`choose`] (with

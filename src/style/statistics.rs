@@ -177,7 +177,8 @@ pub struct AnchorScope {
 /// lengths behind the shoulders), and a styled run carries its hands nearer the styled
 /// walk's than the neutral run plus the walks' change does. Anchoring the arms' places
 /// between gaits took the 28 walk → run and walk-back cases from +0.177 to +0.202 on the
-/// signature and from +0.106 to +0.138 on the body statistics, and the 14 dash → run
+/// signature and from +0.106 to +0.138 on the body statistics (the thirteen, before they
+/// read the wrists; so are the numbers below), and the 14 dash → run
 /// cases from +0.211 to +0.243 and from +0.164 to +0.312, at the acceleration they had.
 ///
 /// How bent an arm is, though, belongs to the action: a run carries its elbows bent
