@@ -500,6 +500,46 @@ fn eval_reports_the_worst_frame_beside_the_99th_percentile() {
 }
 
 #[test]
+fn eval_says_per_body_statistic_how_far_from_the_truth_input_and_output_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The identity: the happy walk's features applied to their own base, the happy walk
+    // the truth.
+    let cases = format!(
+        "case\tstyle\tbase\treference\tinput\ttruth\nhappy\thappy\t{0}\t{1}\t{0}\t{1}\n",
+        sample("walk_neutral.bvh").display(),
+        sample("walk_happy.bvh").display(),
+    );
+    std::fs::write(d.join("identity.tsv"), cases).unwrap();
+    let (table, _) = ok(styledb(d).args(["eval", "identity.tsv"]));
+    let (_, rows) = table
+        .split_once("cases closer (1 with a truth):")
+        .unwrap_or_else(|| panic!("no per-statistic table: {table}"));
+    let rows: Vec<Vec<&str>> = rows
+        .lines()
+        .skip(2)
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    let names: Vec<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(names, styledb::evaluate::body_stats::NAMES, "{table}");
+    for r in &rows {
+        let (input, output): (f64, f64) = (r[1].parse().unwrap(), r[2].parse().unwrap());
+        let closer: usize = r[3].parse().unwrap();
+        assert!(input >= 0.0 && output >= 0.0 && closer <= 1, "{r:?}");
+        assert_eq!(closer == 1, output < input, "{r:?}");
+    }
+    // The identity gives back the happy walk: its changes of lean and arm swing are made.
+    for name in ["lean", "arm_swing"] {
+        let r = rows.iter().find(|r| r[0] == name).unwrap();
+        assert_eq!(r[3], "1", "{name}: {r:?}");
+    }
+    // Without a truth there is nothing to be closer to, and no table.
+    write_sample_case(d);
+    let (table, _) = ok(styledb(d).args(["eval", "cases.tsv"]));
+    assert!(!table.contains("cases closer"), "{table}");
+}
+
+#[test]
 fn plot_draws_curves_of_a_chosen_channel() {
     let dir = tempfile::tempdir().unwrap();
     styledb(dir.path())

@@ -599,6 +599,73 @@ fn ceiling_distance(truth: &AnalysedMotion) -> Option<f64> {
 /// is taken over the distinct base, reference, input and truth clips of all `results`, then
 /// every case gets its improvement on that measure and its agreement.
 pub fn score_body_stats(results: &mut [CaseResult]) {
+    let spreads = body_spreads(results);
+    for r in results.iter_mut() {
+        let s = &r.stats;
+        if let Some(truth) = &s.truth {
+            let d_in = spreads.distance(&s.input, truth);
+            let score = |d: f64| if d_in > 0.0 { 1.0 - d / d_in } else { 0.0 };
+            r.body_improvement = Some(score(spreads.distance(&s.output, truth)));
+            r.naive_body_improvement = Some(score(spreads.distance(&s.naive, truth)));
+        }
+        r.agreement = spreads.agreement(&s.base, &s.reference, &s.input, &s.output);
+    }
+}
+
+/// How far one body statistic is from the truth over the cases that have one: where the
+/// body statistics' improvement comes from, and where it is lost.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StatisticError {
+    pub name: &'static str,
+    /// Mean distance of the input's value from the truth's, in the statistic's spread
+    /// ([`Spreads`], as [`score_body_stats`] takes it).
+    pub input: f64,
+    /// The same for the output.
+    pub output: f64,
+    /// Cases in which the output is closer to the truth than the input.
+    pub closer: usize,
+    /// Cases with a truth.
+    pub cases: usize,
+}
+
+/// Each body statistic's [`StatisticError`] over `results` (empty without a truth).
+pub fn body_statistic_errors(results: &[CaseResult]) -> Vec<StatisticError> {
+    let spreads = body_spreads(results);
+    let with_truth: Vec<(&BodyStats, &BodyStats, &BodyStats)> = results
+        .iter()
+        .filter_map(|r| {
+            let s = &r.stats;
+            s.truth.as_ref().map(|t| (&s.input, &s.output, t))
+        })
+        .collect();
+    if with_truth.is_empty() {
+        return Vec::new();
+    }
+    let n = with_truth.len() as f64;
+    body_stats::NAMES
+        .iter()
+        .enumerate()
+        .map(|(k, &name)| {
+            let off = |a: &BodyStats, t: &BodyStats| {
+                (a.values[k] - t.values[k]).abs() / spreads.values[k]
+            };
+            StatisticError {
+                name,
+                input: with_truth.iter().map(|(i, _, t)| off(i, t)).sum::<f64>() / n,
+                output: with_truth.iter().map(|(_, o, t)| off(o, t)).sum::<f64>() / n,
+                closer: with_truth
+                    .iter()
+                    .filter(|(i, o, t)| off(o, t) < off(i, t))
+                    .count(),
+                cases: with_truth.len(),
+            }
+        })
+        .collect()
+}
+
+/// Each body statistic's spread over the distinct base, reference, input and truth clips of
+/// `results`.
+fn body_spreads(results: &[CaseResult]) -> Spreads {
     let mut clips: Vec<&BodyStats> = Vec::new();
     for r in results.iter() {
         let s = &r.stats;
@@ -616,17 +683,7 @@ pub fn score_body_stats(results: &mut [CaseResult]) {
             }
         }
     }
-    let spreads = Spreads::of(&clips);
-    for r in results.iter_mut() {
-        let s = &r.stats;
-        if let Some(truth) = &s.truth {
-            let d_in = spreads.distance(&s.input, truth);
-            let score = |d: f64| if d_in > 0.0 { 1.0 - d / d_in } else { 0.0 };
-            r.body_improvement = Some(score(spreads.distance(&s.output, truth)));
-            r.naive_body_improvement = Some(score(spreads.distance(&s.naive, truth)));
-        }
-        r.agreement = spreads.agreement(&s.base, &s.reference, &s.input, &s.output);
-    }
+    Spreads::of(&clips)
 }
 
 /// Whether the signature compares `field`: the paper's fields but the travel (the absolute

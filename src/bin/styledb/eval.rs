@@ -303,6 +303,29 @@ pub(crate) fn print_table(results: &[CaseResult]) -> Result<()> {
             )?;
         }
     }
+    let errors = styledb::evaluate::body_statistic_errors(results);
+    if let Some(first) = errors.first() {
+        outln!(
+            "\nbody statistics: mean distance from the truth in spreads, and cases closer ({} with a truth):",
+            first.cases
+        )?;
+        outln!(
+            "{:<30} {:>7} {:>7} {:>7}",
+            "statistic",
+            "input",
+            "output",
+            "closer"
+        )?;
+        for e in &errors {
+            outln!(
+                "{:<30} {:>7.2} {:>7.2} {:>7}",
+                e.name,
+                e.input,
+                e.output,
+                e.closer
+            )?;
+        }
+    }
     Ok(())
 }
 
