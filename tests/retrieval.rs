@@ -171,6 +171,58 @@ fn a_mix_of_styles_is_the_weighted_sum_of_their_choices() {
     ));
 }
 
+// Regression: a library of walk styles queried with a punch chose a walk pair and then
+// failed on the keytimes ("the features have 3 keytimes and the input 5"); onto another kind
+// of action the shift carries the trunk's carriage, and says so.
+#[test]
+fn a_gaits_style_onto_an_action_shifts_the_trunk_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    library(dir.path());
+    let input = sample("punch_straight.bvh");
+    let (out, err) = ok(styledb(dir.path())
+        .args(["--db", "lib.sqlite", "query", "--style", "tired", "--json"])
+        .arg(&input)
+        .args(["-o", "out.bvh"]));
+    let report: serde_json::Value =
+        serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}{err}"));
+    let applied = &report["applied"];
+    assert_eq!(applied["transfer"], "shift", "{applied}");
+    assert_eq!(applied["other_kind"], true, "{applied}");
+    assert_eq!(applied["temporal"], false, "{applied}");
+    assert_eq!(applied["stride"], false, "{applied}");
+    let frames = styledb::read_motion(&input).unwrap().clip.frame_count();
+    assert_eq!(report["output"]["frames"].as_u64(), Some(frames as u64));
+    let (said, _) = ok(styledb(dir.path())
+        .args(["--db", "lib.sqlite", "query", "--style", "tired"])
+        .arg(&input)
+        .args(["-o", "out.bvh"]));
+    assert!(said.contains("another kind of action"), "{said}");
+    // A file's features likewise; asked the paper's way, the keytimes refuse, and the hint
+    // says what would apply.
+    ok(styledb(dir.path())
+        .args(["extract", "--base"])
+        .arg(sample("walk_neutral.bvh"))
+        .arg("--reference")
+        .arg(sample("walk_tired.bvh"))
+        .args(["-o", "tired.sfeat"]));
+    let (_, err) = ok(styledb(dir.path())
+        .args(["apply", "--feature", "tired.sfeat"])
+        .arg(&input)
+        .args(["-o", "a.bvh"]));
+    assert!(err.contains("another kind of action"), "{err}");
+    let refused = styledb(dir.path())
+        .args(["apply", "--feature", "tired.sfeat", "--transfer", "paper"])
+        .arg(&input)
+        .args(["-o", "b.bvh"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&refused.get_output().stderr).into_owned();
+    assert!(
+        err.contains("keytimes") && err.contains("--transfer shift"),
+        "{err}"
+    );
+}
+
 #[test]
 fn query_json_and_explain_show_each_term_and_list_the_action_and_effector() {
     let dir = tempfile::tempdir().unwrap();

@@ -546,3 +546,51 @@ fn a_walk_style_on_another_actors_walk_keeps_the_feet_still() {
     let acc = case["acceleration_ratio"].as_f64().unwrap();
     assert!(acc < 1.2, "p99 acceleration {acc:.2} times the input's");
 }
+
+/// Regression: a walk's style on a bow (and a bow's or a guide's on a walk or a run) failed on
+/// the keytimes. Onto another kind of action only the trunk's and head's carriage is shifted
+/// (`examples/bandai-cross-kind.tsv`): the whole shift had scored −0.44 on the signature and
+/// −0.58 on the body statistics (a bow's change is how deep it bows; a walk's hands broke a
+/// bow's wrists). The carriage alone is clean and leaves the motion no further from the
+/// actor's than the input on average, and the old style, a carriage, comes closer in every
+/// direction.
+#[test]
+fn onto_another_kind_of_action_the_carriage_carries_and_nothing_breaks() {
+    let Some(data) =
+        common::shared_data("onto_another_kind_of_action_the_carriage_carries_and_nothing_breaks")
+    else {
+        return;
+    };
+    let cases = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join("bandai-cross-kind.tsv");
+    let report = eval_json(&cases, &data);
+    let report = report.as_array().unwrap();
+    assert_eq!(report.len(), 84);
+    let number = |c: &serde_json::Value, k: &str| c[k].as_f64().unwrap();
+    let mean = |k: &str| report.iter().map(|c| number(c, k)).sum::<f64>() / 84.0;
+    for c in report {
+        let name = c["case"].as_str().unwrap();
+        assert_eq!(c["transfer"], "shift", "{name}");
+        assert!(number(c, "acceleration_ratio") < 1.1, "{name}: accel");
+        assert!(number(c, "new_sliding") < 0.01, "{name}: sliding");
+        assert!(number(c, "below_ground") < 0.01, "{name}: below the ground");
+        assert!(
+            (number(c, "duration_ratio") - 1.0).abs() < 0.02,
+            "{name}: timing"
+        );
+        if c["style"] == "old" {
+            assert!(number(c, "body_improvement") > 0.1, "{name}: {c}");
+        }
+    }
+    assert!(
+        mean("improvement") > -0.02,
+        "signature {:.3}",
+        mean("improvement")
+    );
+    assert!(
+        mean("body_improvement") > 0.0,
+        "body {:.3}",
+        mean("body_improvement")
+    );
+}

@@ -575,6 +575,80 @@ fn the_shift_transfer_parses_and_carries_the_mean_lean() {
     );
 }
 
+/// Onto another kind of action (a gait's style on a punch, a punch's on a walk) the keytimes
+/// name different events: the shift of the mean posture applies, over the input's own
+/// timing, to the trunk's and head's carriage alone; the limbs and the pelvis keep the
+/// input's, and the transfers that read the keytimes refuse.
+#[test]
+fn onto_another_kind_of_action_only_the_trunks_carriage_is_shifted() {
+    use styledb::apply::{ApplyError, Transfer};
+    use styledb::body::posture::{FIELDS, Field};
+    use styledb::features::keyed_mean;
+    let walk = prepare(&sample("walk_neutral.bvh"));
+    let lean = prepare(&sample("walk_lean15.bvh"));
+    let punch = prepare(&sample("punch_straight.bvh"));
+    let strong = prepare(&sample("punch_strong.bvh"));
+    let shift = ApplyOptions {
+        transfer: Transfer::Shift,
+        ..ApplyOptions::default()
+    };
+    for (f, input) in [
+        (features(&walk, &lean), &punch),
+        (features(&punch, &strong), &walk),
+    ] {
+        assert!(styledb::apply::is_other_kind(&f, &input.analysis));
+        for transfer in [Transfer::Paper, Transfer::Statistics] {
+            let refused = input.styled(
+                &f,
+                ApplyOptions {
+                    transfer,
+                    ..ApplyOptions::default()
+                },
+            );
+            assert!(
+                matches!(refused, Err(ApplyError::KeyCount { .. })),
+                "{transfer:?}: {:?}",
+                refused.map(|s| s.clip.frame_count())
+            );
+        }
+        let out = styled(&f, input, shift);
+        // The input's own timing and keytimes.
+        assert_eq!(out.clip.frame_count(), input.analysis.clip.frame_count());
+        let own = &out.keys[out.own_keys..out.own_keys + input.analysis.keys.len()];
+        assert_eq!(own, input.analysis.keys.as_slice());
+        // Only the trunk's carriage moves, by the style's change of it.
+        let change = {
+            let (b, r) = f.statistics.as_ref().expect("statistics");
+            styledb::body::posture::difference(&r.mean(), &b.mean())
+        };
+        let (before, after) = (
+            keyed_mean(&input.analysis),
+            keyed_mean(&output_analysis(input, &out)),
+        );
+        let moved = styledb::body::posture::difference(&after, &before);
+        for field in FIELDS {
+            let (got, wanted) = (moved.get(field), change.get(field));
+            if field.is_trunk_carriage() {
+                assert!(
+                    (got - wanted).length() < 0.2 * wanted.length().max(0.05),
+                    "{}: moved {got} for the style's {wanted}",
+                    field.name()
+                );
+            } else if field != Field::PelvisAbsoluteVelocity {
+                assert!(got.length() < 0.02, "{}: moved {got}", field.name());
+            }
+        }
+    }
+    // The walk's lean leans the punch.
+    let out = styled(&features(&walk, &lean), &punch, shift);
+    let wanted = trunk_tilt(&lean, &lean.analysis.clip) - trunk_tilt(&walk, &walk.analysis.clip);
+    let got = trunk_tilt(&punch, &out.clip) - trunk_tilt(&punch, &punch.analysis.clip);
+    assert!(
+        wanted > 5.0 && (got - wanted).abs() < 0.25 * wanted,
+        "the punch leans {got:.2}° for the style's {wanted:.2}°"
+    );
+}
+
 /// A style that widens the step moves each planted foot outwards by half the change of the
 /// feet's lateral separation and holds it there through the contact: the feet land wider
 /// and do not slide. (Before, planted feet kept the input's footprints exactly, so a
@@ -1610,7 +1684,8 @@ fn the_anchor_moves_the_arms_places_between_gaits_only() {
 }
 
 /// The anchor's scope: the arms' places only where the example's base and reference and
-/// the input are all gaits; joint rotations where the rigs are laid out alike.
+/// the input are all gaits; joint rotations where the rigs are laid out alike; nothing onto
+/// another kind of action.
 #[test]
 fn the_anchor_scope_needs_gaits_on_both_sides_for_the_arms() {
     use styledb::apply::{Transfer, anchor_scope};
@@ -1627,10 +1702,13 @@ fn the_anchor_scope_needs_gaits_on_both_sides_for_the_arms() {
     };
     // A gait's example on a gait.
     assert!(scope(&gait, &run).gaits);
-    // A gait's example on an action, and an action's example on a gait or an action.
-    assert!(!scope(&gait, &uppercut).gaits);
-    assert!(!scope(&punch, &run).gaits);
+    // An action's example on an action of its kind.
     assert!(!scope(&punch, &uppercut).gaits);
+    // A gait's example on an action and an action's on a gait are not anchored: one kind
+    // of action's posture is no place for another's.
+    for (f, input) in [(&gait, &uppercut), (&punch, &run)] {
+        assert!(anchor_scope(f, &input.analysis, Transfer::Shift).is_none());
+    }
     // The samples share one rig.
     assert!(scope(&gait, &run).same_rest_layout);
     // A set that knows no rest layout is not anchored at all.

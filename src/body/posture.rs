@@ -256,6 +256,17 @@ impl Field {
         )
     }
 
+    /// Whether the field is the trunk's and the head's carriage: how the back is bent and
+    /// turned over the pelvis, and how the head is turned and where it sits over the
+    /// shoulders. What a style shifts onto another kind of action
+    /// ([`crate::style::apply::is_other_kind`]), where the limbs and the pelvis do the action.
+    pub const fn is_trunk_carriage(self) -> bool {
+        matches!(
+            self,
+            Field::BackRotation | Field::NeckRotation | Field::HeadPosition
+        )
+    }
+
     /// Whether the field is where a shoulder (an upper-arm joint) is over its clavicle.
     pub const fn is_shoulder(self) -> bool {
         matches!(

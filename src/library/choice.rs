@@ -303,6 +303,21 @@ pub fn transfer_note(transfer: Transfer) -> Option<&'static str> {
     }
 }
 
+/// [`transfer_note`] for `features` applied by `transfer` to the motion analysed in
+/// `input`: onto another kind of action, what carries to it
+/// ([`crate::style::apply::OTHER_KIND_NOTE`]).
+pub fn applied_note(
+    transfer: Transfer,
+    features: &StyleFeatures,
+    input: &crate::body::analysis::Analysis,
+) -> Option<&'static str> {
+    if transfer == Transfer::Shift && crate::style::apply::is_other_kind(features, input) {
+        Some(crate::style::apply::OTHER_KIND_NOTE)
+    } else {
+        transfer_note(transfer)
+    }
+}
+
 /// The weights of sets at `distances` (nearest first): `exp(−(dᵢ − d₀))`, normalised.
 pub fn weights(distances: &[f64]) -> Vec<f64> {
     let nearest = distances.iter().copied().fold(f64::INFINITY, f64::min);

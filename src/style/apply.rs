@@ -169,7 +169,8 @@ impl Default for ApplyOptions {
 pub enum ApplyError {
     #[error(
         "the features have {features} keytimes and the input {input}: the input needs keytimes \
-         that match, or features of the same kind of action"
+         that match, features of the same kind of action, or the shift transfer (which needs \
+         features with posture statistics)"
     )]
     KeyCount { features: usize, input: usize },
     #[error("scale {0} is not a finite number")]
@@ -741,12 +742,41 @@ pub fn anchor_scope(
     transfer: Transfer,
 ) -> Option<AnchorScope> {
     let rest = features.rest.as_ref()?;
+    if is_other_kind(features, input) {
+        return None;
+    }
     Some(AnchorScope {
         same_rest_layout: rest.is_like(&input.track.body.rest),
         gaits: features.base.cyclic && features.reference.cyclic && input.cyclic,
         reach_kept: transfer == Transfer::Shift,
     })
 }
+
+/// Whether `features` come from another kind of action than the motion analysed in `input`:
+/// a gait's onto an action or the other way round, or an action of another number of
+/// keytimes. Their keytimes then name different events: only [`Transfer::Shift`], which
+/// reads none of them, applies ([`apply_clip`]), over the input's own timing, and it shifts
+/// only the trunk's and the head's carriage ([`Field::is_trunk_carriage`]); the anchor is
+/// off ([`anchor_scope`]), since one kind of action's posture is no place for another's.
+///
+/// Measured on the 84 Bandai-Namco cases of the 14 styles' walk pairs onto the neutral bow
+/// and guide, and their bow and guide pairs onto the neutral walk and run, against the
+/// actor's styled takes (signature / body statistics; the input unchanged scores 0): the
+/// whole shift −0.442 / −0.582 (a bow's change is mostly how deep it bows: a proud bow's
+/// shallower one leaned a walk back, −2.5 on the signature; a walk's hands turned on a bow's
+/// broke its wrists, 0.7 → 3.8 spreads from the actor's); without the hands' turn −0.058 /
+/// −0.214; without any limb −0.013 / −0.009; the trunk and head alone −0.005 / +0.016, at
+/// 1.00 times the input's p99 acceleration. Little carries from one kind of action to
+/// another beyond the trunk's carriage, and that only for the styles that are a carriage:
+/// the old style gains +0.15 to +0.35 on the body statistics in all six directions, the
+/// tired one in three; most others move within ±0.05.
+pub fn is_other_kind(features: &StyleFeatures, input: &Analysis) -> bool {
+    features.base.cyclic != input.cyclic || features.keytime_count() != input.keys.len()
+}
+
+/// What [`is_other_kind`] means for the user, as a clause to follow the choice.
+pub const OTHER_KIND_NOTE: &str = "another kind of action than the examples': only the \
+     trunk's and head's carriage shifted, over the input's own timing";
 
 /// The lowest height joint `j` reaches in `poses`.
 fn lowest(poses: &crate::motion::kinematics::ClipPoses, j: usize) -> f64 {
@@ -805,10 +835,17 @@ impl<'a> FrameApplier<'a> {
                 (Transfer::Statistics, Some((base, reference)), Some(own)) => {
                     Some((*own, StatisticsChange::between(base, reference)))
                 }
-                (Transfer::Shift, Some((base, reference)), Some(own)) => Some((
-                    *own,
-                    StatisticsChange::between(base, reference).without_spread(),
-                )),
+                (Transfer::Shift, Some((base, reference)), Some(own)) => {
+                    let change = StatisticsChange::between(base, reference).without_spread();
+                    Some((
+                        *own,
+                        if is_other_kind(features, input) {
+                            change.only(Field::is_trunk_carriage)
+                        } else {
+                            change
+                        },
+                    ))
+                }
                 _ => None,
             },
             anchor: match (
@@ -2200,12 +2237,27 @@ pub fn apply_clip(
     if !options.scale.is_finite() {
         return Err(ApplyError::Scale(options.scale));
     }
-    if input.keys.len() != features.keytime_count() {
-        return Err(ApplyError::KeyCount {
-            features: features.keytime_count(),
-            input: input.keys.len(),
-        });
-    }
+    // Onto another kind of action (a walk's style on a bow, a bow's on a run) the keytimes
+    // name different events, so nothing timed by them carries over; the shift of the mean
+    // posture does, over the input's own keys and timing.
+    let options = if is_other_kind(features, input) {
+        if options.transfer != Transfer::Shift || features.statistics.is_none() {
+            return Err(ApplyError::KeyCount {
+                features: features.keytime_count(),
+                input: input.keys.len(),
+            });
+        }
+        ApplyOptions {
+            parts: Parts {
+                temporal: false,
+                stride: false,
+                ..options.parts
+            },
+            ..options
+        }
+    } else {
+        options
+    };
     // Only cyclic motion is styled as a loop: an action that starts and ends at rest may
     // well read as one repetition of a loop, but its segments do not go round.
     let looping =

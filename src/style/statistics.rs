@@ -106,6 +106,22 @@ impl StatisticsChange {
         StatisticsChange { shift, ratio }
     }
 
+    /// The same change with only the fields `keep` says kept: the others' means and
+    /// spreads left as they are.
+    pub fn only(self, keep: impl Fn(posture::Field) -> bool) -> StatisticsChange {
+        let mut out = StatisticsChange {
+            shift: Posture::ZERO,
+            ratio: [1.0; POSTURE_LEN],
+        };
+        for f in FIELDS.into_iter().filter(|&f| keep(f)) {
+            out.shift.set(f, self.shift.get(f));
+            for k in f.range() {
+                out.ratio[k] = self.ratio[k];
+            }
+        }
+        out
+    }
+
     /// The same change of the mean, with every spread kept as it is.
     pub fn without_spread(self) -> StatisticsChange {
         StatisticsChange {
@@ -291,6 +307,39 @@ mod tests {
 
     fn statistics_at(mean: Posture) -> Statistics {
         Statistics::of(&[mean])
+    }
+
+    #[test]
+    fn a_change_kept_for_some_fields_leaves_the_others_alone() {
+        let neck = |x: f64| posture_with(Field::NeckRotation, DVec3::new(x, 0.0, 0.0));
+        let base = Statistics::of(&[neck(0.2), neck(0.3)]);
+        let [mut a, mut b] = [neck(0.5), neck(0.8)];
+        a.set(Field::LeftHandPosition, DVec3::new(0.1, 0.2, 0.3));
+        b.set(Field::LeftHandPosition, DVec3::new(0.2, 0.2, 0.3));
+        let reference = Statistics::of(&[a, b]);
+        let change = StatisticsChange::between(&base, &reference);
+        let neck_x = Field::NeckRotation.range().start;
+        assert!(
+            (change.ratio[neck_x] - 2.0).abs() < 1e-9,
+            "{:?}",
+            change.ratio
+        );
+        let kept = change.clone().only(|f| f == Field::NeckRotation);
+        assert_eq!(
+            kept.shift.get(Field::NeckRotation),
+            change.shift.get(Field::NeckRotation)
+        );
+        assert_eq!(kept.shift.get(Field::LeftHandPosition), DVec3::ZERO);
+        for f in FIELDS {
+            for k in f.range() {
+                let wanted = if f == Field::NeckRotation {
+                    change.ratio[k]
+                } else {
+                    1.0
+                };
+                assert_eq!(kept.ratio[k], wanted, "{}", f.name());
+            }
+        }
     }
 
     #[test]

@@ -89,7 +89,7 @@ pub fn carry_over(
     how: TransferArg,
     only: Option<styledb::apply::Parts>,
 ) -> CarryOver {
-    use styledb::library::choice::{furthest_distance, plan_for, transfer_note};
+    use styledb::library::choice::{applied_note, furthest_distance, plan_for, transfer_note};
     if let TransferArg::Fixed(transfer) = how {
         return CarryOver {
             parts: only.unwrap_or_default(),
@@ -124,8 +124,17 @@ pub fn carry_over(
         None => None,
     };
     let from_older_files = older_note.is_some();
+    // Onto another kind of action than any weighted file's, say what carries.
+    let other_kind = files
+        .iter()
+        .find(|(_, f, w)| *w != 0.0 && styledb::apply::is_other_kind(f, &input.analysis))
+        .map(|&(_, f, _)| f);
+    let note_of = |transfer| match other_kind {
+        Some(f) => applied_note(transfer, f, &input.analysis),
+        None => transfer_note(transfer),
+    };
     let note = match distance {
-        Some(d) => transfer_note(transfer).map(|n| format!("{n} (distance {d:.2})")),
+        Some(d) => note_of(transfer).map(|n| format!("{n} (distance {d:.2})")),
         None => older_note,
     };
     CarryOver {

@@ -13,7 +13,10 @@ pub fn hint(e: &anyhow::Error) -> Option<&'static str> {
             return Some("give matching keytimes with --base-keys and --reference-keys");
         }
         if let Some(ApplyError::KeyCount { .. }) = cause.downcast_ref::<ApplyError>() {
-            return Some("give the input keytimes that match with --keys");
+            return Some(
+                "give the input keytimes that match with --keys, or carry the trunk's and head's \
+                 carriage alone with --transfer shift (or auto)",
+            );
         }
         if cause.downcast_ref::<RoleError>().is_some() {
             return Some(

@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use styledb::apply::ApplyOptions;
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose, transfer_note};
+use styledb::library::choice::{ChoiceRequest, applied_note, choose};
 use styledb::preview::{PageInfo, Track, html, scale_steps};
 use styledb::store::Store;
 
@@ -146,7 +146,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
                     "style '{style}' from {}: feature set {}{}",
                     db.display(),
                     choice.id,
-                    transfer_note(choice.transfer)
+                    applied_note(choice.transfer, &choice.features, &input.prepared.analysis)
                         .map(|n| format!(", {n}"))
                         .unwrap_or_default()
                 );

@@ -4,8 +4,8 @@ use std::sync::Mutex;
 use anyhow::{Context, Result, bail};
 use styledb::apply::Parts;
 use styledb::library::choice::{
-    Choice, ChoiceError, ChoiceRequest, DEFAULT_BLEND, FAR, choose_blended, choose_mix,
-    transfer_note,
+    Choice, ChoiceError, ChoiceRequest, DEFAULT_BLEND, FAR, applied_note, choose_blended,
+    choose_mix,
 };
 use styledb::library::validate::printable;
 use styledb::store::Store;
@@ -252,6 +252,7 @@ fn explain(
 fn report(
     input: &styledb::descriptors::Descriptors,
     choice: &Choice,
+    other_kind: bool,
     args: &Args,
     output: &Path,
     frames: usize,
@@ -283,11 +284,12 @@ fn report(
         },
         "applied": {
             "scale": args.scale,
-            "temporal": choice.parts.temporal,
+            "temporal": choice.parts.temporal && !other_kind,
             "keyposes": choice.parts.keyposes,
             "trajectories": choice.parts.trajectories,
-            "stride": choice.parts.stride,
+            "stride": choice.parts.stride && !other_kind,
             "transfer": format!("{:?}", choice.transfer).to_lowercase(),
+            "other_kind": other_kind,
             "anchor": args.anchor,
         },
         "ranked": ranked,
@@ -343,6 +345,7 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
         return Ok(serde_json::to_string_pretty(&report(
             &input.record.descriptors,
             &choice,
+            styledb::apply::is_other_kind(&choice.features, &input.prepared.analysis),
             args,
             &job.output,
             styled.clip.frame_count(),
@@ -375,7 +378,7 @@ fn style_file(args: &Args, shared: &Shared, job: &Job, show_ranking: bool) -> Re
         distance
             .map(|d| format!(", distance {d:.3}"))
             .unwrap_or_default(),
-        transfer_note(choice.transfer)
+        applied_note(choice.transfer, &choice.features, &input.prepared.analysis)
             .map(|n| format!(", {n}"))
             .unwrap_or_default(),
         printable(&job.input.display().to_string()),

@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use styledb::body::analysis::AnalysedMotion;
 use styledb::kinematics::forward_clip;
-use styledb::library::choice::{ChoiceRequest, choose, transfer_note};
+use styledb::library::choice::{ChoiceRequest, applied_note, choose};
 use styledb::library::validate::printable;
 use styledb::preview::Track;
 use styledb::sheet::{Card, html};
@@ -134,7 +134,7 @@ pub fn run(args: Args, db: &Path) -> Result<()> {
             ),
             (
                 "applied".to_string(),
-                transfer_note(choice.transfer)
+                applied_note(choice.transfer, &choice.features, &analysed.analysis)
                     .unwrap_or("as extracted")
                     .to_string(),
             ),
