@@ -283,9 +283,18 @@ fn extract_writes_no_feature_file_that_apply_would_refuse() {
 #[test]
 fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     let (f, bytes) = tired_features();
-    assert_eq!(bytes[5], 8);
-    assert_eq!(codec::FORMAT_VERSION, 8);
+    assert_eq!(bytes[5], 9);
+    assert_eq!(codec::FORMAT_VERSION, 9);
     assert!(f.statistics.is_some());
+    assert!(f.wrists.is_some());
+    // Wrist bends that are not angles within half a turn are refused.
+    for bad in [f64::NAN, -0.1, 3.2] {
+        let mut g = f.clone();
+        if let Some(w) = &mut g.wrists {
+            w.reference[1] = bad;
+        }
+        assert!(codec::validate(&g).is_err(), "{bad}");
+    }
     assert!(f.rest.is_some());
     assert!(f.base_descriptors.as_ref().is_some_and(|d| d.cyclic));
     // The samples' rig has clavicles, and the tired walk moves its shoulders.
@@ -338,7 +347,7 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
     };
     // A version 7 file whose postures already have today's 54 numbers is not one: refused,
     // not read unwidened.
-    let mut relabelled = bytes.clone();
+    let mut relabelled = codec::encode_as(f, 8).unwrap();
     relabelled[5] = 7;
     let body = relabelled.len() - codec::CHECKSUM_LEN;
     let digest = <sha2::Sha256 as sha2::Digest>::digest(&relabelled[..body]);
@@ -348,9 +357,17 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
         err.contains("54 numbers in a format whose postures have 48"),
         "{err}"
     );
-    // Version 7 has no shoulder places: it reads with shoulders the style does not move;
-    // version 6 also without the descriptors of the base.
-    let without_shoulders = without(f, &shoulders);
+    // Version 8 has no wrists' bends: it reads without, and its wrists apply unbounded.
+    let without_wrists = StyleFeatures {
+        wrists: None,
+        ..f.clone()
+    };
+    let old = codec::encode_as(f, 8).unwrap();
+    assert_eq!(old[5], 8);
+    assert_eq!(codec::decode(&old).unwrap(), without_wrists, "version 8");
+    // Version 7 has no shoulder places either: it reads with shoulders the style does not
+    // move; version 6 also without the descriptors of the base.
+    let without_shoulders = without(&without_wrists, &shoulders);
     let old = codec::encode_as(f, 7).unwrap();
     assert_eq!(old[5], 7);
     assert_eq!(codec::decode(&old).unwrap(), without_shoulders, "version 7");
@@ -413,7 +430,7 @@ fn feature_files_carry_a_checksum_and_version_1_files_still_read() {
         v2[6..v2.len() - codec::CHECKSUM_LEN],
         "2 is 1 closed by a checksum"
     );
-    assert!(codec::encode_as(f, 9).is_none());
+    assert!(codec::encode_as(f, 10).is_none());
     let mut flipped = bytes.clone();
     let middle = flipped.len() / 2;
     flipped[middle] ^= 0x01;

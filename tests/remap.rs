@@ -272,6 +272,11 @@ fn any_features() -> impl Strategy<Value = StyleFeatures> {
                         speed: 1.0,
                         action: None,
                     }),
+                    // Sides told apart, so that a mirror that forgot to swap them shows.
+                    wrists: Some(styledb::features::WristBends {
+                        base: [0.3, 0.5],
+                        reference: [0.4, 0.9],
+                    }),
                 }
             },
         )

@@ -53,6 +53,7 @@ fn small_features(k: usize) -> StyleFeatures {
         statistics: None,
         rest: None,
         base_descriptors: None,
+        wrists: None,
     }
 }
 

@@ -594,3 +594,33 @@ fn onto_another_kind_of_action_the_carriage_carries_and_nothing_breaks() {
         mean("body_improvement")
     );
 }
+
+/// Regression: a guide's style on a bow bent the bow's wrists as neither take does: the
+/// guide's hand turn laid on the bow's hanging forearm (active, proud and sad: 164° in the
+/// neutral bow, 147°, 145° and 143° out, 173°, 171° and 168° in the actor's styled bows).
+/// A styled wrist bends no further than the input's own most and what the example adds at
+/// its most (155°, 161° and 158° now).
+#[test]
+fn a_guides_hand_turn_does_not_break_a_bows_wrist() {
+    let Some(data) = common::shared_data("a_guides_hand_turn_does_not_break_a_bows_wrist") else {
+        return;
+    };
+    let wrist = stat_index("wrist");
+    for style in ["active", "proud", "sad"] {
+        let case = bandai_case(
+            &data,
+            [
+                "guide_normal_001",
+                &format!("guide_{style}_001"),
+                "bow_normal_001",
+                &format!("bow_{style}_001"),
+            ],
+        );
+        let value = |which: &str| case["stats"][which]["values"][wrist].as_f64().unwrap();
+        let (input, output) = (value("input"), value("output"));
+        assert!(
+            output > input - 10.0,
+            "{style}: the wrist at {output:.1}° against the input's {input:.1}°"
+        );
+    }
+}

@@ -398,6 +398,7 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
     let track = &input.analysis.track;
     let mut worst = [0.0f64; styledb::posture::FIELDS.len()];
     let mut checked_elbows = 0;
+    let mut clipped_wrists = 0;
     for frame in keys[0]..keys[2] {
         let seg = usize::from(frame >= keys[1]);
         let t = (frame - keys[seg]) as f64 / (keys[seg + 1] - keys[seg]) as f64;
@@ -435,6 +436,22 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
         let d = styledb::posture::difference(&got, &want);
         for (k, field) in styledb::posture::FIELDS.iter().enumerate() {
             let e = field.range().map(|i| d[i] * d[i]).sum::<f64>().sqrt();
+            // A hand's turn that would bend its wrist past the limit is turned back to it.
+            let side =
+                (0..2).find(|&s| *field == styledb::posture::Effector::hand(s).orientation());
+            if let Some(side) = side
+                && e > 1e-5
+            {
+                let bend = styledb::posture::wrist_bend(&got, &track.body, side).unwrap();
+                let limit = applier.wrist_limit(side);
+                assert!(
+                    (bend - limit).abs() < 1e-6,
+                    "{}: off by {e:.2e} at a bend of {bend:.4} against the limit {limit:.4}",
+                    field.name()
+                );
+                clipped_wrists += 1;
+                continue;
+            }
             worst[k] = worst[k].max(e);
         }
         // An elbow is not placed (its place follows from the hand's and the bones'): it is
@@ -459,6 +476,9 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
         }
     }
     assert!(checked_elbows > 0, "no elbow stood clear of its arm's line");
+    // The samples' wrists never bend, nor do the walks' change that, so the walk's hand
+    // turns laid on the run's bent arms are all turned back; the rest is met.
+    assert!(clipped_wrists > 0, "no wrist was held to its limit");
     for (k, field) in styledb::posture::FIELDS.iter().enumerate() {
         if field.name().contains("elbow") {
             continue;
@@ -1057,9 +1077,11 @@ fn a_style_means_the_same_whatever_the_joint_axes() {
                         .iter()
                         .zip(other.global_positions(k))
                     {
+                        // Rounding only; a hand held to its wrist's limit lies along its
+                        // forearm, whose line carries the legs' and arms' solves' rounding.
                         let apart = (*a - *b).length() / leg;
                         assert!(
-                            apart < 1e-9,
+                            apart < 1e-8,
                             "{} {transfer:?} anchor {anchor}, {what} re-axed: frame {k} \
                              {apart:e} leg lengths apart",
                             input.name

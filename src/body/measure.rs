@@ -15,6 +15,28 @@ pub fn arm_length(skeleton: &Skeleton, roles: &Roles, side: usize) -> f64 {
     chain_length(skeleton, roles.arms[side].upper_arm, roles.arms[side].hand)
 }
 
+/// The line the hand joint `hand` points along, in its own frame, for a wrist's bend to be
+/// read from (the body statistics' hand marker, the styled wrist's limit): towards the
+/// hand's far end, its End Site or the mean of its children's offsets (the fingers'
+/// bases), which turn with the hand's own frame whatever a rig's joint axes; for a hand
+/// without one (the Bandai-Namco walks' hands end at the wrist, in an End Site of length
+/// zero, where their runs' end 5 cm beyond it), the line of the hand's own offset from the
+/// elbow, the forearm's at rest. `None` for a hand at its elbow with no far end.
+pub fn hand_line(skeleton: &Skeleton, hand: usize) -> Option<glam::DVec3> {
+    let far = skeleton.end_sites()[hand]
+        .filter(|e| e.length() > 1e-9)
+        .or_else(|| {
+            let children: Vec<glam::DVec3> = skeleton
+                .children(hand)
+                .map(|c| skeleton.offsets()[c])
+                .collect();
+            let mean = children.iter().sum::<glam::DVec3>() / children.len().max(1) as f64;
+            (mean.length() > 1e-9).then_some(mean)
+        });
+    far.or(Some(skeleton.offsets()[hand]))
+        .and_then(|v| v.try_normalize())
+}
+
 /// Sum of the offsets from `top` (exclusive) down to `bottom` (inclusive).
 fn chain_length(skeleton: &Skeleton, top: usize, bottom: usize) -> f64 {
     let mut total = 0.0;

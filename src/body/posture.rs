@@ -618,6 +618,9 @@ pub struct Body {
     pub ankle_floor: f64,
     /// Which way the rig's bones lie at rest: what its joint rotations are measured from.
     pub rest: RestLayout,
+    /// Per hand, the line it points along in its own frame, for its wrist's bend
+    /// ([`crate::body::measure::hand_line`]); `None` for a hand at its elbow.
+    pub hand_lines: [Option<DVec3>; 2],
 }
 
 impl Body {
@@ -710,7 +713,43 @@ pub fn measure_body(skeleton: &Skeleton, roles: &Roles, poses: &ClipPoses) -> Bo
         arm_length: if arm > 0.0 { arm } else { 1.0 },
         ankle_floor: percentile(&mut ankles, 0.05),
         rest: RestLayout::of(skeleton, roles),
+        hand_lines: roles
+            .arms
+            .each_ref()
+            .map(|a| crate::body::measure::hand_line(skeleton, a.hand)),
     }
+}
+
+/// How far the wrist of `side` bends in posture `p` of a body `body` (radians): the angle
+/// between the forearm (elbow to hand) and the hand's line turned by the hand's orientation.
+/// `None` for a hand without a line or a forearm of no length.
+pub fn wrist_bend(p: &Posture, body: &Body, side: usize) -> Option<f64> {
+    let line = body.hand_lines[side.min(1)]?;
+    let hand = Effector::hand(side);
+    let forearm = (p.get(hand.position()) - p.get(Field::elbow(side))).try_normalize()?;
+    let bend = angle_between(
+        forearm,
+        from_rotation_vector(p.get(hand.orientation())) * line,
+    );
+    bend.is_finite().then_some(bend)
+}
+
+/// The angle between `a` and `b` (radians), exact near zero and half a turn: from the sine
+/// and the cosine, where the arc cosine of nearly parallel lines loses half the digits (a
+/// wrist held straight read as bent by 1e-8).
+pub fn angle_between(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+/// The most each wrist bends ([`wrist_bend`]) over `postures` of a body `body`; 0 for a hand
+/// whose bend cannot be read.
+pub fn most_wrist_bends(postures: &[Posture], body: &Body) -> [f64; 2] {
+    std::array::from_fn(|side| {
+        postures
+            .iter()
+            .filter_map(|p| wrist_bend(p, body, side))
+            .fold(0.0, f64::max)
+    })
 }
 
 fn horizontal(v: DVec3) -> DVec3 {
@@ -1015,6 +1054,7 @@ mod tests {
             arm_length: 0.6,
             ankle_floor: 0.0,
             rest: RestLayout::default(),
+            hand_lines: [None; 2],
         };
         let frames = vec![
             BodyFrames {

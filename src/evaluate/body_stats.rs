@@ -6,10 +6,10 @@
 //! frame the method uses for its edits beyond the hip and shoulder lines — over the keyed
 //! range of a clip (one cycle of locomotion, the whole action otherwise). One point is not a
 //! joint: a wrist's turn moves no joint, so each hand carries a marker, one unit out from the
-//! wrist along the line its forearm has at rest, placed by the hand joint's world rotation
-//! (as a marker glued to the back of the hand would be). Without it the measure was blind to
-//! the hands' turn, which is about 70 % of what the signature still finds between a styled
-//! output and the actor's take.
+//! wrist towards the hand's far end ([`crate::body::measure::hand_line`]), placed by the hand
+//! joint's world rotation (as a marker glued to the back of the hand would be). Without it
+//! the measure was blind to the hands' turn, which is about 70 % of what the signature still
+//! finds between a styled output and the actor's take.
 //!
 //! | statistic | what | unit |
 //! | --- | --- | --- |
@@ -114,7 +114,7 @@ pub fn body_stats(
         })
         .collect();
     let ankle_floor = percentile(&mut ankles, 0.05);
-    let tips = [0, 1].map(|side| hand_tip_offset(skeleton, roles.arms[side].hand));
+    let tips = [0, 1].map(|side| crate::body::measure::hand_line(skeleton, roles.arms[side].hand));
     let mut series = Series::default();
     let mut swing: [Vec<f64>; 2] = Default::default();
     let mut lift = [f64::NEG_INFINITY; 2];
@@ -206,14 +206,6 @@ struct Series {
     wrist: Vec<f64>,
     hand_pitch: Vec<f64>,
     knee: Vec<f64>,
-}
-
-/// A point on the hand, in the hand joint's frame: one unit along the line the forearm has
-/// at rest (the hand joint's own offset from the elbow), carried by the hand as a marker on
-/// it would be. End Sites are no guide: the Bandai-Namco walk's hands end at the wrist
-/// (an End Site of length zero) and its run's 5 cm beyond it. `None` for a hand at its elbow.
-fn hand_tip_offset(skeleton: &Skeleton, hand: usize) -> Option<DVec3> {
-    skeleton.offsets()[hand].try_normalize()
 }
 
 /// The spread of each statistic among a set of clips: what one unit of difference means.
@@ -330,30 +322,35 @@ mod tests {
     }
 
     #[test]
-    fn the_hands_marker_ignores_the_hands_end_site_and_children() {
+    fn the_hands_marker_is_its_far_end_or_else_the_forearms_line() {
         let skeleton = crate::synth::humanoid();
-        let mut specs = skeleton.to_joint_specs();
-        for spec in &mut specs {
-            // A hand whose child and End Site point across the palm, and one ending at
-            // the wrist (as the Bandai-Namco walk's hands do).
-            match spec.name.as_str() {
-                "LeftHandEnd" => {
-                    spec.offset = glam::DVec3::new(5.0, 0.0, 0.0);
+        let roles = Roles::find(&skeleton, None).unwrap();
+        let with_far_end = |offset: glam::DVec3| {
+            let mut specs = skeleton.to_joint_specs();
+            for spec in &mut specs {
+                if spec.name == "LeftHandEnd" {
+                    spec.offset = offset;
                     spec.end_site = Some(glam::DVec3::ZERO);
                 }
-                "RightHandEnd" => spec.end_site = Some(glam::DVec3::new(0.0, 0.0, 3.0)),
-                _ => {}
             }
-        }
-        let other = Skeleton::new(specs).unwrap();
-        let roles = Roles::find(&skeleton, None).unwrap();
-        let turn = glam::DQuat::from_rotation_z(0.4);
-        let [a, b] = [&skeleton, &other].map(|s| {
-            let poses = rest_with(s, roles.arms[1].hand, turn);
-            body_stats(s, &roles, &poses, 1.0 / 30.0, 0..=0, 1)
-        });
-        assert_eq!(a, b);
-        assert!(value(&a, "wrist") < 179.0, "{a:?}");
+            Skeleton::new(specs).unwrap()
+        };
+        let wrist_at_rest = |s: &Skeleton| {
+            let poses = rest_with(s, roles.arms[0].hand, glam::DQuat::IDENTITY);
+            // The mean of both wrists; the right one is straight.
+            2.0 * value(
+                &body_stats(s, &roles, &poses, 1.0 / 30.0, 0..=0, 1),
+                "wrist",
+            ) - 180.0
+        };
+        // The humanoid's hand ends down its forearm's line.
+        assert!((wrist_at_rest(&skeleton) - 180.0).abs() < 1e-6);
+        // A hand whose far end points across the palm is bent at rest by a quarter turn.
+        let across = with_far_end(glam::DVec3::new(5.0, 0.0, 0.0));
+        assert!((wrist_at_rest(&across) - 90.0).abs() < 1e-6);
+        // A hand ending at the wrist (as the Bandai-Namco walk's do) reads the forearm's line.
+        let none = with_far_end(glam::DVec3::ZERO);
+        assert!((wrist_at_rest(&none) - 180.0).abs() < 1e-6);
     }
 
     #[test]

@@ -107,14 +107,15 @@
 //! leave-one-action-out libraries (`examples/bandai-library-without-run.tsv` queried with the
 //! 14 neutral-run cases, `…-without-walk-back.tsv` with the 14 walk-back cases; five actions
 //! per style), mean improvement on the posture signature / the body statistics (with the
-//! wrists, [`mod@crate::evaluate::body_stats`]):
+//! wrists, [`mod@crate::evaluate::body_stats`]; the styled wrists held to their limit,
+//! [`crate::style::apply::wrist_limits`]):
 //!
 //! | | run | walk-back |
 //! | --- | --- | --- |
-//! | the walk pair alone (library of one action) | +0.132 / +0.092 | +0.271 / +0.212 |
-//! | `k = 1` (the nearest: the dash for a run) | +0.243 / +0.266 | +0.271 / +0.212 |
-//! | `k = 2` | +0.318 / +0.301 | +0.271 / +0.212 |
-//! | `k = 3` | +0.318 / +0.301 | +0.271 / +0.212 |
+//! | the walk pair alone (library of one action) | +0.133 / +0.101 | +0.270 / +0.214 |
+//! | `k = 1` (the nearest: the dash for a run) | +0.250 / +0.296 | +0.270 / +0.214 |
+//! | `k = 2` | +0.317 / +0.310 | +0.270 / +0.214 |
+//! | `k = 3` | +0.317 / +0.310 | +0.270 / +0.214 |
 //!
 //! Measured earlier, on the thirteen body statistics before they read the wrists (which
 //! gave the rows above +0.105, +0.302, +0.289 for the runs and +0.205 for the walk-backs):
@@ -128,17 +129,17 @@
 //! (Measured with the near and far rules above; the numbers before them, with every set
 //! applied the paper's way or shifted, were lower throughout.) By library size (the first
 //! 1, 2, 3 and 5 actions of each style: walk, the other of run and walk-back, dash, bow,
-//! guide), `k = 3`: runs +0.132 / +0.092, +0.132 / +0.092, +0.318 / +0.301,
-//! +0.318 / +0.301; walk-backs +0.271 / +0.212 at every size (every other example is more
+//! guide), `k = 3`: runs +0.133 / +0.101, +0.133 / +0.101, +0.317 / +0.310,
+//! +0.317 / +0.310; walk-backs +0.270 / +0.214 at every size (every other example is more
 //! than [`FAR`] beyond the walk). Adding examples never lowers the mean on either measure.
 //!
 //! `k = 3` is the default: with the cut above, `k = 2` and `k = 3` are the same here (the
 //! third nearest is further than [`FAR`] beyond the nearest, or non-cyclic), and 3 leaves
 //! room for libraries with more near examples. The nearest set is the best single one in
-//! 10 of 14 run cases on the signature (11 on the body statistics), and in 8 and 10 of the
-//! 14 walk-back cases; a perfect choice of one set would score +0.327 / +0.290 on the runs
-//! and +0.347 / +0.258 on the walk-backs. The dash alone scores worse than the blend of the
-//! near ones on both measures (+0.243 / +0.266 against +0.318 / +0.301; on the thirteen
+//! 10 of 14 run cases on the signature (11 on the body statistics), and in 8 and 7 of the
+//! 14 walk-back cases; a perfect choice of one set would score +0.332 / +0.323 on the runs
+//! and +0.334 / +0.288 on the walk-backs. The dash alone scores worse than the blend of the
+//! near ones on both measures (+0.250 / +0.296 against +0.317 / +0.310; on the thirteen
 //! statistics without the wrists it had scored a little better on the body, +0.302 against
 //! +0.289), so the blend, not the nearest, is applied. The shrink as defined cost the runs'
 //! body statistics 0.025 (the row without it, measured before the stride); it is kept
@@ -684,6 +685,7 @@ mod tests {
         let walk = crate::style::blend::fixtures::gait_descriptors;
         let with_base = |speed: f64| StyleFeatures {
             base_descriptors: Some(walk(speed)),
+            wrists: None,
             ..crate::style::blend::fixtures::set(0, 0.1, 1.0)
         };
         let input = walk(1.0);

@@ -718,6 +718,8 @@ pub struct FrameApplier<'a> {
     options: ApplyOptions,
     /// The joint whose translation moves the pelvis.
     carrier: usize,
+    /// Per hand, the most its wrist may bend ([`wrist_limits`]).
+    wrist_limit: [f64; 2],
     /// Per foot, the lowest the input puts its ankle and its toe: the ground a styled foot
     /// may not go through.
     ground: [(f64, Option<f64>); 2],
@@ -777,6 +779,54 @@ pub fn is_other_kind(features: &StyleFeatures, input: &Analysis) -> bool {
 /// What [`is_other_kind`] means for the user, as a clause to follow the choice.
 pub const OTHER_KIND_NOTE: &str = "another kind of action than the examples': only the \
      trunk's and head's carriage shifted, over the input's own timing";
+
+/// `rotation` of a hand whose line is `along` (in its own frame), turned back towards the
+/// unit `forearm` by as much as it points more than `limit` radians away from it: about the
+/// axis square to both, so that its turn about its own line is kept.
+fn bent_no_further(rotation: DQuat, along: DVec3, forearm: DVec3, limit: f64) -> DQuat {
+    let pointing = rotation * along;
+    let bend = posture::angle_between(forearm, pointing);
+    if !(bend > limit && bend.is_finite()) {
+        return rotation;
+    }
+    let unbend = DQuat::from_rotation_arc(pointing, forearm);
+    DQuat::IDENTITY.slerp(unbend, (bend - limit) / bend) * rotation
+}
+
+/// Per hand of the input, the most the styled wrist may bend (radians, the angle between
+/// the forearm and the hand's line, [`crate::body::posture::wrist_bend`]): the most the
+/// input's own wrist bends over its keyed range, and more by as much as the example's
+/// reference bends it at most beyond its base (the larger of that as a ratio and as a
+/// difference: a wrist the input never bends may still bend by what the style adds). Where
+/// the input is the base, the limit is the reference's own. Unbounded for features that do
+/// not know their wrists (files before format 9).
+///
+/// Each part of the posture is moved by the style on its own: the hand's turn in the
+/// shoulder frame, the hand's and the elbow's places. Where the example's action carries
+/// its arms elsewhere than the input's (a guide points, a bow hangs its arms), the guide's
+/// hand turn on the bow's forearm bent the wrist as neither take does: the 14 guide → bow
+/// cases' wrists came out 0.72 → 2.13 spreads from the actor's, their body statistics at
+/// −0.160 (the naive baseline +0.076). Held to this limit, guide → bow scores +0.022 on
+/// the body statistics, still below the naive baseline, and +0.142 on the signature
+/// (+0.150 before); dash → run +0.267 → +0.304 and +0.243 → +0.250; the 28 walk → run
+/// and walk-back cases +0.150 → +0.156 and +0.201 → +0.202; the identity is unchanged
+/// (+0.902), as the limit is then the reference's own. A limit read from the posture
+/// statistics' mean (the example's mean bend, reference over base) cost the identity
+/// 0.001; held to the input's own most alone, it fell to +0.884; held to the bend the
+/// target posture itself asks for, guide → bow stayed at −0.149.
+pub fn wrist_limits(features: &StyleFeatures, input: &Analysis) -> [f64; 2] {
+    let Some(wrists) = features.wrists else {
+        return [std::f64::consts::PI; 2];
+    };
+    let own = crate::style::features::most_wrist_bends(input);
+    std::array::from_fn(|side| {
+        let (base, reference) = (wrists.base[side], wrists.reference[side]);
+        let ratio = if base > 1e-9 { reference / base } else { 1.0 };
+        let by_ratio = own[side] * ratio.max(1.0);
+        let by_difference = own[side] + (reference - base).max(0.0);
+        by_ratio.max(by_difference).min(std::f64::consts::PI)
+    })
+}
 
 /// The lowest height joint `j` reaches in `poses`.
 fn lowest(poses: &crate::motion::kinematics::ClipPoses, j: usize) -> f64 {
@@ -858,6 +908,7 @@ impl<'a> FrameApplier<'a> {
                 }
                 _ => Posture::ZERO,
             },
+            wrist_limit: wrist_limits(features, input),
             ground: std::array::from_fn(|s| {
                 let leg = &roles.legs[s];
                 (
@@ -866,6 +917,25 @@ impl<'a> FrameApplier<'a> {
                 )
             }),
         }
+    }
+
+    /// The most the wrist of `side` may bend, radians ([`wrist_limits`]).
+    pub fn wrist_limit(&self, side: usize) -> f64 {
+        self.wrist_limit[side.min(1)]
+    }
+
+    /// `rotation` for the hand of arm `side` (its forearm as placed in `edit`), turned back
+    /// towards the forearm by as much as it bends the wrist past [`wrist_limits`]'s limit.
+    fn within_wrist_limit(&self, side: usize, edit: &PoseEdit, rotation: DQuat) -> DQuat {
+        let arm = &self.roles.arms[side];
+        let g = &edit.global_positions;
+        let (Some(forearm), Some(along)) = (
+            (g[arm.hand] - g[arm.elbow]).try_normalize(),
+            self.body.hand_lines[side],
+        ) else {
+            return rotation;
+        };
+        bent_no_further(rotation, along, forearm, self.wrist_limit[side])
     }
 
     /// `target` for the ankle of foot `side`, raised as far as needed for the ankle and the
@@ -1407,6 +1477,7 @@ impl<'a> FrameApplier<'a> {
                 Some(elbow),
             );
             let rotation = shoulder_q * from_rotation_vector(p.get(hand.orientation()));
+            let rotation = self.within_wrist_limit(s, &edit, rotation);
             edit.set_global_rotation(arm.hand, rotation.normalize());
         }
         (edit.local_translations, edit.local_rotations)
@@ -2556,6 +2627,7 @@ mod tests {
             statistics: None,
             rest: None,
             base_descriptors: None,
+            wrists: None,
         }
     }
 
@@ -2708,6 +2780,95 @@ mod tests {
         let up = |t: f64| hermite(t, (DVec3::ZERO, DVec3::ZERO), (DVec3::X, DVec3::ZERO)).x;
         assert!((x[6] - up(1.0 / 3.0)).abs() < 1e-12, "{x:?}");
         assert!((x[7] - up(2.0 / 3.0)).abs() < 1e-12, "{x:?}");
+    }
+
+    #[test]
+    fn a_hand_bent_past_its_limit_comes_back_to_it_and_keeps_its_twist() {
+        let along = DVec3::new(0.0, -1.0, 0.0);
+        let forearm = DVec3::new(0.0, -1.0, 0.0);
+        let limit = 30f64.to_radians();
+        for (bend, twist) in [(10.0f64, 0.0f64), (50.0, 0.0), (80.0, 40.0), (170.0, -90.0)] {
+            // Twisted about the hand's own line, then bent forward.
+            let rotation = DQuat::from_rotation_x(bend.to_radians())
+                * DQuat::from_rotation_y(twist.to_radians());
+            let kept = bent_no_further(rotation, along, forearm, limit);
+            let got = posture::angle_between(forearm, kept * along).to_degrees();
+            assert!((got - bend.min(30.0)).abs() < 1e-9, "{bend}° → {got}°");
+            // Only the bend is undone: the hand's turn relative to the bent-back line is the
+            // turn it had.
+            let back = DQuat::from_rotation_arc(kept * along, rotation * along);
+            assert!(
+                (back * kept).angle_between(rotation) < 1e-9,
+                "{bend}°, {twist}°"
+            );
+            if bend <= 30.0 {
+                assert_eq!(kept, rotation);
+            }
+        }
+        // A limit of half a turn or more keeps every hand as it is.
+        let r = DQuat::from_rotation_z(3.0);
+        assert_eq!(bent_no_further(r, along, forearm, std::f64::consts::PI), r);
+    }
+
+    #[test]
+    fn a_wrist_may_bend_as_far_as_the_inputs_own_and_the_examples_more() {
+        use crate::body::analysis::AnalysedMotion;
+        use crate::style::features::{WristBends, most_wrist_bends};
+        use crate::synth::{GaitStyle, gait, humanoid};
+        let skeleton = humanoid();
+        let roles = crate::body::roles::Roles::find(&skeleton, None).unwrap();
+        let hand = roles.arms[LEFT].hand;
+        let mut clip = gait(&skeleton, &GaitStyle::neutral_walk(), 2.0, 30.0);
+        let walk = AnalysedMotion::automatic("walk", skeleton.clone(), &clip).unwrap();
+        // The left hand bent 25° forward in one frame of the keyed range.
+        let frame = (walk.analysis.keys[0] + walk.analysis.keys[1]) / 2;
+        let turned =
+            DQuat::from_rotation_x(-25f64.to_radians()) * clip.local_rotations(frame)[hand];
+        clip.frame_mut(frame).1[hand] = turned;
+        let bent = AnalysedMotion::automatic("bent", skeleton, &clip).unwrap();
+        let own = most_wrist_bends(&bent.analysis).map(f64::to_degrees);
+        assert!(
+            (own[LEFT] - 25.0).abs() < 0.5 && own[RIGHT] < 0.5,
+            "{own:?}"
+        );
+        let limits = |f: &StyleFeatures| wrist_limits(f, &bent.analysis).map(f64::to_degrees);
+        // The identity: the input is the base, and the limit is the reference's own most.
+        let f = bent.features_to(&walk).unwrap();
+        let [left, right] = limits(&f);
+        let reference = f.wrists.unwrap().reference.map(f64::to_degrees);
+        assert!((left - reference[LEFT].max(25.0)).abs() < 1e-6, "{left}");
+        assert!((right - reference[RIGHT]).abs() < 1e-6, "{right}");
+        // An example whose reference bends its wrist further at most lets the input's bend
+        // further by the larger of the ratio (three times: 75°, twice: 50°) and the
+        // difference (a wrist never bent, below); one that bends less leaves the input's own.
+        for (base, reference, wanted) in
+            [(10.0, 30.0, 75.0), (20.0, 40.0, 50.0), (30.0, 10.0, 25.0)]
+        {
+            let g = StyleFeatures {
+                wrists: Some(WristBends {
+                    base: [f64::to_radians(base); 2],
+                    reference: [f64::to_radians(reference); 2],
+                }),
+                ..f.clone()
+            };
+            let [left, _] = limits(&g);
+            assert!(
+                (left - wanted).abs() < 1e-6,
+                "{base}° → {reference}°: {left}°"
+            );
+        }
+        let never = StyleFeatures {
+            wrists: Some(WristBends {
+                base: [0.0; 2],
+                reference: [f64::to_radians(15.0); 2],
+            }),
+            ..f.clone()
+        };
+        let [_, right] = limits(&never);
+        assert!((right - own[RIGHT] - 15.0).abs() < 1e-6, "{right}°");
+        // Features that do not know their wrists leave them unbounded.
+        let old = StyleFeatures { wrists: None, ..f };
+        assert_eq!(limits(&old), [180.0; 2]);
     }
 
     #[test]

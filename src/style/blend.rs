@@ -201,6 +201,28 @@ pub fn blend(
         }),
         // The blend's base is the heaviest set's (above), and so is what kind of motion it is.
         base_descriptors: heaviest.base_descriptors.clone(),
+        // Its wrists too, bent further by every set's change of how far they bend at most.
+        wrists: blend_wrists(sets, heaviest),
+    })
+}
+
+/// The blend's wrist bends: the heaviest set's base's, and the reference's moved from them by
+/// every set's change, weighted; none unless every set knows its own.
+fn blend_wrists(
+    sets: &[(&StyleFeatures, f64)],
+    heaviest: &StyleFeatures,
+) -> Option<crate::style::features::WristBends> {
+    let base = heaviest.wrists?.base;
+    let mut reference = base;
+    for (f, w) in sets {
+        let own = f.wrists?;
+        for (r, (to, from)) in reference.iter_mut().zip(own.reference.iter().zip(own.base)) {
+            *r += w * (to - from);
+        }
+    }
+    Some(crate::style::features::WristBends {
+        base,
+        reference: reference.map(|b| b.clamp(0.0, std::f64::consts::PI)),
     })
 }
 
@@ -327,6 +349,7 @@ pub(crate) mod fixtures {
             statistics: Some((still, moved)),
             rest: None,
             base_descriptors: None,
+            wrists: None,
         }
     }
 }
@@ -343,6 +366,7 @@ mod tests {
     fn a_blend_is_of_the_heaviest_sets_base_and_so_of_its_kind_of_motion() {
         let with = |speed: f64| StyleFeatures {
             base_descriptors: Some(super::fixtures::gait_descriptors(speed)),
+            wrists: None,
             ..set(Field::LeftHandPosition.start(), 0.2, 1.5)
         };
         let (walk, run) = (with(1.5), with(3.0));
@@ -351,6 +375,38 @@ mod tests {
         // The weight's size counts, not its sign (a style taken away weighs too).
         let b = blend(&[(&walk, -0.8), (&run, 0.7)], &KEEP).unwrap();
         assert_eq!(b.base_descriptors, walk.base_descriptors);
+    }
+
+    #[test]
+    fn a_blends_wrists_bend_as_the_heaviest_base_moved_by_each_sets_change() {
+        use crate::style::features::WristBends;
+        let with = |base: f64, reference: f64| StyleFeatures {
+            wrists: Some(WristBends {
+                base: [base, 0.5],
+                reference: [reference, 0.5],
+            }),
+            ..set(0, 0.1, 1.0)
+        };
+        let (a, b) = (with(0.2, 0.5), with(0.4, 0.5));
+        let w = blend(&[(&a, 0.75), (&b, 0.25)], &KEEP)
+            .unwrap()
+            .wrists
+            .unwrap();
+        assert_eq!(w.base, [0.2, 0.5], "the heaviest's base");
+        let wanted = 0.2 + 0.75 * 0.3 + 0.25 * 0.1;
+        assert!((w.reference[0] - wanted).abs() < 1e-12, "{w:?}");
+        assert!((w.reference[1] - 0.5).abs() < 1e-12, "{w:?}");
+        // One set that does not know its wrists leaves the blend's unknown.
+        let old = StyleFeatures {
+            wrists: None,
+            ..with(0.1, 0.2)
+        };
+        assert!(
+            blend(&[(&a, 0.5), (&old, 0.5)], &KEEP)
+                .unwrap()
+                .wrists
+                .is_none()
+        );
     }
 
     #[test]

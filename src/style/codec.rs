@@ -11,7 +11,9 @@
 //! from version 7 on, they carry the descriptors of their base's motion (older files read
 //! without them, and `apply` applies them the paper's way); from version 8 on, postures have
 //! 54 numbers, the shoulders' places over the clavicles last (older files read with
-//! shoulders the style does not move).
+//! shoulders the style does not move); from version 9 on, they carry how far the base's
+//! and the reference's wrists bend at most (older files read without, and their wrists
+//! apply unbounded).
 //! bincode is pinned and unmaintained, so it stays behind this module: a
 //! later format can change the encoding behind a new version byte while old files still
 //! decode.
@@ -34,10 +36,14 @@ use crate::style::statistics::Statistics;
 /// The first bytes of every encoded feature set.
 pub const MAGIC: &[u8; 5] = b"SFEAT";
 
-/// The format this build writes: version 8, bincode then a SHA-256 checksum; the features
-/// carry their posture statistics, the reference's rest layout and the base's descriptors,
-/// and postures their elbows, the head's place and the shoulders' places.
-pub const FORMAT_VERSION: u8 = 8;
+/// The format this build writes: version 9, bincode then a SHA-256 checksum; the features
+/// carry their posture statistics, the reference's rest layout, the base's descriptors and
+/// how far the wrists bend, and postures their elbows, the head's place and the shoulders'
+/// places.
+pub const FORMAT_VERSION: u8 = 9;
+
+/// The format with postures of 54 numbers but without the wrists' bends: still read.
+pub const FORMAT_VERSION_WITHOUT_WRISTS: u8 = 8;
 
 /// The format with the base's descriptors but postures of 48 numbers (no shoulder places):
 /// still read.
@@ -119,6 +125,56 @@ struct FeaturesWithoutStatistics {
     reference: crate::style::features::MotionInfo,
 }
 
+/// The features as formats 7 and 8 laid them out: everything but the wrists' bends.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FeaturesWithoutWrists {
+    resolution: usize,
+    key_deltas: Vec<Vec<f64>>,
+    time_warps: Vec<Vec<f64>>,
+    duration_ratios: Vec<f64>,
+    trajectory_deltas: Vec<ndarray::Array2<f64>>,
+    base: crate::style::features::MotionInfo,
+    reference: crate::style::features::MotionInfo,
+    statistics: Option<(Statistics, Statistics)>,
+    rest: Option<crate::body::rest::RestLayout>,
+    base_descriptors: Option<crate::body::descriptors::Descriptors>,
+}
+
+impl From<FeaturesWithoutWrists> for StyleFeatures {
+    fn from(f: FeaturesWithoutWrists) -> StyleFeatures {
+        StyleFeatures {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas,
+            time_warps: f.time_warps,
+            duration_ratios: f.duration_ratios,
+            trajectory_deltas: f.trajectory_deltas,
+            base: f.base,
+            reference: f.reference,
+            statistics: f.statistics,
+            rest: f.rest,
+            base_descriptors: f.base_descriptors,
+            wrists: None,
+        }
+    }
+}
+
+impl From<&StyleFeatures> for FeaturesWithoutWrists {
+    fn from(f: &StyleFeatures) -> FeaturesWithoutWrists {
+        FeaturesWithoutWrists {
+            resolution: f.resolution,
+            key_deltas: f.key_deltas.clone(),
+            time_warps: f.time_warps.clone(),
+            duration_ratios: f.duration_ratios.clone(),
+            trajectory_deltas: f.trajectory_deltas.clone(),
+            base: f.base.clone(),
+            reference: f.reference.clone(),
+            statistics: f.statistics.clone(),
+            rest: f.rest,
+            base_descriptors: f.base_descriptors.clone(),
+        }
+    }
+}
+
 /// The features as formats 5 and 6 laid them out: everything but the base's descriptors.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct FeaturesWithoutDescriptors {
@@ -146,6 +202,7 @@ impl From<FeaturesWithoutDescriptors> for StyleFeatures {
             statistics: f.statistics,
             rest: f.rest,
             base_descriptors: None,
+            wrists: None,
         }
     }
 }
@@ -192,6 +249,7 @@ impl From<FeaturesWithoutRest> for StyleFeatures {
             statistics: f.statistics,
             rest: None,
             base_descriptors: None,
+            wrists: None,
         }
     }
 }
@@ -246,8 +304,8 @@ pub fn encode(features: &StyleFeatures) -> Vec<u8> {
     encode_as(features, FORMAT_VERSION).expect("the current format is known")
 }
 
-/// The bytes of `features` in an older `version` (7, postures without the shoulders'
-/// places; 6, also without the base's descriptors; 5,
+/// The bytes of `features` in an older `version` (8, without the wrists' bends; 7, also
+/// postures without the shoulders' places; 6, also without the base's descriptors; 5,
 /// also postures without the head's place; 4, also without the rest layout; 3, also
 /// postures without the elbows; 1 or 2, which also have no statistics: for a reader that
 /// predates them) or the current one; `None` for a version this build does not write.
@@ -257,7 +315,7 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
     let config = bincode::config::standard();
     let narrow;
     let features = match version {
-        FORMAT_VERSION => features,
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_WRISTS => features,
         FORMAT_VERSION_WITHOUT_SHOULDERS | FORMAT_VERSION_WITHOUT_DESCRIPTORS => {
             narrow = narrowed(features, POSTURE_LEN_WITHOUT_SHOULDERS);
             &narrow
@@ -272,8 +330,13 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
         }
     };
     match version {
-        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_SHOULDERS => {
-            bincode::serde::encode_into_std_write(features, &mut out, config)
+        FORMAT_VERSION => bincode::serde::encode_into_std_write(features, &mut out, config),
+        FORMAT_VERSION_WITHOUT_WRISTS | FORMAT_VERSION_WITHOUT_SHOULDERS => {
+            bincode::serde::encode_into_std_write(
+                FeaturesWithoutWrists::from(features),
+                &mut out,
+                config,
+            )
         }
         FORMAT_VERSION_WITHOUT_DESCRIPTORS | FORMAT_VERSION_WITHOUT_HEAD => {
             bincode::serde::encode_into_std_write(
@@ -321,6 +384,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         .ok_or_else(|| CodecError::Corrupt("no format version byte".into()))?;
     let payload = match version {
         FORMAT_VERSION
+        | FORMAT_VERSION_WITHOUT_WRISTS
         | FORMAT_VERSION_WITHOUT_SHOULDERS
         | FORMAT_VERSION_WITHOUT_DESCRIPTORS
         | FORMAT_VERSION_WITHOUT_HEAD
@@ -344,8 +408,12 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     };
     let config = bincode::config::standard().with_limit::<LIMIT>();
     let corrupt = |e: bincode::error::DecodeError| CodecError::Corrupt(e.to_string());
-    let (features, used): (StyleFeatures, usize) = if version >= FORMAT_VERSION_WITHOUT_SHOULDERS {
+    let (features, used): (StyleFeatures, usize) = if version >= FORMAT_VERSION {
         bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?
+    } else if version >= FORMAT_VERSION_WITHOUT_SHOULDERS {
+        let (older, used): (FeaturesWithoutWrists, usize) =
+            bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
+        (older.into(), used)
     } else if version >= FORMAT_VERSION_WITHOUT_HEAD {
         let (older, used): (FeaturesWithoutDescriptors, usize) =
             bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
@@ -366,7 +434,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
         )));
     }
     let features = match version {
-        FORMAT_VERSION => features,
+        FORMAT_VERSION | FORMAT_VERSION_WITHOUT_WRISTS => features,
         FORMAT_VERSION_WITHOUT_SHOULDERS | FORMAT_VERSION_WITHOUT_DESCRIPTORS => {
             widened(features, POSTURE_LEN_WITHOUT_SHOULDERS).map_err(CodecError::Corrupt)?
         }
@@ -530,6 +598,17 @@ pub fn validate(f: &StyleFeatures) -> Result<(), String> {
     }
     if f.rest.is_some_and(|r| !r.is_valid()) {
         return Err("a rest layout direction that is not a unit vector".into());
+    }
+    if let Some(w) = &f.wrists
+        && let Some(v) = w
+            .base
+            .iter()
+            .chain(&w.reference)
+            .find(|v| !(v.is_finite() && (0.0..=std::f64::consts::PI).contains(*v)))
+    {
+        return Err(format!(
+            "a wrist bend of {v:e}, not an angle within half a turn"
+        ));
     }
     if let Some(d) = &f.base_descriptors {
         d.check_numbers()

@@ -95,6 +95,23 @@ pub struct StyleFeatures {
     /// how they carry over to it ([`crate::library::choice::plan_for`]). None in feature
     /// files before format 7, which `apply` applies the paper's way.
     pub base_descriptors: Option<Descriptors>,
+    /// How far the base's and the reference's wrists bend at most, which bounds how far the
+    /// styled wrist may ([`crate::style::apply::wrist_limits`]). None in feature files
+    /// before format 9, whose wrists apply unbounded, as they did.
+    pub wrists: Option<WristBends>,
+}
+
+/// The most each wrist bends over the keyed ranges of an example's base and reference
+/// ([`crate::body::posture::most_wrist_bends`]): radians, `[left, right]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WristBends {
+    pub base: [f64; 2],
+    pub reference: [f64; 2],
+}
+
+/// The most each wrist bends over the keyed range of `a`.
+pub fn most_wrist_bends(a: &Analysis) -> [f64; 2] {
+    crate::body::posture::most_wrist_bends(keyed_postures(a), &a.track.body)
 }
 
 impl StyleFeatures {
@@ -510,6 +527,10 @@ pub fn extract(
         statistics: Some((example_statistics(base), example_statistics(reference))),
         rest: Some(reference.track.body.rest),
         base_descriptors: Some(describe(base, None)),
+        wrists: Some(WristBends {
+            base: most_wrist_bends(base),
+            reference: most_wrist_bends(reference),
+        }),
     };
     for side in [LEFT, RIGHT] {
         if has_shoulder(&base.track, side) != has_shoulder(&reference.track, side) {
@@ -569,6 +590,7 @@ mod tests {
                 arm_length: 1.0,
                 ankle_floor: 0.0,
                 rest: crate::body::rest::RestLayout::default(),
+                hand_lines: [None; 2],
             },
         }
     }

@@ -381,6 +381,10 @@ pub fn mirrored(features: &StyleFeatures) -> StyleFeatures {
     // pose: they compare with an input's where its rig is laid out like that image (a rig
     // whose rest pose is symmetric is).
     out.rest = f.rest.map(|r| r.mirrored());
+    out.wrists = f.wrists.map(|w| crate::style::features::WristBends {
+        base: [w.base[1], w.base[0]],
+        reference: [w.reference[1], w.reference[0]],
+    });
     out.base_descriptors = f.base_descriptors.as_ref().map(|d| Descriptors {
         activity: mirrored_activity(d.activity),
         primary_effector: d
@@ -427,8 +431,10 @@ fn exchanged(features: &StyleFeatures) -> StyleFeatures {
         (exchange(base), exchange(reference))
     });
     // Exchanged statistics put a hand's means in a foot's fields: their values compare with
-    // no input's, so the set is not anchored at all.
+    // no input's, so the set is not anchored at all, and its hands, which were feet, say
+    // nothing of how far a wrist bends.
     out.rest = None;
+    out.wrists = None;
     out
 }
 
