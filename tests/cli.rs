@@ -526,7 +526,12 @@ fn eval_says_per_body_statistic_how_far_from_the_truth_input_and_output_are() {
         let (input, output): (f64, f64) = (r[1].parse().unwrap(), r[2].parse().unwrap());
         let closer: usize = r[3].parse().unwrap();
         assert!(input >= 0.0 && output >= 0.0 && closer <= 1, "{r:?}");
-        assert_eq!(closer == 1, output < input, "{r:?}");
+        // Printed to two decimals: closer may round to a tie, never to the other side.
+        if closer == 1 {
+            assert!(output <= input, "{r:?}");
+        } else {
+            assert!(output >= input, "{r:?}");
+        }
     }
     // The identity gives back the happy walk: its changes of lean and arm swing are made.
     for name in ["lean", "arm_swing"] {

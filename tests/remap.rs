@@ -778,3 +778,29 @@ fn real_capture_rigs_mirror_across_the_plane_their_hips_give() {
         }
     }
 }
+
+#[test]
+fn a_mirror_swaps_the_wrists_bends_and_an_exchange_of_limbs_forgets_them() {
+    use styledb::features::WristBends;
+    use styledb::style::remap::{mirrored, remapped};
+    let prepare = |name: &str| {
+        let m = styledb::read_motion(sample(name)).unwrap();
+        AnalysedMotion::automatic(name, m.skeleton, &m.clip).unwrap()
+    };
+    let mut f = prepare("walk_neutral.bvh")
+        .features_to(&prepare("walk_sad.bvh"))
+        .unwrap();
+    f.wrists = Some(WristBends {
+        base: [0.3, 0.5],
+        reference: [0.4, 0.9],
+    });
+    assert_eq!(
+        mirrored(&f).wrists,
+        Some(WristBends {
+            base: [0.5, 0.3],
+            reference: [0.9, 0.4],
+        })
+    );
+    let exchanged = remapped(&f, Mover::RightHand, Mover::RightFoot).unwrap();
+    assert_eq!(exchanged.wrists, None);
+}

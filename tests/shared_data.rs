@@ -624,3 +624,43 @@ fn a_guides_hand_turn_does_not_break_a_bows_wrist() {
         );
     }
 }
+
+/// Regression: the wrist's limit took the input's own most over its keyed range only (one
+/// cycle), so at scale 0 the old style on the neutral walk flattened the walk's own wrists
+/// where they bend further elsewhere in the take (31.0° → 30.3° on the left, 35.5° → 33.2°
+/// on the right): the input's own most is over its whole take.
+#[test]
+fn at_scale_zero_a_walks_own_wrists_are_kept_outside_its_cycle() {
+    let Some(data) =
+        common::shared_data("at_scale_zero_a_walks_own_wrists_are_kept_outside_its_cycle")
+    else {
+        return;
+    };
+    let prepare = |name: &str| {
+        let path = data.join(format!("bandai-namco-1/dataset-1_{name}.bvh"));
+        let m = styledb::read_motion(&path).unwrap();
+        styledb::body::analysis::AnalysedMotion::automatic(name, m.skeleton, &m.clip).unwrap()
+    };
+    let walk = prepare("walk_normal_001");
+    let f = walk.features_to(&prepare("walk_old_001")).unwrap();
+    let out = walk
+        .styled(
+            &f,
+            styledb::apply::ApplyOptions {
+                scale: 0.0,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    let a = styledb::kinematics::forward_clip(&walk.skeleton, &walk.analysis.clip);
+    let b = styledb::kinematics::forward_clip(&walk.skeleton, &out.clip);
+    assert_eq!(a.frame_count(), b.frame_count());
+    for side in 0..2 {
+        let hand = walk.roles.arms[side].hand;
+        for k in 0..a.frame_count() {
+            let turn = a.global_rotations(k)[hand].angle_between(b.global_rotations(k)[hand]);
+            // 1e-4 rad the output differs anyway (frame 75); the limit took 0.01 to 0.04.
+            assert!(turn < 1e-3, "hand {side}, frame {k}: turned {turn:e} rad");
+        }
+    }
+}

@@ -19,9 +19,10 @@ pub fn arm_length(skeleton: &Skeleton, roles: &Roles, side: usize) -> f64 {
 /// read from (the body statistics' hand marker, the styled wrist's limit): towards the
 /// hand's far end, its End Site or the mean of its children's offsets (the fingers'
 /// bases), which turn with the hand's own frame whatever a rig's joint axes; for a hand
-/// without one (the Bandai-Namco walks' hands end at the wrist, in an End Site of length
-/// zero, where their runs' end 5 cm beyond it), the line of the hand's own offset from the
-/// elbow, the forearm's at rest. `None` for a hand at its elbow with no far end.
+/// without one (most Bandai-Namco takes' hands end at the wrist, in an End Site of length
+/// zero, a few neutral takes' 5 cm beyond it along the forearm), the line of the hand's own
+/// offset from the elbow, the forearm's at rest. `None` for a hand at its elbow with no far
+/// end.
 pub fn hand_line(skeleton: &Skeleton, hand: usize) -> Option<glam::DVec3> {
     let far = skeleton.end_sites()[hand]
         .filter(|e| e.length() > 1e-9)

@@ -754,9 +754,10 @@ pub fn anchor_scope(
     })
 }
 
-/// Whether `features` come from another kind of action than the motion analysed in `input`:
-/// a gait's onto an action or the other way round, or an action of another number of
-/// keytimes. Their keytimes then name different events: only [`Transfer::Shift`], which
+/// Whether `features` come from another kind of action than the motion analysed in `input`,
+/// as their keytimes say: another number of them (a gait's cycle of three strikes against
+/// an action's rest, onset, peak, release and rest). Their keytimes then name different
+/// events: only [`Transfer::Shift`], which
 /// reads none of them, applies ([`apply_clip`]), over the input's own timing, and it shifts
 /// only the trunk's and the head's carriage ([`Field::is_trunk_carriage`]); the anchor is
 /// off ([`anchor_scope`]), since one kind of action's posture is no place for another's.
@@ -773,7 +774,7 @@ pub fn anchor_scope(
 /// the old style gains +0.15 to +0.35 on the body statistics in all six directions, the
 /// tired one in three; most others move within ±0.05.
 pub fn is_other_kind(features: &StyleFeatures, input: &Analysis) -> bool {
-    features.base.cyclic != input.cyclic || features.keytime_count() != input.keys.len()
+    features.keytime_count() != input.keys.len()
 }
 
 /// What [`is_other_kind`] means for the user, as a clause to follow the choice.
@@ -794,12 +795,13 @@ fn bent_no_further(rotation: DQuat, along: DVec3, forearm: DVec3, limit: f64) ->
 }
 
 /// Per hand of the input, the most the styled wrist may bend (radians, the angle between
-/// the forearm and the hand's line, [`crate::body::posture::wrist_bend`]): the most the
-/// input's own wrist bends over its keyed range, and more by as much as the example's
-/// reference bends it at most beyond its base (the larger of that as a ratio and as a
-/// difference: a wrist the input never bends may still bend by what the style adds). Where
-/// the input is the base, the limit is the reference's own. Unbounded for features that do
-/// not know their wrists (files before format 9).
+/// the forearm and the hand's line, [`crate::body::posture::wrist_bend`]) at `scale`: the
+/// most the input's own wrist bends anywhere in its take, and more by as much as the
+/// example's reference bends it at most (over its keyed range) beyond its base, taken as a
+/// ratio or as a difference, whichever allows more (a wrist the input never bends may
+/// still bend by what the style adds), each scaled as the style is. Where the input is the
+/// base, the limit is at least the reference's own most, so the identity is not held back.
+/// Unbounded for features that do not know their wrists (files before format 9).
 ///
 /// Each part of the posture is moved by the style on its own: the hand's turn in the
 /// shoulder frame, the hand's and the elbow's places. Where the example's action carries
@@ -810,20 +812,23 @@ fn bent_no_further(rotation: DQuat, along: DVec3, forearm: DVec3, limit: f64) ->
 /// the body statistics, still below the naive baseline, and +0.142 on the signature
 /// (+0.150 before); dash → run +0.267 → +0.304 and +0.243 → +0.250; the 28 walk → run
 /// and walk-back cases +0.150 → +0.156 and +0.201 → +0.202; the identity is unchanged
-/// (+0.902), as the limit is then the reference's own. A limit read from the posture
+/// (+0.902), as the limit then allows the reference's own most. A limit read from the posture
 /// statistics' mean (the example's mean bend, reference over base) cost the identity
 /// 0.001; held to the input's own most alone, it fell to +0.884; held to the bend the
 /// target posture itself asks for, guide → bow stayed at −0.149.
-pub fn wrist_limits(features: &StyleFeatures, input: &Analysis) -> [f64; 2] {
+pub fn wrist_limits(features: &StyleFeatures, input: &Analysis, scale: f64) -> [f64; 2] {
     let Some(wrists) = features.wrists else {
         return [std::f64::consts::PI; 2];
     };
-    let own = crate::style::features::most_wrist_bends(input);
+    // The whole take: a frame outside the keyed range that bends its wrist further is still
+    // the input's own.
+    let own = crate::body::posture::most_wrist_bends(&input.track.postures, &input.track.body);
+    let scale = scale.max(0.0);
     std::array::from_fn(|side| {
         let (base, reference) = (wrists.base[side], wrists.reference[side]);
         let ratio = if base > 1e-9 { reference / base } else { 1.0 };
-        let by_ratio = own[side] * ratio.max(1.0);
-        let by_difference = own[side] + (reference - base).max(0.0);
+        let by_ratio = own[side] * ratio.max(1.0).powf(scale);
+        let by_difference = own[side] + scale * (reference - base).max(0.0);
         by_ratio.max(by_difference).min(std::f64::consts::PI)
     })
 }
@@ -908,7 +913,7 @@ impl<'a> FrameApplier<'a> {
                 }
                 _ => Posture::ZERO,
             },
-            wrist_limit: wrist_limits(features, input),
+            wrist_limit: wrist_limits(features, input, options.scale),
             ground: std::array::from_fn(|s| {
                 let leg = &roles.legs[s];
                 (
@@ -2820,24 +2825,38 @@ mod tests {
         let hand = roles.arms[LEFT].hand;
         let mut clip = gait(&skeleton, &GaitStyle::neutral_walk(), 2.0, 30.0);
         let walk = AnalysedMotion::automatic("walk", skeleton.clone(), &clip).unwrap();
-        // The left hand bent 25° forward in one frame of the keyed range.
+        // The left hand bent 25° forward in one frame of the keyed range, the right 35° in
+        // one before it.
         let frame = (walk.analysis.keys[0] + walk.analysis.keys[1]) / 2;
         let turned =
             DQuat::from_rotation_x(-25f64.to_radians()) * clip.local_rotations(frame)[hand];
         clip.frame_mut(frame).1[hand] = turned;
+        assert!(walk.analysis.keys[0] > 0);
+        let right_hand = roles.arms[RIGHT].hand;
+        let turned =
+            DQuat::from_rotation_x(-35f64.to_radians()) * clip.local_rotations(0)[right_hand];
+        clip.frame_mut(0).1[right_hand] = turned;
         let bent = AnalysedMotion::automatic("bent", skeleton, &clip).unwrap();
         let own = most_wrist_bends(&bent.analysis).map(f64::to_degrees);
         assert!(
             (own[LEFT] - 25.0).abs() < 0.5 && own[RIGHT] < 0.5,
             "{own:?}"
         );
-        let limits = |f: &StyleFeatures| wrist_limits(f, &bent.analysis).map(f64::to_degrees);
-        // The identity: the input is the base, and the limit is the reference's own most.
+        let limits = |f: &StyleFeatures| wrist_limits(f, &bent.analysis, 1.0).map(f64::to_degrees);
+        // The input's own most is over its whole take; where the example bends no further,
+        // that is the limit.
         let f = bent.features_to(&walk).unwrap();
         let [left, right] = limits(&f);
-        let reference = f.wrists.unwrap().reference.map(f64::to_degrees);
-        assert!((left - reference[LEFT].max(25.0)).abs() < 1e-6, "{left}");
-        assert!((right - reference[RIGHT]).abs() < 1e-6, "{right}");
+        assert!((left - 25.0).abs() < 0.5, "{left}");
+        assert!((right - 35.0).abs() < 0.5, "{right}");
+        // The identity: the limit allows the reference's own most.
+        let identity = walk.features_to(&bent).unwrap();
+        let reference = identity.wrists.unwrap().reference.map(f64::to_degrees);
+        let [left, _] = wrist_limits(&identity, &walk.analysis, 1.0).map(f64::to_degrees);
+        assert!(
+            left >= reference[LEFT] - 1e-6,
+            "{left} against {reference:?}"
+        );
         // An example whose reference bends its wrist further at most lets the input's bend
         // further by the larger of the ratio (three times: 75°, twice: 50°) and the
         // difference (a wrist never bent, below); one that bends less leaves the input's own.
@@ -2865,7 +2884,10 @@ mod tests {
             ..f.clone()
         };
         let [_, right] = limits(&never);
-        assert!((right - own[RIGHT] - 15.0).abs() < 1e-6, "{right}°");
+        assert!((right - 35.0 - 15.0).abs() < 0.5, "{right}°");
+        // At scale 0 the style adds nothing, nor does it to the limit.
+        let at_zero = wrist_limits(&never, &bent.analysis, 0.0).map(f64::to_degrees);
+        assert!((at_zero[RIGHT] - 35.0).abs() < 0.5, "{at_zero:?}");
         // Features that do not know their wrists leave them unbounded.
         let old = StyleFeatures { wrists: None, ..f };
         assert_eq!(limits(&old), [180.0; 2]);

@@ -214,7 +214,8 @@ fn blend_wrists(
 ) -> Option<crate::style::features::WristBends> {
     let base = heaviest.wrists?.base;
     let mut reference = base;
-    for (f, w) in sets {
+    // A set of weight zero adds nothing, and has no say.
+    for (f, w) in sets.iter().filter(|(_, w)| *w != 0.0) {
         let own = f.wrists?;
         for (r, (to, from)) in reference.iter_mut().zip(own.reference.iter().zip(own.base)) {
             *r += w * (to - from);
@@ -396,11 +397,14 @@ mod tests {
         let wanted = 0.2 + 0.75 * 0.3 + 0.25 * 0.1;
         assert!((w.reference[0] - wanted).abs() < 1e-12, "{w:?}");
         assert!((w.reference[1] - 0.5).abs() < 1e-12, "{w:?}");
-        // One set that does not know its wrists leaves the blend's unknown.
+        // One set that does not know its wrists leaves the blend's unknown, unless it weighs
+        // nothing.
         let old = StyleFeatures {
             wrists: None,
             ..with(0.1, 0.2)
         };
+        let w = blend(&[(&a, 1.0), (&old, 0.0)], &KEEP).unwrap().wrists;
+        assert_eq!(w, a.wrists);
         assert!(
             blend(&[(&a, 0.5), (&old, 0.5)], &KEEP)
                 .unwrap()

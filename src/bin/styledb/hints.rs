@@ -14,8 +14,8 @@ pub fn hint(e: &anyhow::Error) -> Option<&'static str> {
         }
         if let Some(ApplyError::KeyCount { .. }) = cause.downcast_ref::<ApplyError>() {
             return Some(
-                "give the input keytimes that match with --keys, or carry the trunk's and head's \
-                 carriage alone with --transfer shift (or auto)",
+                "give the input keytimes that match with --keys, or shift the trunk's and head's \
+                 carriage alone with --transfer shift",
             );
         }
         if cause.downcast_ref::<RoleError>().is_some() {
