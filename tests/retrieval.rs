@@ -199,12 +199,12 @@ fn a_gaits_style_onto_an_action_shifts_the_trunk_and_says_so() {
     assert!(said.contains("another kind of action"), "{said}");
     // A file's features likewise; asked the paper's way, the keytimes refuse, and the hint
     // says what would apply.
-    ok(styledb(dir.path())
-        .args(["extract", "--base"])
-        .arg(sample("walk_neutral.bvh"))
-        .arg("--reference")
-        .arg(sample("walk_tired.bvh"))
-        .args(["-o", "tired.sfeat"]));
+    common::extract_samples(
+        dir.path(),
+        "walk_neutral.bvh",
+        "walk_tired.bvh",
+        "tired.sfeat",
+    );
     let (_, err) = ok(styledb(dir.path())
         .args(["apply", "--feature", "tired.sfeat"])
         .arg(&input)

@@ -812,10 +812,10 @@ fn bent_no_further(rotation: DQuat, along: DVec3, forearm: DVec3, limit: f64) ->
 /// the body statistics, still below the naive baseline, and +0.142 on the signature
 /// (+0.150 before); dash → run +0.267 → +0.304 and +0.243 → +0.250; the 28 walk → run
 /// and walk-back cases +0.150 → +0.156 and +0.201 → +0.202; the identity is unchanged
-/// (+0.902), as the limit then allows the reference's own most. A limit read from the posture
-/// statistics' mean (the example's mean bend, reference over base) cost the identity
-/// 0.001; held to the input's own most alone, it fell to +0.884; held to the bend the
-/// target posture itself asks for, guide → bow stayed at −0.149.
+/// (+0.902), as the limit then allows the reference's own most. A limit read from the
+/// posture statistics' mean (the example's mean bend, reference over base) cost the
+/// identity 0.001; held to the input's own most alone, it fell to +0.884; held to the bend
+/// the target posture itself asks for, guide → bow stayed at −0.149.
 pub fn wrist_limits(features: &StyleFeatures, input: &Analysis, scale: f64) -> [f64; 2] {
     let Some(wrists) = features.wrists else {
         return [std::f64::consts::PI; 2];
