@@ -816,13 +816,35 @@ fn bent_no_further(rotation: DQuat, along: DVec3, forearm: DVec3, limit: f64) ->
 /// posture statistics' mean (the example's mean bend, reference over base) cost the
 /// identity 0.001; held to the input's own most alone, it fell to +0.884; held to the bend
 /// the target posture itself asks for, guide → bow stayed at −0.149.
-pub fn wrist_limits(features: &StyleFeatures, input: &Analysis, scale: f64) -> [f64; 2] {
+pub fn wrist_limits(
+    features: &StyleFeatures,
+    roles: &Roles,
+    input: &Analysis,
+    scale: f64,
+) -> [f64; 2] {
     let Some(wrists) = features.wrists else {
         return [std::f64::consts::PI; 2];
     };
     // The whole take: a frame outside the keyed range that bends its wrist further is still
-    // the input's own.
-    let own = crate::body::posture::most_wrist_bends(&input.track.postures, &input.track.body);
+    // the input's own. Read from its world poses, the bend the posture's would give
+    // ([`crate::body::posture::wrist_bend`]) without turning rotation vectors back into
+    // rotations: a clip's styling reads every frame of its input here.
+    let own: [f64; 2] = std::array::from_fn(|side| {
+        let arm = &roles.arms[side];
+        let Some(line) = input.track.body.hand_lines[side] else {
+            return 0.0;
+        };
+        (0..input.poses.frame_count())
+            .map(|f| {
+                let (g, r) = (
+                    input.poses.global_positions(f),
+                    input.poses.global_rotations(f),
+                );
+                posture::angle_between(g[arm.hand] - g[arm.elbow], r[arm.hand] * line)
+            })
+            .filter(|a| a.is_finite())
+            .fold(0.0, f64::max)
+    });
     let scale = scale.max(0.0);
     std::array::from_fn(|side| {
         let (base, reference) = (wrists.base[side], wrists.reference[side]);
@@ -913,7 +935,7 @@ impl<'a> FrameApplier<'a> {
                 }
                 _ => Posture::ZERO,
             },
-            wrist_limit: wrist_limits(features, input, options.scale),
+            wrist_limit: wrist_limits(features, roles, input, options.scale),
             ground: std::array::from_fn(|s| {
                 let leg = &roles.legs[s];
                 (
@@ -2842,7 +2864,9 @@ mod tests {
             (own[LEFT] - 25.0).abs() < 0.5 && own[RIGHT] < 0.5,
             "{own:?}"
         );
-        let limits = |f: &StyleFeatures| wrist_limits(f, &bent.analysis, 1.0).map(f64::to_degrees);
+        let limits = |f: &StyleFeatures| {
+            wrist_limits(f, &bent.roles, &bent.analysis, 1.0).map(f64::to_degrees)
+        };
         // The input's own most is over its whole take; where the example bends no further,
         // that is the limit.
         let f = bent.features_to(&walk).unwrap();
@@ -2852,7 +2876,8 @@ mod tests {
         // The identity: the limit allows the reference's own most.
         let identity = walk.features_to(&bent).unwrap();
         let reference = identity.wrists.unwrap().reference.map(f64::to_degrees);
-        let [left, _] = wrist_limits(&identity, &walk.analysis, 1.0).map(f64::to_degrees);
+        let [left, _] =
+            wrist_limits(&identity, &walk.roles, &walk.analysis, 1.0).map(f64::to_degrees);
         assert!(
             left >= reference[LEFT] - 1e-6,
             "{left} against {reference:?}"
@@ -2886,7 +2911,7 @@ mod tests {
         let [_, right] = limits(&never);
         assert!((right - 35.0 - 15.0).abs() < 0.5, "{right}°");
         // At scale 0 the style adds nothing, nor does it to the limit.
-        let at_zero = wrist_limits(&never, &bent.analysis, 0.0).map(f64::to_degrees);
+        let at_zero = wrist_limits(&never, &bent.roles, &bent.analysis, 0.0).map(f64::to_degrees);
         assert!((at_zero[RIGHT] - 35.0).abs() < 0.5, "{at_zero:?}");
         // Features that do not know their wrists leave them unbounded.
         let old = StyleFeatures { wrists: None, ..f };
