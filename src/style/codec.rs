@@ -189,9 +189,9 @@ struct FeaturesWithoutDescriptors {
     rest: Option<crate::body::rest::RestLayout>,
 }
 
-impl From<FeaturesWithoutDescriptors> for StyleFeatures {
-    fn from(f: FeaturesWithoutDescriptors) -> StyleFeatures {
-        StyleFeatures {
+impl From<FeaturesWithoutDescriptors> for FeaturesWithoutWrists {
+    fn from(f: FeaturesWithoutDescriptors) -> FeaturesWithoutWrists {
+        FeaturesWithoutWrists {
             resolution: f.resolution,
             key_deltas: f.key_deltas,
             time_warps: f.time_warps,
@@ -202,22 +202,21 @@ impl From<FeaturesWithoutDescriptors> for StyleFeatures {
             statistics: f.statistics,
             rest: f.rest,
             base_descriptors: None,
-            wrists: None,
         }
     }
 }
 
-impl From<&StyleFeatures> for FeaturesWithoutDescriptors {
-    fn from(f: &StyleFeatures) -> FeaturesWithoutDescriptors {
+impl From<FeaturesWithoutWrists> for FeaturesWithoutDescriptors {
+    fn from(f: FeaturesWithoutWrists) -> FeaturesWithoutDescriptors {
         FeaturesWithoutDescriptors {
             resolution: f.resolution,
-            key_deltas: f.key_deltas.clone(),
-            time_warps: f.time_warps.clone(),
-            duration_ratios: f.duration_ratios.clone(),
-            trajectory_deltas: f.trajectory_deltas.clone(),
-            base: f.base.clone(),
-            reference: f.reference.clone(),
-            statistics: f.statistics.clone(),
+            key_deltas: f.key_deltas,
+            time_warps: f.time_warps,
+            duration_ratios: f.duration_ratios,
+            trajectory_deltas: f.trajectory_deltas,
+            base: f.base,
+            reference: f.reference,
+            statistics: f.statistics,
             rest: f.rest,
         }
     }
@@ -340,7 +339,7 @@ pub fn encode_as(features: &StyleFeatures, version: u8) -> Option<Vec<u8>> {
         }
         FORMAT_VERSION_WITHOUT_DESCRIPTORS | FORMAT_VERSION_WITHOUT_HEAD => {
             bincode::serde::encode_into_std_write(
-                FeaturesWithoutDescriptors::from(features),
+                FeaturesWithoutDescriptors::from(FeaturesWithoutWrists::from(features)),
                 &mut out,
                 config,
             )
@@ -417,7 +416,7 @@ pub fn decode(bytes: &[u8]) -> Result<StyleFeatures, CodecError> {
     } else if version >= FORMAT_VERSION_WITHOUT_HEAD {
         let (older, used): (FeaturesWithoutDescriptors, usize) =
             bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
-        (older.into(), used)
+        (FeaturesWithoutWrists::from(older).into(), used)
     } else if version >= FORMAT_VERSION_WITHOUT_ELBOWS {
         let (older, used): (FeaturesWithoutRest, usize) =
             bincode::serde::decode_from_slice(payload, config).map_err(corrupt)?;
