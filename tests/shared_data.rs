@@ -367,6 +367,35 @@ fn the_old_walk_back_applied_to_its_own_base_lands_as_softly_as_the_actor() {
     assert!(hover < 0.08, "stance hover {hover:.3}");
 }
 
+/// Regression: the masculine run lifts each foot well before the neutral run's toe leaves
+/// the ground. Held on its footprint for as long as the input's contact lasted, the styled
+/// foot stood while the style had it a quarter of a leg up, then caught up within a tenth
+/// of a second: applied to its own base, the run moved at 2.53 times the input's p99
+/// acceleration where the actor's own take moves at 1.53. Released as the style lifts it,
+/// 1.78.
+#[test]
+fn a_foot_the_style_lifts_early_leaves_the_ground_with_the_style() {
+    let Some(data) =
+        common::shared_data("a_foot_the_style_lifts_early_leaves_the_ground_with_the_style")
+    else {
+        return;
+    };
+    let (base, reference) = ("run_normal_001", "run_masculinity_001");
+    let case = bandai_case(&data, [base, reference, base, reference]);
+    let accel = case["acceleration_ratio"].as_f64().unwrap();
+    let truth = case["truth_acceleration_ratio"].as_f64().unwrap();
+    assert!(
+        accel < 2.0 && accel < 1.3 * truth,
+        "accel {accel:.2}, truth {truth:.2}"
+    );
+    // The foot is released only where the style lifts it clear of the ground: a planted
+    // foot the style keeps down still stands on the ground.
+    let below = case["below_ground"].as_f64().unwrap();
+    assert!(below < 0.01, "below ground {below:.3}");
+    let sliding = case["new_sliding"].as_f64().unwrap();
+    assert!(sliding < 0.1, "new sliding {sliding:.3}");
+}
+
 /// Regression: the posture said where a hand goes but not where its elbow points, so the
 /// arm kept the input's own elbow, played at the reference's pace, and on the identity of
 /// the bows the elbows swept 60–90° about the shoulder–hand line within a few frames: the

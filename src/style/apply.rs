@@ -25,6 +25,7 @@ use rayon::prelude::*;
 
 use glam::{DMat3, DQuat, DVec3};
 
+use crate::body::contacts::ContactParams;
 use crate::body::posture::{
     self, Body, Effector, Field, Posture, body_frames, from_rotation_vector, pelvis_centre,
     pelvis_frame, shoulder_frame,
@@ -1383,9 +1384,15 @@ impl<'a> FrameApplier<'a> {
         if shift == DVec3::ZERO {
             return;
         }
-        let rotation = reach.foot_targets[side].1;
-        let w = input.planted[side].clamp(0.0, 1.0);
         reach.footprints[side] += shift;
+        self.retarget_foot(reach, side, input.planted[side]);
+    }
+
+    /// Puts the target of foot `side` of `reach` as far towards its footprint as `planted`
+    /// (0 where the style puts it, 1 on the footprint), and the hips' drop with it.
+    fn retarget_foot(&self, reach: &mut ReachPose, side: usize, planted: f64) {
+        let rotation = reach.foot_targets[side].1;
+        let w = planted.clamp(0.0, 1.0);
         let at = reach.styled_feet[side].lerp(reach.footprints[side], w);
         reach.foot_targets[side].0 =
             self.above_ground(side, at, rotation, (at, rotation), &reach.edit);
@@ -1395,6 +1402,21 @@ impl<'a> FrameApplier<'a> {
             reach.input_ease,
             reach.reach,
         );
+    }
+
+    /// Whether the style has lifted foot `side` of `reach` off its footprint: the styled foot
+    /// stands higher above the footprint than the contact detector's exit height
+    /// ([`ContactParams::height_off`]), at which the input's own foot would have left the
+    /// ground. The footprint is the input's foot turned as the style turns it, so this is the
+    /// whole foot's lift, not a heel the style raises on a toe that stays down. Beyond scale
+    /// 1 the height grows with the scale: an exaggerated style raises its feet further, not
+    /// at other moments (at scale 2 a walk's change on a run lifted most of the run's
+    /// stances, whose feet then slid with the styled ones).
+    fn is_lifted(&self, reach: &ReachPose, side: usize) -> bool {
+        let lift = reach.styled_feet[side].y - reach.footprints[side].y;
+        lift > ContactParams::default().height_off
+            * self.body.leg_length
+            * self.options.scale.abs().max(1.0)
     }
 
     /// Moves each foot of `reach` not fully planted by `gap` (per foot, see `swing_gaps`)
@@ -2004,6 +2026,72 @@ fn planted_weights(input: &Analysis, times: &[f64], frame_time: f64) -> Vec<[f64
         .collect()
 }
 
+/// `lifted` (per output frame and foot) kept only where it reaches an end of the foot's
+/// plant (a run of frames in which `planted` is above zero): the style lifting the foot
+/// before the input's contact ends, or setting it down after the input's has begun. A lift
+/// in the middle of a plant, with the foot down on either side, is not the style's step but
+/// another action's timing laid over this one's (a walk's swing deltas over a run's
+/// stance); a plant lifted throughout, or up to a clip's first or last frame (where the
+/// contact's own end is not seen), is left to the input's contact too.
+fn at_contact_ends(lifted: &[[bool; 2]], planted: &[[f64; 2]]) -> Vec<[bool; 2]> {
+    let n = lifted.len().min(planted.len());
+    let mut out = vec![[false; 2]; n];
+    for side in [LEFT, RIGHT] {
+        let mut f = 0;
+        while f < n {
+            if planted[f][side] <= 0.0 {
+                f += 1;
+                continue;
+            }
+            let start = f;
+            while f < n && planted[f][side] > 0.0 {
+                f += 1;
+            }
+            let end = f;
+            let down: Vec<usize> = (start..end).filter(|&g| !lifted[g][side]).collect();
+            let (Some(&first), Some(&last)) = (down.first(), down.last()) else {
+                continue;
+            };
+            if start > 0 {
+                (start..first).for_each(|g| out[g][side] = true);
+            }
+            if end < n {
+                (last + 1..end).for_each(|g| out[g][side] = true);
+            }
+        }
+    }
+    out
+}
+
+/// Per output frame and foot, how planted the foot may still be where the style lifts it
+/// (`lifted`, see [`FrameApplier::is_lifted`]): not at all where it is lifted, fully from
+/// [`PLANT_EASE`] seconds away from the nearest lifted frame, a smoothstep between. The foot
+/// so leaves its footprint as the style's rises and lands no earlier than the style's lands.
+///
+/// The input's contacts alone held a foot that the style had already lifted: on the
+/// masculine run applied to its own base the styled foot stood a quarter of a leg above its
+/// footprint while the input's toe was still down, and then caught up within a tenth of a
+/// second, the leg snapping at 2.5 times the input's p99 acceleration (the actor's take:
+/// 1.5; now 1.8). The detector's exit height is where a foot counts as lifted: lower, at its
+/// entry height, feet were released for the styles' ordinary heel roll (the Xia
+/// identities' new sliding 0.6 % → 3 %).
+fn lift_releases(lifted: &[[bool; 2]], frame_time: f64) -> Vec<[f64; 2]> {
+    let reach = (PLANT_EASE / frame_time).ceil() as i64;
+    let n = lifted.len() as i64;
+    (0..n)
+        .map(|f| {
+            std::array::from_fn(|side| {
+                let nearest = (0..=reach).find(|&d| {
+                    [f - d, f + d]
+                        .iter()
+                        .any(|&g| (0..n).contains(&g) && lifted[g as usize][side])
+                });
+                nearest.map_or(1.0, |d| smoothstep(d as f64 * frame_time / PLANT_EASE))
+            })
+        })
+        .collect()
+}
+
 /// The input side of the output frame at input time `time`: joint transforms, heading and
 /// absolute pelvis interpolated between the neighbouring input frames, footprints too.
 fn input_frame_at<'b>(
@@ -2493,7 +2581,7 @@ fn style_clip(
     let on_toe = toe_shares(
         &applier, roles, &inputs, &input_t, joints, cycle, frame_time,
     );
-    let styled_frames: Vec<InputFrame> = input_t
+    let mut styled_frames: Vec<InputFrame> = input_t
         .chunks_exact(joints)
         .zip(input_r.chunks_exact(joints))
         .enumerate()
@@ -2517,6 +2605,24 @@ fn style_clip(
         .zip(&targets)
         .map(|(frame, target)| applier.reach_pose(frame, target))
         .collect();
+    // Where the style lifts a foot that the input still stands on (a masculine run's early
+    // lift), the foot goes with the style (see [`lift_releases`]).
+    let lifted: Vec<[bool; 2]> = reaches
+        .iter()
+        .map(|r| [LEFT, RIGHT].map(|s| applier.is_lifted(r, s)))
+        .collect();
+    let release = lift_releases(&at_contact_ends(&lifted, &planted), frame_time);
+    let mut planted = planted;
+    for (f, (frame, reach)) in styled_frames.iter_mut().zip(reaches.iter_mut()).enumerate() {
+        for side in [LEFT, RIGHT] {
+            let released = planted[f][side].min(release[f][side]);
+            if released < planted[f][side] {
+                planted[f][side] = released;
+                frame.planted[side] = released;
+                applier.retarget_foot(reach, side, released);
+            }
+        }
+    }
     stand_on_styled_toes(&applier, &styled_frames, &mut reaches, cycle);
     // A gait's swing goes from one footprint to the next; an action's free foot (a kick,
     // a step aside) goes where the style puts it.
@@ -2621,6 +2727,80 @@ fn style_clip(
 mod tests {
     use super::*;
     use crate::style::features::MotionInfo;
+
+    // A foot the style lifts is not planted where it is lifted, eases back in over
+    // `PLANT_EASE` seconds either side, and is untouched further off; the other foot is left
+    // alone. The same seconds give the same weights at any frame rate.
+    #[test]
+    fn a_lifted_foot_is_released_over_the_plant_ease_in_seconds() {
+        for fps in [30.0, 120.0] {
+            let frame_time = 1.0 / fps;
+            let n = (fps as usize) + 1;
+            let lifted_at = |f: usize| (fps * 0.4) as usize <= f && f <= (fps * 0.6) as usize;
+            let lifted: Vec<[bool; 2]> = (0..n).map(|f| [lifted_at(f), false]).collect();
+            let release = lift_releases(&lifted, frame_time);
+            for (f, r) in release.iter().enumerate() {
+                assert_eq!(r[RIGHT], 1.0, "{fps} fps frame {f}: the other foot");
+                let seconds = f as f64 * frame_time;
+                let away = (0.4 - seconds).max(seconds - 0.6).max(0.0);
+                let want = smoothstep(away / PLANT_EASE);
+                assert!(
+                    (r[LEFT] - want).abs() < 1e-9,
+                    "{fps} fps frame {f} ({seconds:.3} s): {} against {want}",
+                    r[LEFT]
+                );
+            }
+            assert_eq!(release[(fps * 0.5) as usize][LEFT], 0.0);
+            assert_eq!(release[0][LEFT], 1.0);
+        }
+    }
+
+    // Only a lift that reaches an end of a plant is the style's: the middle of a stance lifted
+    // with the foot down either side, a plant lifted throughout, and the clip's first and
+    // last frames are left to the input's contact.
+    #[test]
+    fn only_lifts_at_the_ends_of_a_plant_count() {
+        let planted: Vec<[f64; 2]> = [0.0, 0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.0, 1.0, 1.0]
+            .iter()
+            .map(|&w| [w, w])
+            .collect();
+        // Left: lifted at the plant's first frame and its last two, and mid-stance (frame 4).
+        // Right: lifted throughout the first plant, and up to the clip's last frame.
+        let lifted: Vec<[bool; 2]> = [
+            [false, false],
+            [true, true],
+            [false, true],
+            [false, true],
+            [true, true],
+            [false, true],
+            [true, true],
+            [true, true],
+            [false, false],
+            [false, false],
+            [true, true],
+        ]
+        .to_vec();
+        let kept = at_contact_ends(&lifted, &planted);
+        let left: Vec<bool> = kept.iter().map(|k| k[LEFT]).collect();
+        let right: Vec<bool> = kept.iter().map(|k| k[RIGHT]).collect();
+        assert_eq!(
+            left,
+            [
+                false, true, false, false, false, false, true, true, false, false, false
+            ]
+        );
+        assert_eq!(right, [false; 11]);
+    }
+
+    #[test]
+    fn nothing_lifted_releases_nothing() {
+        assert!(
+            lift_releases(&[[false; 2]; 10], 1.0 / 30.0)
+                .iter()
+                .all(|r| *r == [1.0; 2])
+        );
+        assert!(lift_releases(&[], 1.0 / 30.0).is_empty());
+    }
 
     /// Non-cyclic features over four segments (onset rest, two action segments, closing
     /// rest), the example's first rest `rest_seconds` long where the base's is 4 frames.
