@@ -396,6 +396,33 @@ fn a_foot_the_style_lifts_early_leaves_the_ground_with_the_style() {
     assert!(sliding < 0.1, "new sliding {sliding:.3}");
 }
 
+/// Regression: a planted foot stood on the input's ankle wherever the input's was higher
+/// than the style's (the neutral walk's heel leaving the ground before the strut's), so
+/// the strut applied to its own base bent its stance knee where the actor's is straight:
+/// a mean knee 4.6° short of the actor's take (the body statistics' improvement −0.40,
+/// worse than the input), landing at 1.69 times the input's p99 acceleration, the foot off
+/// the ground in 6.1 % of the stance frames. Brought down to the style's ankle: 3.0°,
+/// +0.07, 1.57 and 3.3 %.
+#[test]
+fn a_planted_foot_stands_no_higher_than_the_style_puts_it() {
+    let Some(data) = common::shared_data("a_planted_foot_stands_no_higher_than_the_style_puts_it")
+    else {
+        return;
+    };
+    let (base, reference) = ("xia/neutral_01_000.bvh", "xia/strutting_01_000.bvh");
+    let case = shared_case(&data, [base, reference, base, reference]);
+    let knee = stat_index("knee");
+    let stat = |which: &str| case["stats"][which]["values"][knee].as_f64().unwrap();
+    let short = stat("truth") - stat("output");
+    assert!(short < 3.5, "knee {short:.1}° short of the actor's");
+    let accel = case["acceleration_ratio"].as_f64().unwrap();
+    assert!(accel < 1.65, "accel {accel:.2}");
+    let hover = case["stance_hover"].as_f64().unwrap();
+    assert!(hover < 0.05, "stance hover {hover:.3}");
+    let below = case["below_ground"].as_f64().unwrap();
+    assert!(below < 0.01, "below ground {below:.3}");
+}
+
 /// Regression: the posture said where a hand goes but not where its elbow points, so the
 /// arm kept the input's own elbow, played at the reference's pace, and on the identity of
 /// the bows the elbows swept 60–90° about the shoulder–hand line within a few frames: the
