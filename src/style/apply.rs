@@ -1990,6 +1990,17 @@ fn smooth_max(values: &[f64], width: f64) -> f64 {
             .ln()
 }
 
+/// How many frames from frame `f` the nearest frame at most `reach` away is whose flag for
+/// foot `side` is set (0 for `f` itself), if any.
+fn frames_to_nearest(flags: &[[bool; 2]], f: i64, side: usize, reach: i64) -> Option<i64> {
+    let n = flags.len() as i64;
+    (0..=reach).find(|&d| {
+        [f - d, f + d]
+            .iter()
+            .any(|&g| (0..n).contains(&g) && flags[g as usize][side])
+    })
+}
+
 /// How planted each foot is at each output frame: fully within [`PLANT_HOLD`] seconds of an
 /// output frame whose input time is in contact, easing off over [`PLANT_EASE`], so that a
 /// styled swing foot meets and leaves its footprint without a jump.
@@ -2008,19 +2019,12 @@ fn planted_weights(input: &Analysis, times: &[f64], frame_time: f64) -> Vec<[f64
     let n = times.len() as i64;
     (0..n)
         .map(|f| {
-            std::array::from_fn(|side| {
-                let nearest = (0..=reach).find(|&d| {
-                    [f - d, f + d]
-                        .iter()
-                        .any(|&g| (0..n).contains(&g) && contacts[g as usize][side])
-                });
-                match nearest {
-                    Some(d) => {
-                        let seconds = d as f64 * frame_time;
-                        1.0 - smoothstep((seconds - PLANT_HOLD) / PLANT_EASE)
-                    }
-                    None => 0.0,
+            std::array::from_fn(|side| match frames_to_nearest(&contacts, f, side, reach) {
+                Some(d) => {
+                    let seconds = d as f64 * frame_time;
+                    1.0 - smoothstep((seconds - PLANT_HOLD) / PLANT_EASE)
                 }
+                None => 0.0,
             })
         })
         .collect()
@@ -2142,12 +2146,8 @@ fn lift_releases(lifted: &[[bool; 2]], frame_time: f64) -> Vec<[f64; 2]> {
     (0..n)
         .map(|f| {
             std::array::from_fn(|side| {
-                let nearest = (0..=reach).find(|&d| {
-                    [f - d, f + d]
-                        .iter()
-                        .any(|&g| (0..n).contains(&g) && lifted[g as usize][side])
-                });
-                nearest.map_or(1.0, |d| smoothstep(d as f64 * frame_time / PLANT_EASE))
+                frames_to_nearest(lifted, f, side, reach)
+                    .map_or(1.0, |d| smoothstep(d as f64 * frame_time / PLANT_EASE))
             })
         })
         .collect()
