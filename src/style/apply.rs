@@ -567,7 +567,20 @@ fn toe_shares(
             })
         })
         .collect();
-    let Some(kernel) = frames_kernel(PIVOT_SMOOTHING, frame_time, raw.len(), cycle) else {
+    smooth_per_foot(raw, PIVOT_SMOOTHING, frame_time, cycle, (0.0, 1.0))
+}
+
+/// Per frame and foot values `raw` smoothed over `seconds` (a loop's first `cycle` frames
+/// going round, later frames repeating them) and kept within `bounds`; `raw` itself where
+/// there is too little to smooth over.
+fn smooth_per_foot(
+    raw: Vec<[f64; 2]>,
+    seconds: f64,
+    frame_time: f64,
+    cycle: Option<usize>,
+    bounds: (f64, f64),
+) -> Vec<[f64; 2]> {
+    let Some(kernel) = frames_kernel(seconds, frame_time, raw.len(), cycle) else {
         return raw;
     };
     let span = kernel.samples();
@@ -575,7 +588,7 @@ fn toe_shares(
         .map(|f| {
             kernel
                 .apply(&kernel.taps(f % span), &raw[..span], [0.0; 2])
-                .map(|v| v.clamp(0.0, 1.0))
+                .map(|v| v.clamp(bounds.0, bounds.1))
         })
         .collect()
 }
@@ -2068,19 +2081,7 @@ fn lower_footprints_to_style(
             })
         })
         .collect();
-    let lowering: Vec<[f64; 2]> = match frames_kernel(EDIT_SMOOTHING, frame_time, n, cycle) {
-        Some(kernel) => {
-            let span = kernel.samples();
-            (0..n)
-                .map(|f| {
-                    kernel
-                        .apply(&kernel.taps(f % span), &raw[..span], [0.0; 2])
-                        .map(|v| v.max(0.0))
-                })
-                .collect()
-        }
-        None => raw,
-    };
+    let lowering = smooth_per_foot(raw, EDIT_SMOOTHING, frame_time, cycle, (0.0, f64::INFINITY));
     for (f, reach) in reaches.iter_mut().take(n).enumerate() {
         for side in [LEFT, RIGHT] {
             if planted[f][side] > 0.0 && lowering[f][side] > 0.0 {
