@@ -194,6 +194,7 @@ fn bench_transfer(c: &mut Criterion) {
         footprint_shift: [glam::DVec3::ZERO; 2],
         swing_shift: [glam::DVec3::ZERO; 2],
         on_toe: [0.0; 2],
+        landing: [1.0; 2],
     };
     let at = SegmentTime::In {
         input: 0,

@@ -396,6 +396,48 @@ fn a_foot_the_style_lifts_early_leaves_the_ground_with_the_style() {
     assert!(sliding < 0.1, "new sliding {sliding:.3}");
 }
 
+/// Regression: a foot just lifted that the style held out behind past the leg's reach (the
+/// masculine dash's trajectory deltas laid on the neutral dash's cycle ask for 1.07 of the
+/// leg after toe-off) lowered the hips until it was reached, by up to 16 cm in the flight:
+/// the dash applied to its own base stood 0.026 leg lengths lower than the actor's on
+/// average and its knees 4.8° more bent (its body statistics +0.49 over the identity case
+/// file). A foot leaving the ground no longer lowers the hips (one on its way to land still
+/// does): 0.002 lower, 0.4° less bent (+0.69). The leg straightens towards such a foot instead, brought in smoothly so
+/// that the knee does not snap: the masculine run on its own base stays at 1.84 times the
+/// input's p99 acceleration (1.94 with the leg locked straight at once).
+#[test]
+fn a_foot_leaving_the_ground_does_not_lower_the_hips() {
+    let Some(data) = common::shared_data("a_foot_leaving_the_ground_does_not_lower_the_hips")
+    else {
+        return;
+    };
+    let (base, reference) = ("dash_normal_001", "dash_masculinity_001");
+    let case = bandai_case(&data, [base, reference, base, reference]);
+    let stat = |which: &str, name: &str| {
+        case["stats"][which]["values"][stat_index(name)]
+            .as_f64()
+            .unwrap()
+    };
+    let low = stat("truth", "pelvis_height") - stat("output", "pelvis_height");
+    assert!(
+        low < 0.01,
+        "hips {low:.3} leg lengths lower than the actor's"
+    );
+    let bent = stat("truth", "knee") - stat("output", "knee");
+    assert!(bent < 2.0, "knees {bent:.1}° more bent than the actor's");
+    let case = bandai_case(
+        &data,
+        [
+            "run_normal_001",
+            "run_masculinity_001",
+            "run_normal_001",
+            "run_masculinity_001",
+        ],
+    );
+    let accel = case["acceleration_ratio"].as_f64().unwrap();
+    assert!(accel < 1.9, "masculine run: accel {accel:.2}");
+}
+
 /// Regression: a planted foot stood on the input's ankle wherever the input's was higher
 /// than the style's (the neutral walk's heel leaving the ground before the strut's), so
 /// the strut applied to its own base bent its stance knee where the actor's is straight:

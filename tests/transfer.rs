@@ -425,6 +425,7 @@ fn applied_poses_have_the_posture_the_features_ask_for() {
             footprint_shift: [DVec3::ZERO; 2],
             swing_shift: [DVec3::ZERO; 2],
             on_toe: [0.0; 2],
+            landing: [1.0; 2],
         };
         let want = applier.target_posture(&inp, at);
         let (t_out, r_out) = applier.apply(&inp, at);

@@ -221,6 +221,10 @@ pub struct InputFrame<'a> {
     /// Per foot, how far it stands on its toe rather than its ankle (0 to 1): a planted foot
     /// the style turns turns about that point (see [`FrameApplier::toe_share`]).
     pub on_toe: [f64; 2],
+    /// Per foot, how far on its way to its next footprint a foot in the air is (0 just
+    /// lifted, 1 about to land; see [`landing_shares`]): how far its reach lowers the hips.
+    /// 1 (all of it, as for a planted foot) where the frame is styled on its own.
+    pub landing: [f64; 2],
 }
 
 /// Per foot, the global position and rotation its leg is solved to.
@@ -475,6 +479,60 @@ fn swing_gaps(gaps: &[[DVec3; 2]], planted: &[[f64; 2]], cycle: Option<usize>) -
     out
 }
 
+/// Per frame and foot, how far a foot in the air is on its way from its last plant to its
+/// next (`planted` 1 marks a plant): a smoothstep from 0 on the frame after the one to 1 on
+/// the frame before the next, 1 on plants, before the first plant (on its way there) and
+/// for a foot never planted, 0 after the last; in a loop (`cycle`, as [`swing_gaps`]) the
+/// swings go round the seam.
+fn landing_shares(planted: &[[f64; 2]], cycle: Option<usize>) -> Vec<[f64; 2]> {
+    let n = planted.len();
+    let mut out = vec![[1.0; 2]; n];
+    let cycle = cycle.filter(|&c| c >= 2 && c <= n);
+    let span = cycle.unwrap_or(n);
+    for side in [LEFT, RIGHT] {
+        let plants: Vec<usize> = (0..span).filter(|&f| planted[f][side] >= 1.0).collect();
+        let (Some(&first), Some(&last)) = (plants.first(), plants.last()) else {
+            continue;
+        };
+        let at = |g: usize| match cycle {
+            Some(c) => g % c,
+            None => g.min(span - 1),
+        };
+        let mut swing = |from: usize, to: usize| {
+            for g in from + 1..to {
+                out[at(g)][side] = smoothstep((g - from) as f64 / (to - from) as f64);
+            }
+        };
+        for pair in plants.windows(2) {
+            if pair[1] > pair[0] + 1 {
+                swing(pair[0], pair[1]);
+            }
+        }
+        match cycle {
+            Some(c) => {
+                if first + c > last + 1 {
+                    swing(last, first + c);
+                }
+            }
+            None => {
+                for o in &mut out[last + 1..span] {
+                    o[side] = 0.0;
+                }
+            }
+        }
+    }
+    for f in span..n {
+        out[f] = out[f - span];
+    }
+    out
+}
+
+/// Per foot, how far its need counts towards the hips' drop: as far as it is `planted` or
+/// on its way to land (`landing`, see [`landing_shares`]).
+fn drop_weights(planted: [f64; 2], landing: [f64; 2]) -> [f64; 2] {
+    [LEFT, RIGHT].map(|s| planted[s].max(landing[s]).clamp(0.0, 1.0))
+}
+
 /// The cubic Hermite at `t` (0 to 1) from `start` to `end`, each a value and its rate (per
 /// unit of `t`).
 fn hermite(t: f64, start: (DVec3, DVec3), end: (DVec3, DVec3)) -> DVec3 {
@@ -717,6 +775,11 @@ pub struct ReachPose<'a> {
     input_ease: f64,
     /// Per leg, the share of its length it may reach ([`leg_reach`]).
     reach: [f64; 2],
+    /// Per foot, how far its need counts towards the drop: as far as it is planted, or
+    /// on its way to land ([`InputFrame::landing`]).
+    drop_weights: [f64; 2],
+    /// Per foot, [`InputFrame::landing`].
+    landing: [f64; 2],
 }
 
 /// Applies features one frame at a time for one input motion.
@@ -1263,6 +1326,7 @@ impl<'a> FrameApplier<'a> {
                 &edit,
                 roles.legs.each_ref().map(|l| edit.global_positions[l.foot]),
                 reach,
+                drop_weights(input.planted, input.landing),
             );
             smooth_max(&own, width) - smooth_max(&own, 0.0)
         };
@@ -1353,7 +1417,8 @@ impl<'a> FrameApplier<'a> {
         });
         // How far the hips must come down for each leg to reach its target (see
         // [`DROP_SOFTNESS`]), eased in as the input's own legs would need it eased.
-        let drop = self.drop_for(&edit, &foot_targets, input_ease, reach);
+        let drop_weights = drop_weights(input.planted, input.landing);
+        let drop = self.drop_for(&edit, &foot_targets, input_ease, reach, drop_weights);
         ReachPose {
             edit,
             foot_targets,
@@ -1362,6 +1427,8 @@ impl<'a> FrameApplier<'a> {
             footprints,
             input_ease,
             reach,
+            drop_weights,
+            landing: input.landing,
         }
     }
 
@@ -1373,12 +1440,14 @@ impl<'a> FrameApplier<'a> {
         foot_targets: &FootTargets,
         input_ease: f64,
         reach: [f64; 2],
+        weights: [f64; 2],
     ) -> f64 {
         let wanted = drop_needs(
             self.roles,
             edit,
             foot_targets.map(|(target, _)| target),
             reach,
+            weights,
         );
         let hard = smooth_max(&wanted, 0.0);
         let soft = smooth_max(&wanted, DROP_SOFTNESS * self.body.leg_length) - input_ease;
@@ -1401,11 +1470,26 @@ impl<'a> FrameApplier<'a> {
         self.retarget_foot(reach, side, input.planted[side]);
     }
 
+    /// Gives `reach` the feet's `landing` shares ([`InputFrame::landing`]) and the hips'
+    /// drop that goes with them, the feet `planted` as given.
+    fn set_landing(&self, reach: &mut ReachPose, planted: [f64; 2], landing: [f64; 2]) {
+        reach.landing = landing;
+        reach.drop_weights = drop_weights(planted, landing);
+        reach.drop = self.drop_for(
+            &reach.edit,
+            &reach.foot_targets,
+            reach.input_ease,
+            reach.reach,
+            reach.drop_weights,
+        );
+    }
+
     /// Puts the target of foot `side` of `reach` as far towards its footprint as `planted`
     /// (0 where the style puts it, 1 on the footprint), and the hips' drop with it.
     fn retarget_foot(&self, reach: &mut ReachPose, side: usize, planted: f64) {
         let rotation = reach.foot_targets[side].1;
         let w = planted.clamp(0.0, 1.0);
+        reach.drop_weights[side] = w.max(reach.landing[side]);
         let at = reach.styled_feet[side].lerp(reach.footprints[side], w);
         reach.foot_targets[side].0 =
             self.above_ground(side, at, rotation, (at, rotation), &reach.edit);
@@ -1414,6 +1498,7 @@ impl<'a> FrameApplier<'a> {
             &reach.foot_targets,
             reach.input_ease,
             reach.reach,
+            reach.drop_weights,
         );
     }
 
@@ -1466,6 +1551,7 @@ impl<'a> FrameApplier<'a> {
             foot_targets,
             drop,
             reach: leg_share,
+            drop_weights,
             ..
         } = reach;
         if drop > 0.0 {
@@ -1507,7 +1593,21 @@ impl<'a> FrameApplier<'a> {
         let (knee_axis, elbow_axis) = (-f.pelvis.x_axis, f.shoulders.x_axis);
         for (s, (target, rotation)) in foot_targets.iter().enumerate() {
             let leg = &roles.legs[s];
-            two_bone(&mut edit, leg.thigh, leg.knee, leg.foot, *target, knee_axis);
+            // A foot that has just left the ground (not yet on its way to land, see
+            // [`landing_shares`]) and that the style holds past the leg's reach is not
+            // reached by lowering the hips: the leg straightens towards it, and it is brought
+            // in smoothly as a hand is ([`LEG_AIR_SOFTNESS`]); as far as the foot counts
+            // towards the drop, its target stands.
+            let target = if drop_weights[s] >= 1.0 {
+                *target
+            } else {
+                let g = &edit.global_positions;
+                let reach = leg_reach(&edit, leg, leg_share[s]);
+                let own = (g[leg.foot] - g[leg.thigh]).length();
+                let from = (reach * (1.0 - LEG_AIR_SOFTNESS)).max(own);
+                soft_reach(g[leg.thigh], *target, from, reach).lerp(*target, drop_weights[s])
+            };
+            two_bone(&mut edit, leg.thigh, leg.knee, leg.foot, target, knee_axis);
             edit.set_global_rotation(leg.foot, *rotation);
         }
         // Hands in the shoulder frame.
@@ -1556,6 +1656,14 @@ impl<'a> FrameApplier<'a> {
 /// length off the shoulder–hand line ([`crate::motion::ik::TOWARD_CLEAR`]), where the
 /// elbow's direction is followed fully.
 pub const ARM_REACH_SOFTNESS: f64 = 0.05;
+
+/// A foot just lifted (see [`landing_shares`]) and asked further than this share of its
+/// leg's length short of the leg's reach (and further than the input's own foot) is brought
+/// in smoothly ([`soft_reach`]), as a hand is ([`ARM_REACH_SOFTNESS`]). Such a foot no
+/// longer lowers the hips, so the leg straightens towards it instead, and locked straight
+/// at once it snapped the knee: the masculine run on its own base peaked at 1.94 times the
+/// input's p99 acceleration (1.84 with the hips lowered; with this, 1.84).
+pub const LEG_AIR_SOFTNESS: f64 = 0.05;
 
 /// The input keytimes a whole clip is styled over: for cyclic features on a cyclic input that
 /// is not a one-cycle loop, the given cycle extended both ways by the input's own alternating
@@ -1968,7 +2076,21 @@ pub const DROP_SOFTNESS: f64 = 0.01;
 /// fast as the foot moves off ([`DROP_STEEPEST`] of the reach), the need is taken as there:
 /// continuous, and a foot further off is left to the pull towards it (planted) or to fall
 /// short (in the air).
-fn drop_needs(roles: &Roles, edit: &PoseEdit, feet: [DVec3; 2], share: [f64; 2]) -> [f64; 3] {
+///
+/// A need counts as far as the foot's `weights` say ([`drop_weights`]): a foot that has just
+/// left the ground is leaving, and the hips do not come down for it. A style's foot held
+/// out behind past the leg's reach after toe-off (the paper's time-varying deltas of one
+/// dash laid on another's cycle ask for 1.07 of the leg) lowered the hips by 16 cm in the
+/// flight of the masculine dash on its own base, whose body statistics scored +0.49 (now
+/// +0.69); a foot reaching for its next footprint still lowers them, as a walk's does
+/// before heel strike.
+fn drop_needs(
+    roles: &Roles,
+    edit: &PoseEdit,
+    feet: [DVec3; 2],
+    share: [f64; 2],
+    weights: [f64; 2],
+) -> [f64; 3] {
     let mut needs = [0.0; 3];
     for (s, foot) in feet.iter().enumerate() {
         let leg = &roles.legs[s];
@@ -1978,6 +2100,9 @@ fn drop_needs(roles: &Roles, edit: &PoseEdit, feet: [DVec3; 2], share: [f64; 2])
             .length()
             .min(DROP_STEEPEST * reach);
         needs[s + 1] = -to.y - (reach * reach - horizontal * horizontal).sqrt();
+        if needs[s + 1] > 0.0 {
+            needs[s + 1] *= weights[s].clamp(0.0, 1.0);
+        }
     }
     needs
 }
@@ -2209,6 +2334,7 @@ fn input_frame_at<'b>(
         swing_shift: [DVec3::ZERO; 2],
         // Worked out over the whole clip (see [`toe_shares`]).
         on_toe: [0.0; 2],
+        landing: [1.0; 2],
     }
 }
 
@@ -2643,6 +2769,7 @@ fn style_clip(
     let on_toe = toe_shares(
         &applier, roles, &inputs, &input_t, joints, cycle, frame_time,
     );
+    let landing = landing_shares(&planted, cycle);
     let mut styled_frames: Vec<InputFrame> = input_t
         .chunks_exact(joints)
         .zip(input_r.chunks_exact(joints))
@@ -2654,6 +2781,7 @@ fn style_clip(
             footprint_shift: [LEFT, RIGHT].map(|s| held_width[f][s] + held_travel[f][s]),
             swing_shift: [LEFT, RIGHT].map(|s| held_travel[f][s] - travel[f]),
             on_toe: on_toe[f],
+            landing: landing[f],
             ..inputs[f].clone()
         })
         .collect();
@@ -2684,6 +2812,16 @@ fn style_clip(
                 applier.retarget_foot(reach, side, released);
             }
         }
+    }
+    // Which feet are on their way to land, now that the released ones are known to leave.
+    let landing = landing_shares(&planted, cycle);
+    for ((frame, reach), (&landing, &planted)) in styled_frames
+        .iter_mut()
+        .zip(reaches.iter_mut())
+        .zip(landing.iter().zip(&planted))
+    {
+        frame.landing = landing;
+        applier.set_landing(reach, planted, landing);
     }
     lower_footprints_to_style(&applier, &mut reaches, &planted, cycle, frame_time);
     stand_on_styled_toes(&applier, &styled_frames, &mut reaches, cycle);
@@ -2853,6 +2991,67 @@ mod tests {
             ]
         );
         assert_eq!(right, [false; 11]);
+    }
+
+    // A foot in the air counts towards the hips' drop the further it is on its way to its
+    // next plant: nothing just after it lifts, all of it just before it lands; all of it
+    // before its first plant (it is on its way there), none after its last.
+    #[test]
+    fn a_foot_lowers_the_hips_as_it_lands_not_as_it_leaves() {
+        let planted: Vec<[f64; 2]> = [0.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0]
+            .iter()
+            .map(|&w| [w, 1.0])
+            .collect();
+        let shares = landing_shares(&planted, None);
+        let left: Vec<f64> = shares.iter().map(|s| s[LEFT]).collect();
+        let swing = |g: f64| smoothstep((g - 2.0) / 5.0);
+        let want = [
+            1.0,
+            1.0,
+            1.0,
+            swing(3.0),
+            swing(4.0),
+            swing(5.0),
+            swing(6.0),
+            1.0,
+            0.0,
+            0.0,
+        ];
+        for (f, (got, want)) in left.iter().zip(want).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-12,
+                "frame {f}: {got} against {want}"
+            );
+        }
+        assert!(left[3] < left[4] && left[4] < left[5] && left[5] < left[6]);
+        assert!(shares.iter().all(|s| s[RIGHT] == 1.0), "the planted foot");
+        // A weight is the larger of how planted the foot is and how near it is to land.
+        assert_eq!(drop_weights([0.5, 0.0], [0.2, 0.0]), [0.5, 0.0]);
+        assert_eq!(drop_weights([0.0, 0.0], [0.7, 1.0]), [0.7, 1.0]);
+    }
+
+    // In a loop the swing from the last plant of the cycle goes round the seam to the first.
+    #[test]
+    fn a_loops_swing_lands_across_the_seam() {
+        // Cycle of 6 frames (plants at 1 and 2), then a frame repeating the first.
+        let planted: Vec<[f64; 2]> = [0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+            .iter()
+            .map(|&w| [w, w])
+            .collect();
+        let shares = landing_shares(&planted, Some(6));
+        // From the plant at 2 to the next at 1 + 6 = 7: frames 3, 4, 5 and (7 - 1) = 6 ≡ 0.
+        let swing = |g: f64| smoothstep((g - 2.0) / 5.0);
+        for (f, g) in [(3, 3.0), (4, 4.0), (5, 5.0), (0, 6.0)] {
+            assert!((shares[f][LEFT] - swing(g)).abs() < 1e-12, "frame {f}");
+        }
+        assert_eq!(shares[6], shares[0], "the repeated frame");
+        // A foot never planted counts fully, as before there were landing shares.
+        assert!(
+            landing_shares(&[[0.0; 2]; 5], None)
+                .iter()
+                .all(|s| *s == [1.0; 2])
+        );
+        assert!(landing_shares(&[], Some(4)).is_empty());
     }
 
     #[test]
