@@ -222,7 +222,7 @@ pub struct InputFrame<'a> {
     /// the style turns turns about that point (see [`FrameApplier::toe_share`]).
     pub on_toe: [f64; 2],
     /// Per foot, how far on its way to its next footprint a foot in the air is (0 just
-    /// lifted, 1 about to land; see [`landing_shares`]): how far its reach lowers the hips.
+    /// lifted, 1 about to land; see `landing_shares`): how far its reach lowers the hips.
     /// 1 (all of it, as for a planted foot) where the frame is styled on its own.
     pub landing: [f64; 2],
 }
@@ -1657,7 +1657,7 @@ impl<'a> FrameApplier<'a> {
 /// elbow's direction is followed fully.
 pub const ARM_REACH_SOFTNESS: f64 = 0.05;
 
-/// A foot just lifted (see [`landing_shares`]) and asked further than this share of its
+/// A foot just lifted (see `landing_shares`) and asked further than this share of its
 /// leg's length short of the leg's reach (and further than the input's own foot) is brought
 /// in smoothly ([`soft_reach`]), as a hand is ([`ARM_REACH_SOFTNESS`]). Such a foot no
 /// longer lowers the hips, so the leg straightens towards it instead, and locked straight
