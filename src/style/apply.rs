@@ -422,61 +422,102 @@ fn smooth_feet(feet: &[FootTargets], cycle: Option<usize>, frame_time: f64) -> V
 fn swing_gaps(gaps: &[[DVec3; 2]], planted: &[[f64; 2]], cycle: Option<usize>) -> Vec<[DVec3; 2]> {
     let n = gaps.len().min(planted.len());
     let mut out = vec![[DVec3::ZERO; 2]; n];
-    let cycle = cycle.filter(|&c| c >= 2 && c <= n);
-    let span = cycle.unwrap_or(n);
     for side in [LEFT, RIGHT] {
-        let gap = |f: usize| DVec3::new(gaps[f][side].x, 0.0, gaps[f][side].z);
-        let plants: Vec<usize> = (0..span).filter(|&f| planted[f][side] >= 1.0).collect();
-        let (Some(&first), Some(&last)) = (plants.first(), plants.last()) else {
+        let Some(swings) = Swings::of(&planted[..n], cycle, side) else {
             continue;
         };
-        // A frame `g` of the swing, which in a loop may lie a cycle before or after.
-        let at = |g: usize| match cycle {
-            Some(c) => g % c,
-            None => g.min(span - 1),
-        };
-        let mut swing = |from: usize, to: usize| {
+        let gap = |f: usize| DVec3::new(gaps[f][side].x, 0.0, gaps[f][side].z);
+        for &(from, to) in &swings.between {
             let frames = (to - from) as f64;
-            let (g0, g1) = (gap(at(from)), gap(at(to)));
+            let (g0, g1) = (gap(swings.frame(from)), gap(swings.frame(to)));
             // The gap's rate at either end, one frame into its own stance, per half swing.
-            let before = match cycle {
+            let before = match swings.cycle {
                 Some(c) => (from + c - 1) % c,
                 None => from.saturating_sub(1),
             };
             let m0 = (g0 - gap(before)) * (frames / 2.0);
-            let m1 = (gap(at(to + 1)) - g1) * (frames / 2.0);
+            let m1 = (gap(swings.frame(to + 1)) - g1) * (frames / 2.0);
             for g in from + 1..to {
                 let t = (g - from) as f64 / frames;
-                out[at(g)][side] = if t < 0.5 {
+                out[swings.frame(g)][side] = if t < 0.5 {
                     hermite(2.0 * t, (g0, m0), (DVec3::ZERO, DVec3::ZERO))
                 } else {
                     hermite(2.0 * t - 1.0, (DVec3::ZERO, DVec3::ZERO), (g1, m1))
                 };
             }
-        };
-        for pair in plants.windows(2) {
-            if pair[1] > pair[0] + 1 {
-                swing(pair[0], pair[1]);
-            }
         }
-        match cycle {
-            Some(c) => {
-                if first + c > last + 1 {
-                    swing(last, first + c);
-                }
-            }
-            None => {
-                for f in (0..first).chain(last + 1..span) {
-                    out[f][side] = gap(if f < first { first } else { last });
-                }
+        if swings.cycle.is_none() {
+            for f in (0..swings.first).chain(swings.last + 1..swings.span) {
+                out[f][side] = gap(if f < swings.first {
+                    swings.first
+                } else {
+                    swings.last
+                });
             }
         }
     }
-    // A loop's frames past the cycle repeat its first ones.
+    repeat_cycle(&mut out, cycle);
+    out
+}
+
+/// The swings of one foot between its plants (frames `planted` 1), as [`swing_gaps`] and
+/// [`landing_shares`] go through them.
+struct Swings {
+    /// The frames the swings are over: a loop's cycle, or all.
+    span: usize,
+    /// The loop's cycle, if the frames are one.
+    cycle: Option<usize>,
+    /// The first and last plant frames within the span.
+    first: usize,
+    last: usize,
+    /// Each swing as its last plant frame and its next, the next a cycle on for the swing
+    /// that goes round a loop's seam (see [`Swings::frame`]).
+    between: Vec<(usize, usize)>,
+}
+
+impl Swings {
+    /// The swings of foot `side` (none for a foot never planted); `cycle` as [`swing_gaps`].
+    fn of(planted: &[[f64; 2]], cycle: Option<usize>, side: usize) -> Option<Swings> {
+        let n = planted.len();
+        let cycle = cycle.filter(|&c| c >= 2 && c <= n);
+        let span = cycle.unwrap_or(n);
+        let plants: Vec<usize> = (0..span).filter(|&f| planted[f][side] >= 1.0).collect();
+        let (&first, &last) = (plants.first()?, plants.last()?);
+        let mut between: Vec<(usize, usize)> = plants
+            .windows(2)
+            .filter(|pair| pair[1] > pair[0] + 1)
+            .map(|pair| (pair[0], pair[1]))
+            .collect();
+        if let Some(c) = cycle
+            && first + c > last + 1
+        {
+            between.push((last, first + c));
+        }
+        Some(Swings {
+            span,
+            cycle,
+            first,
+            last,
+            between,
+        })
+    }
+
+    /// The frame `g` of a swing stands for: in a loop it may lie a cycle on.
+    fn frame(&self, g: usize) -> usize {
+        match self.cycle {
+            Some(c) => g % c,
+            None => g.min(self.span - 1),
+        }
+    }
+}
+
+/// A loop's frames past its `cycle` (as [`swing_gaps`]) made to repeat its first ones.
+fn repeat_cycle<T: Copy>(out: &mut [T], cycle: Option<usize>) {
+    let n = out.len();
+    let span = cycle.filter(|&c| c >= 2 && c <= n).unwrap_or(n);
     for f in span..n {
         out[f] = out[f - span];
     }
-    out
 }
 
 /// Per frame and foot, how far a foot in the air is on its way from its last plant to its
@@ -485,45 +526,23 @@ fn swing_gaps(gaps: &[[DVec3; 2]], planted: &[[f64; 2]], cycle: Option<usize>) -
 /// for a foot never planted, 0 after the last; in a loop (`cycle`, as [`swing_gaps`]) the
 /// swings go round the seam.
 fn landing_shares(planted: &[[f64; 2]], cycle: Option<usize>) -> Vec<[f64; 2]> {
-    let n = planted.len();
-    let mut out = vec![[1.0; 2]; n];
-    let cycle = cycle.filter(|&c| c >= 2 && c <= n);
-    let span = cycle.unwrap_or(n);
+    let mut out = vec![[1.0; 2]; planted.len()];
     for side in [LEFT, RIGHT] {
-        let plants: Vec<usize> = (0..span).filter(|&f| planted[f][side] >= 1.0).collect();
-        let (Some(&first), Some(&last)) = (plants.first(), plants.last()) else {
+        let Some(swings) = Swings::of(planted, cycle, side) else {
             continue;
         };
-        let at = |g: usize| match cycle {
-            Some(c) => g % c,
-            None => g.min(span - 1),
-        };
-        let mut swing = |from: usize, to: usize| {
+        for &(from, to) in &swings.between {
             for g in from + 1..to {
-                out[at(g)][side] = smoothstep((g - from) as f64 / (to - from) as f64);
-            }
-        };
-        for pair in plants.windows(2) {
-            if pair[1] > pair[0] + 1 {
-                swing(pair[0], pair[1]);
+                out[swings.frame(g)][side] = smoothstep((g - from) as f64 / (to - from) as f64);
             }
         }
-        match cycle {
-            Some(c) => {
-                if first + c > last + 1 {
-                    swing(last, first + c);
-                }
-            }
-            None => {
-                for o in &mut out[last + 1..span] {
-                    o[side] = 0.0;
-                }
+        if swings.cycle.is_none() {
+            for o in &mut out[swings.last + 1..swings.span] {
+                o[side] = 0.0;
             }
         }
     }
-    for f in span..n {
-        out[f] = out[f - span];
-    }
+    repeat_cycle(&mut out, cycle);
     out
 }
 
