@@ -1339,13 +1339,14 @@ impl<'a> FrameApplier<'a> {
         // What easing the hips' drop in would take off the input's own pose: the drop eases
         // in by the excess over that, so the input itself (scale 0) is not lowered at all.
         let width = DROP_SOFTNESS * body.leg_length;
+        let drop_weights = drop_weights(input.planted, input.landing);
         let input_ease = {
             let own = drop_needs(
                 roles,
                 &edit,
                 roles.legs.each_ref().map(|l| edit.global_positions[l.foot]),
                 reach,
-                drop_weights(input.planted, input.landing),
+                drop_weights,
             );
             smooth_max(&own, width) - smooth_max(&own, 0.0)
         };
@@ -1436,7 +1437,6 @@ impl<'a> FrameApplier<'a> {
         });
         // How far the hips must come down for each leg to reach its target (see
         // [`DROP_SOFTNESS`]), eased in as the input's own legs would need it eased.
-        let drop_weights = drop_weights(input.planted, input.landing);
         let drop = self.drop_for(&edit, &foot_targets, input_ease, reach, drop_weights);
         ReachPose {
             edit,
@@ -1489,11 +1489,8 @@ impl<'a> FrameApplier<'a> {
         self.retarget_foot(reach, side, input.planted[side]);
     }
 
-    /// Gives `reach` the feet's `landing` shares ([`InputFrame::landing`]) and the hips'
-    /// drop that goes with them, the feet `planted` as given.
-    fn set_landing(&self, reach: &mut ReachPose, planted: [f64; 2], landing: [f64; 2]) {
-        reach.landing = landing;
-        reach.drop_weights = drop_weights(planted, landing);
+    /// Works the hips' drop of `reach` out again from its feet's targets and weights.
+    fn redrop(&self, reach: &mut ReachPose) {
         reach.drop = self.drop_for(
             &reach.edit,
             &reach.foot_targets,
@@ -1501,6 +1498,14 @@ impl<'a> FrameApplier<'a> {
             reach.reach,
             reach.drop_weights,
         );
+    }
+
+    /// Gives `reach` the feet's `landing` shares ([`InputFrame::landing`]) and the hips'
+    /// drop that goes with them, the feet `planted` as given.
+    fn set_landing(&self, reach: &mut ReachPose, planted: [f64; 2], landing: [f64; 2]) {
+        reach.landing = landing;
+        reach.drop_weights = drop_weights(planted, landing);
+        self.redrop(reach);
     }
 
     /// Puts the target of foot `side` of `reach` as far towards its footprint as `planted`
@@ -1512,13 +1517,7 @@ impl<'a> FrameApplier<'a> {
         let at = reach.styled_feet[side].lerp(reach.footprints[side], w);
         reach.foot_targets[side].0 =
             self.above_ground(side, at, rotation, (at, rotation), &reach.edit);
-        reach.drop = self.drop_for(
-            &reach.edit,
-            &reach.foot_targets,
-            reach.input_ease,
-            reach.reach,
-            reach.drop_weights,
-        );
+        self.redrop(reach);
     }
 
     /// Whether the style has lifted foot `side` of `reach` off its footprint: the styled foot
