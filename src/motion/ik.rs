@@ -345,7 +345,7 @@ pub fn two_bone_toward(
     // The joint's place along the line and its distance off it.
     let along = (l1 * l1 - l2 * l2 + d * d) / (2.0 * d);
     let off = (l1 * l1 - along * along).max(0.0).sqrt();
-    let swing = DQuat::from_rotation_arc(own_line, line);
+    let swing = rotation_arc(own_line, line);
     let offset = swing * ((e - s) - own_line * (e - s).dot(own_line));
     let offset = offset - line * offset.dot(line);
     // The natural bend direction, as long as it is defined: its length is the sine of the
@@ -392,7 +392,7 @@ pub fn two_bone_toward(
     };
     let joint = s + line * along + direction * off;
     if let (Some(from), Some(to)) = ((e - s).try_normalize(), (joint - s).try_normalize()) {
-        edit.rotate(root, DQuat::from_rotation_arc(from, to));
+        edit.rotate(root, rotation_arc(from, to));
     }
     let e = edit.global_positions[mid];
     let reached = s + line * d;
@@ -400,9 +400,27 @@ pub fn two_bone_toward(
         (edit.global_positions[end] - e).try_normalize(),
         (reached - e).try_normalize(),
     ) {
-        edit.rotate(mid, DQuat::from_rotation_arc(from, to));
+        edit.rotate(mid, rotation_arc(from, to));
     }
     (edit.global_positions[end] - target).length()
+}
+
+/// The shortest rotation from unit vector `from` to unit vector `to`, down to the smallest
+/// turns. `DQuat::from_rotation_arc` returns the identity wherever `from · to` rounds above
+/// `1 − 2ε`, that is for every turn up to about 2.6e-8 rad, and whether a turn of that size
+/// is made then depends on the dot product's last bit: a leg straightened by a hair (a
+/// style's reach a few 1e-10 past the input's) kept or lost its knee's last turn of
+/// 2.4e-8 rad with the unit of the skeleton, and its foot stood 1.2e-8 leg lengths off its
+/// target in one unit and on it in another. The half-way quaternion `(from × to, 1 + from ·
+/// to)` is exact to rounding for small turns (the cross product carries the sine), so only
+/// the opposite-direction case is left to glam.
+fn rotation_arc(from: DVec3, to: DVec3) -> DQuat {
+    let dot = from.dot(to);
+    if dot < -1.0 + 2.0 * f64::EPSILON {
+        return DQuat::from_rotation_arc(from, to);
+    }
+    let c = from.cross(to);
+    DQuat::from_xyzw(c.x, c.y, c.z, 1.0 + dot).normalize()
 }
 
 /// How far off the line from root to target (a share of the limb's length) a joint's wanted
@@ -530,6 +548,45 @@ mod tests {
             assert!(((gp[1] - gp[0]).length() - 3.0).abs() < 1e-9);
             assert!(((gp[2] - gp[1]).length() - 2.0).abs() < 1e-9);
         }
+    }
+
+    // Regression: glam's `from_rotation_arc` makes no turn below about 2.6e-8 rad, so a
+    // limb asked to move its end by a hair kept its joint's last turn or lost it with the
+    // unit of the skeleton (a foot 1.2e-8 leg lengths off its target in one unit, on it in
+    // another). Every turn is made now, down to rounding.
+    #[test]
+    fn a_limb_moved_by_a_hair_reaches_its_target() {
+        let s = arm();
+        let bent = [
+            DQuat::IDENTITY,
+            DQuat::from_rotation_x(-0.4),
+            DQuat::IDENTITY,
+        ];
+        let target = DVec3::new(0.0, -2.0, 2.0);
+        let mut e = PoseEdit::new(&s, s.offsets(), &bent);
+        two_bone(&mut e, 0, 1, 2, target, DVec3::X);
+        for hair in [1e-9, 3e-9, 1e-8] {
+            let moved = target + DVec3::new(0.0, hair, hair);
+            let mut again = e.clone();
+            let miss = two_bone(&mut again, 0, 1, 2, moved, DVec3::X);
+            assert!(miss < 1e-12, "moved by {hair}: missed by {miss:e}");
+        }
+    }
+
+    #[test]
+    fn the_arc_between_two_directions_turns_one_onto_the_other_however_small() {
+        let from = DVec3::new(0.6, -0.8, 0.0);
+        for angle in [0.0, 1e-12, 1e-9, 2.4e-8, 1e-4, 1.0, 3.0] {
+            let to = DQuat::from_rotation_z(angle) * from;
+            let turned = rotation_arc(from, to) * from;
+            assert!(
+                (turned - to).length() < 1e-15,
+                "{angle}: {turned} against {to}"
+            );
+        }
+        assert_eq!(rotation_arc(from, from), DQuat::IDENTITY);
+        let back = rotation_arc(from, -from) * from;
+        assert!((back + from).length() < 1e-12, "{back}");
     }
 
     #[test]
