@@ -438,6 +438,35 @@ fn a_foot_leaving_the_ground_does_not_lower_the_hips() {
     assert!(accel < 1.9, "masculine run: accel {accel:.2}");
 }
 
+/// Regression: a styled leg could reach no straighter than the input's own at that moment
+/// (and 0.995 of its length), so a bow the actor makes on straight knees, laid on the
+/// neutral bow's bent ones, stood on the neutral's bend: the active bow on its own base
+/// 11.7° more bent at the knee than the actor's take, the masculine 8.6°. Outside a gait
+/// the style's own reach counts too: 9.5° and 6.6°, at no more acceleration than before
+/// (3.24 and 0.95 times the input's p99; the actor's takes 3.12 and 0.64).
+#[test]
+fn a_bow_on_straight_legs_keeps_them_straight() {
+    let Some(data) = common::shared_data("a_bow_on_straight_legs_keeps_them_straight") else {
+        return;
+    };
+    for (style, most, fastest) in [("active", 10.5, 3.3), ("masculinity", 7.5, 1.0)] {
+        let (base, reference) = ("bow_normal_001", format!("bow_{style}_001"));
+        let case = bandai_case(&data, [base, &reference, base, &reference]);
+        let knee = |which: &str| {
+            case["stats"][which]["values"][stat_index("knee")]
+                .as_f64()
+                .unwrap()
+        };
+        let bent = knee("truth") - knee("output");
+        assert!(
+            bent < most,
+            "{style} bow: knees {bent:.1}° more bent than the actor's"
+        );
+        let accel = case["acceleration_ratio"].as_f64().unwrap();
+        assert!(accel < fastest, "{style} bow: accel {accel:.2}");
+    }
+}
+
 /// Regression: a planted foot stood on the input's ankle wherever the input's was higher
 /// than the style's (the neutral walk's heel leaving the ground before the strut's), so
 /// the strut applied to its own base bent its stance knee where the actor's is straight:

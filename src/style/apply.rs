@@ -825,6 +825,9 @@ pub struct FrameApplier<'a> {
     /// [`anchor_correction`] at [`ApplyOptions::anchor`], added to every delta (zero for
     /// features without statistics or a rest layout, or with the key poses left out).
     anchor: Posture,
+    /// Whether a gait is styled as a gait (cyclic features on a cyclic input): its legs
+    /// straighten at the input's own moments (see [`LEG_REACH`]).
+    gait: bool,
 }
 
 /// What the anchor may move when `features` are applied to the motion analysed in `input`
@@ -1032,6 +1035,7 @@ impl<'a> FrameApplier<'a> {
                 _ => Posture::ZERO,
             },
             wrist_limit: wrist_limits(features, roles, input, options.scale),
+            gait: features.base.cyclic && input.cyclic,
             ground: std::array::from_fn(|s| {
                 let leg = &roles.legs[s];
                 (
@@ -1325,11 +1329,20 @@ impl<'a> FrameApplier<'a> {
         );
         let input_feet = input.footprints;
         // Each leg may reach as far as the input's own does at this moment (its joints are
-        // still the input's here), and never less than `LEG_REACH` (see [`leg_reach`]).
-        let reach = roles.legs.each_ref().map(|leg| {
+        // still the input's here), outside a gait also as far as the style's own (the target
+        // posture's foot off its hip), and never less than `LEG_REACH` (see [`leg_reach`]).
+        let reach = [LEFT, RIGHT].map(|side| {
+            let leg = &roles.legs[side];
             let g = &edit.global_positions;
             let length = limb_length(g, leg.thigh, leg.knee, leg.foot);
-            let own = (g[leg.foot] - g[leg.thigh]).length() / length;
+            let input_own = (g[leg.foot] - g[leg.thigh]).length() / length;
+            let styled_own =
+                p.get(Effector::foot(side).position()).length() * body.leg_length / length;
+            let own = if styled_own.is_finite() && !self.gait {
+                input_own.max(styled_own)
+            } else {
+                input_own
+            };
             if own.is_finite() {
                 own.clamp(LEG_REACH, LEG_REACH_MOST)
             } else {
@@ -2059,13 +2072,24 @@ fn limb_length(positions: &[DVec3], root: usize, mid: usize, end: usize) -> f64 
 }
 
 /// The share of its length a styled leg may always reach; where the input's own leg is
-/// straighter at that moment, as far as the input's (up to [`LEG_REACH_MOST`]). The CMU walk
+/// straighter at that moment, or the style's own (the target posture's foot off its hip),
+/// as far as that (up to [`LEG_REACH_MOST`]). The CMU walk
 /// straightens its legs to 0.999 at every step, and a cap of 0.995 alone bent the styled
 /// knees 3.6° more than the actor's own on the Xia identity (its body statistics −0.37; as
 /// far as the input's, +0.22). A cap that follows the input's moment by moment, rather than
 /// the straightest the input ever gets, leaves a straight leg when the input's does: a
 /// whole-clip cap of 0.998–0.999 pinned styled legs at it through heel-off, and the knees
 /// snapped out of straight (cross-skeleton peaks 1.72 → 2.2).
+///
+/// Outside a gait the style's own reach counts as well: an action holds a stance, and a
+/// style that straightens its legs where the input bends them (the actors' styled bows,
+/// made on straight knees) is not held to the input's bend. The active bow on its own base
+/// stood on knees 11.7° more bent than the actor's (now 9.5°: the leg stops at
+/// [`LEG_REACH_MOST`]; body statistics +0.64 → +0.69, the happy and masculine bows +0.82 →
+/// +0.86 and +0.78 → +0.82). A gait straightens its legs
+/// at its own moments (heel strike, toe-off), and there the style's straighter leg, held
+/// as far as it reaches, snapped the knees out of straight: the dash's styles on the run
+/// rose to 1.06–1.22 times the input's p99 acceleration from 0.89–1.10.
 const LEG_REACH: f64 = 0.995;
 
 /// The most a styled leg may reach, where the input's own is that straight: just short of
