@@ -414,7 +414,7 @@ pub fn two_bone_toward(
 /// target in one unit and on it in another. The half-way quaternion `(from × to, 1 + from ·
 /// to)` is exact to rounding for small turns (the cross product carries the sine), so only
 /// the opposite-direction case is left to glam.
-fn rotation_arc(from: DVec3, to: DVec3) -> DQuat {
+pub fn rotation_arc(from: DVec3, to: DVec3) -> DQuat {
     let dot = from.dot(to);
     if dot < -1.0 + 2.0 * f64::EPSILON {
         return DQuat::from_rotation_arc(from, to);

@@ -31,7 +31,7 @@ use crate::body::posture::{
     pelvis_frame, shoulder_frame,
 };
 use crate::body::roles::{LEFT, RIGHT, Roles};
-use crate::motion::ik::{PoseEdit, canonical, soft_reach, two_bone, two_bone_toward};
+use crate::motion::ik::{PoseEdit, canonical, rotation_arc, soft_reach, two_bone, two_bone_toward};
 use crate::motion::signal::{Kernel, gaussian, smoothstep};
 use crate::motion::skeleton::{Clip, Skeleton};
 use crate::style::features::{
@@ -889,7 +889,7 @@ fn bent_no_further(rotation: DQuat, along: DVec3, forearm: DVec3, limit: f64) ->
     if !(bend > limit && bend.is_finite()) {
         return rotation;
     }
-    let unbend = DQuat::from_rotation_arc(pointing, forearm);
+    let unbend = rotation_arc(pointing, forearm);
     DQuat::IDENTITY.slerp(unbend, (bend - limit) / bend) * rotation
 }
 
@@ -1311,7 +1311,7 @@ impl<'a> FrameApplier<'a> {
             let from = edit.global_positions[arm.upper_arm] - edit.global_positions[clavicle];
             let to = frame * p.get(Field::shoulder(side));
             if let (Some(from), Some(to)) = (from.try_normalize(), to.try_normalize()) {
-                edit.rotate(clavicle, DQuat::from_rotation_arc(from, to));
+                edit.rotate(clavicle, rotation_arc(from, to));
             }
         }
     }
@@ -1413,7 +1413,7 @@ impl<'a> FrameApplier<'a> {
             let mut secant = SecantSteps::default();
             edit.turn_chain_until(&roles.neck, &[roles.head], 8, |positions| {
                 let from = (positions[roles.head] - positions[base]).try_normalize()?;
-                secant.step(DQuat::from_rotation_arc(from, to).to_scaled_axis())
+                secant.step(rotation_arc(from, to).to_scaled_axis())
             });
         }
         let head_target =
