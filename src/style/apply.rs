@@ -549,7 +549,12 @@ fn landing_shares(planted: &[[f64; 2]], cycle: Option<usize>) -> Vec<[f64; 2]> {
 /// Per foot, how far its need counts towards the hips' drop: as far as it is `planted` or
 /// on its way to land (`landing`, see [`landing_shares`]).
 fn drop_weights(planted: [f64; 2], landing: [f64; 2]) -> [f64; 2] {
-    [LEFT, RIGHT].map(|s| planted[s].max(landing[s]).clamp(0.0, 1.0))
+    [LEFT, RIGHT].map(|s| drop_weight(planted[s], landing[s]))
+}
+
+/// [`drop_weights`] of one foot.
+fn drop_weight(planted: f64, landing: f64) -> f64 {
+    planted.max(landing).clamp(0.0, 1.0)
 }
 
 /// The cubic Hermite at `t` (0 to 1) from `start` to `end`, each a value and its rate (per
@@ -1524,13 +1529,19 @@ impl<'a> FrameApplier<'a> {
     /// Puts the target of foot `side` of `reach` as far towards its footprint as `planted`
     /// (0 where the style puts it, 1 on the footprint), and the hips' drop with it.
     fn retarget_foot(&self, reach: &mut ReachPose, side: usize, planted: f64) {
+        self.place_foot(reach, side, planted);
+        reach.drop_weights[side] = drop_weight(planted, reach.landing[side]);
+        self.redrop(reach);
+    }
+
+    /// [`FrameApplier::retarget_foot`] without the hips' drop, for a caller that works the
+    /// drop out afterwards ([`FrameApplier::set_landing`]).
+    fn place_foot(&self, reach: &mut ReachPose, side: usize, planted: f64) {
         let rotation = reach.foot_targets[side].1;
         let w = planted.clamp(0.0, 1.0);
-        reach.drop_weights[side] = w.max(reach.landing[side]);
         let at = reach.styled_feet[side].lerp(reach.footprints[side], w);
         reach.foot_targets[side].0 =
             self.above_ground(side, at, rotation, (at, rotation), &reach.edit);
-        self.redrop(reach);
     }
 
     /// Whether the style has lifted foot `side` of `reach` off its footprint: the styled foot
@@ -2838,7 +2849,8 @@ fn style_clip(
         .map(|(frame, target)| applier.reach_pose(frame, target))
         .collect();
     // Where the style lifts a foot that the input still stands on (a masculine run's early
-    // lift), the foot goes with the style (see [`lift_releases`]).
+    // lift), the foot goes with the style (see [`lift_releases`]); the hips' drop follows
+    // with the landing shares below.
     let lifted: Vec<[bool; 2]> = reaches
         .iter()
         .map(|r| [LEFT, RIGHT].map(|s| applier.is_lifted(r, s)))
@@ -2851,7 +2863,7 @@ fn style_clip(
             if released < planted[f][side] {
                 planted[f][side] = released;
                 frame.planted[side] = released;
-                applier.retarget_foot(reach, side, released);
+                applier.place_foot(reach, side, released);
             }
         }
     }
@@ -2869,7 +2881,7 @@ fn style_clip(
     stand_on_styled_toes(&applier, &styled_frames, &mut reaches, cycle);
     // A gait's swing goes from one footprint to the next; an action's free foot (a kick,
     // a step aside) goes where the style puts it.
-    let gaps = if features.base.cyclic && input.cyclic {
+    let gaps = if applier.gait {
         let gaps: Vec<[DVec3; 2]> = reaches
             .iter()
             .map(|r| [LEFT, RIGHT].map(|s| r.footprints[s] - r.styled_feet[s]))
