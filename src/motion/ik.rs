@@ -528,14 +528,19 @@ mod tests {
         .unwrap()
     }
 
-    #[test]
-    fn reachable_targets_are_reached_and_bones_keep_their_lengths() {
-        let s = arm();
-        let bent = [
+    /// The rotations of [`arm`] with its elbow bent.
+    fn bent_elbow() -> [DQuat; 3] {
+        [
             DQuat::IDENTITY,
             DQuat::from_rotation_x(-0.4),
             DQuat::IDENTITY,
-        ];
+        ]
+    }
+
+    #[test]
+    fn reachable_targets_are_reached_and_bones_keep_their_lengths() {
+        let s = arm();
+        let bent = bent_elbow();
         for target in [
             DVec3::new(0.0, -2.0, 2.0),
             DVec3::new(1.0, 1.0, 1.0),
@@ -557,11 +562,7 @@ mod tests {
     #[test]
     fn a_limb_moved_by_a_hair_reaches_its_target() {
         let s = arm();
-        let bent = [
-            DQuat::IDENTITY,
-            DQuat::from_rotation_x(-0.4),
-            DQuat::IDENTITY,
-        ];
+        let bent = bent_elbow();
         let target = DVec3::new(0.0, -2.0, 2.0);
         let mut e = PoseEdit::new(&s, s.offsets(), &bent);
         two_bone(&mut e, 0, 1, 2, target, DVec3::X);
